@@ -1,0 +1,1 @@
+"""GCS: the top floor — MAVLink link and protocols, vehicle facade, simulator, TUI, CLI."""

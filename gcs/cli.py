@@ -1,0 +1,44 @@
+"""The ``vantage`` command line: one entry point, subcommands in ``gcs.cmd``.
+
+Every error a user can cause ends as one line on stderr and a non-zero exit code
+(2 bad input, 3 no solution, 1 other); never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from planning.errors import VantageError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from gcs.cmd import demo, map_info, plan_perch
+
+    parser = argparse.ArgumentParser(
+        prog="vantage", description="Vantage ground station for urban surveillance UAVs"
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    map_parser = sub.add_parser("map", help="inspect map files")
+    map_info.add_parser(map_parser.add_subparsers(dest="map_command", required=True, metavar="ACTION"))
+    plan_parser = sub.add_parser("plan", help="plan perch-and-stare or coverage missions")
+    plan_perch.add_parser(plan_parser.add_subparsers(dest="plan_command", required=True, metavar="PLANNER"))
+    demo.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except VantageError as exc:
+        print(f"vantage: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("vantage: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

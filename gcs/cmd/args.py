@@ -1,0 +1,25 @@
+"""Parsing the coordinate arguments of the command line, with errors that name the flag."""
+
+from __future__ import annotations
+
+import math
+
+from planning.errors import InputError
+
+
+def floats(text: str, count: int, flag: str) -> tuple[float, ...]:
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise InputError(f"{flag} expects {count} comma-separated numbers, got {text!r}")
+    return values
+
+
+def points(text: str, count: int, dims: int, flag: str) -> tuple[tuple[float, ...], ...]:
+    items = [s for s in text.split(";") if s.strip()]
+    if len(items) != count:
+        raise InputError(f"{flag} expects {count} points separated by ';', got {len(items)}")
+    return tuple(floats(s, dims, flag) for s in items)

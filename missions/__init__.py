@@ -1,0 +1,1 @@
+"""Missions: mission items, builders from plans, file formats, procedures."""

@@ -1,0 +1,1 @@
+"""Perception: point clouds -> roof contours -> map match -> landing-zone verdict (thesis ch. 4)."""

@@ -1,0 +1,35 @@
+"""Stage timings: every pipeline reports how long each of its stages took."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+
+class StageTimer:
+    """Accumulates wall-clock seconds per named stage, in the order the stages first ran.
+
+    >>> timer = StageTimer()
+    >>> with timer.stage("load"):
+    ...     pass
+    >>> list(timer.as_dict())
+    ['load', 'total']
+    """
+
+    def __init__(self) -> None:
+        self._seconds: dict[str, float] = {}
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            self._seconds[name] = self._seconds.get(name, 0.0) + time.perf_counter() - start
+
+    def as_dict(self) -> dict[str, float]:
+        """Seconds per stage plus ``total`` (the sum of the stages)."""
+        out = dict(self._seconds)
+        out["total"] = sum(self._seconds.values())
+        return out
