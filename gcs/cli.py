@@ -27,9 +27,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# flags whose values often start with "-" (negative local coordinates), which argparse
+# would otherwise take for another flag
+VALUE_FLAGS = ("--poi", "--poi-local", "--foi-local", "--prior", "--zone", "--home")
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in VALUE_FLAGS and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
     try:
         return int(args.func(args) or 0)
     except VantageError as exc:

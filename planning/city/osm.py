@@ -24,16 +24,30 @@ def _is_yes(value: str | None) -> bool:
 
 
 def read_osm_buildings(path: Path) -> list[RawBuilding]:
-    """Every building and building:part area of an OSM file, in lon/lat."""
+    """Every building and building:part area of an OSM file, in lon/lat.
+
+    osmium refuses to assemble a self-intersecting ring; such closed building ways are
+    kept as raw rings here so that the assembler can repair them (and count it).
+    """
     wkb = osmium.geom.WKBFactory()
     raws: list[RawBuilding] = []
+    closed_ways: dict[int, tuple[dict, list[tuple[float, float]]]] = {}
+    assembled: set[int] = set()
     try:
         processor = (
             osmium.FileProcessor(str(path))
             .with_areas()
+            .with_locations()
             .with_filter(osmium.filter.KeyFilter("building", "building:part"))
         )
         for obj in processor:
+            if obj.is_way() and obj.is_closed() and len(obj.nodes) >= 4:
+                try:
+                    ring = [(n.lon, n.lat) for n in obj.nodes]
+                except osmium.InvalidLocationError:
+                    continue
+                closed_ways[obj.id] = ({t.k: t.v for t in obj.tags}, ring)
+                continue
             if not obj.is_area():
                 continue
             tags = {t.k: t.v for t in obj.tags}
@@ -43,11 +57,21 @@ def read_osm_buildings(path: Path) -> list[RawBuilding]:
             try:
                 geometry = shapely.from_wkb(wkb.create_multipolygon(obj))
             except RuntimeError:
+                if obj.from_way():
+                    continue  # rebuilt below from the way's own ring, and repaired
                 geometry = shapely.Polygon()
+            if obj.from_way():
+                assembled.add(obj.orig_id())
             kind = "w" if obj.from_way() else "r"
             raws.append(RawBuilding(f"{kind}{obj.orig_id()}", geometry, tags, is_part=is_part))
     except RuntimeError as exc:
         raise InputError(f"{path}: not a readable OSM file ({exc})") from None
+    for way_id, (tags, ring) in closed_ways.items():
+        if way_id in assembled:
+            continue
+        is_part = _is_yes(tags.get("building:part"))
+        if is_part or _is_yes(tags.get("building")):
+            raws.append(RawBuilding(f"w{way_id}", shapely.Polygon(ring), tags, is_part=is_part))
     return raws
 
 

@@ -27,10 +27,11 @@ INSIDE_TOLERANCE_M = 1e-6
 FRONT_PROBE_M = 0.05
 
 
-def check_target(city: City, target: Target) -> None:
-    """A target must lie over the map and outside every solid (on a surface is fine); an
-    FOI must face out of any building it lies on."""
+def check_target(city: City, target: Target, range_m: float) -> None:
+    """A target must lie on the map (its buildings' extent grown by the camera range) and
+    outside every solid (on a surface is fine); an FOI must face out of its building."""
     xmin, ymin, xmax, ymax = city.bounds_m
+    xmin, ymin, xmax, ymax = xmin - range_m, ymin - range_m, xmax + range_m, ymax + range_m
     points = list(target.points_m)
     if isinstance(target, Foi):
         front = target.centre_m + FRONT_PROBE_M * target.normal
@@ -58,7 +59,9 @@ def check_target(city: City, target: Target) -> None:
                 b.base_m - INSIDE_TOLERANCE_M if b.base_m <= RAISED_BASE_M else b.base_m + INSIDE_TOLERANCE_M
             )
             if inside_2d and floor < p[2] < b.top_m - INSIDE_TOLERANCE_M:
-                raise InputError(f"target point {tuple(round(v, 2) for v in p)} is inside building {b.id}")
+                raise InputError(
+                    f"target point ({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f}) m is inside building {b.id}"
+                )
 
 
 def _faces_near(city: City, hulls: np.ndarray, z_lo: np.ndarray, z_hi: np.ndarray):
@@ -166,7 +169,7 @@ def _precise_foi(city, edges: CandidateEdges, foi: Foi, params: PerchParams, tim
 def plan_perch(city: City, target: Target, params: PerchParams = PerchParams()) -> PerchPlan:
     """Top perches for ``target`` on ``city`` (thesis ch. 3); raises NoSolutionError if none."""
     timer = StageTimer()
-    check_target(city, target)
+    check_target(city, target, params.camera_range_m)
     points = target.points_m
     counts: dict[str, int] = {}
     with timer.stage("preliminary"):
