@@ -1,0 +1,230 @@
+"""A MAVLink connection the rest of the GCS shares: connection strings, heartbeat, routing.
+
+``Link`` owns one pymavlink connection, a reader thread that hands every message to the
+subscribers that asked for its type, and a 1 Hz GCS heartbeat (vehicles and MAVSDK
+drop a GCS that stops sending it). Connection strings are the ones mavutil and MAVProxy
+users know: ``udpin:HOST:PORT``, ``udpout:HOST:PORT``, ``tcp:HOST:PORT``,
+``tcpin:HOST:PORT``, ``/dev/ttyUSB0,57600``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import queue
+import threading
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavlink, mavutil
+from planning.errors import InputError, VantageError
+
+URL_SCHEMES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:", "serial:")
+
+
+class NoVehicleError(VantageError):
+    """No vehicle heartbeat within the timeout."""
+
+    exit_code = 4
+
+
+@dataclass(frozen=True)
+class VehicleInfo:
+    """Who answered: from the vehicle's HEARTBEAT."""
+
+    system_id: int
+    component_id: int
+    autopilot: int
+    mav_type: int
+
+    @property
+    def autopilot_name(self) -> str:
+        if self.autopilot == mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA:
+            return "ardupilot"
+        if self.autopilot == mavlink.MAV_AUTOPILOT_PX4:
+            return "px4"
+        return "other"
+
+
+def open_connection(url: str, system_id: int = GCS_SYSTEM_ID, component_id: int = GCS_COMPONENT_ID):
+    """A pymavlink connection for ``url``; a clear error for a malformed one."""
+    device, baud = url, 57600
+    if url.startswith("serial:"):
+        device = url[len("serial:") :]
+    if not url.startswith(URL_SCHEMES[:-1]):
+        if "," in device:
+            device, baud_text = device.rsplit(",", 1)
+            try:
+                baud = int(baud_text)
+            except ValueError:
+                raise InputError(f"connection {url!r}: baud rate {baud_text!r} is not a number") from None
+        if not device.startswith("/") and not device.upper().startswith("COM"):
+            raise InputError(
+                f"connection {url!r} not understood; use udpin:HOST:PORT, udpout:HOST:PORT, "
+                "tcp:HOST:PORT, tcpin:HOST:PORT or a serial device such as /dev/ttyUSB0,57600"
+            )
+    else:
+        hostport = url.split(":", 1)[1]
+        host, _, port = hostport.rpartition(":")
+        if not host or not port.isdigit():
+            raise InputError(f"connection {url!r}: expected HOST:PORT after the scheme")
+    try:
+        return mavutil.mavlink_connection(
+            device, baud=baud, source_system=system_id, source_component=component_id, autoreconnect=True
+        )
+    except (OSError, ValueError) as exc:
+        raise InputError(f"connection {url!r} could not be opened: {exc}") from None
+
+
+class Subscription:
+    """Messages of the requested types, in arrival order."""
+
+    def __init__(self, types: frozenset[str] | None) -> None:
+        self.types = types
+        self._queue: queue.Queue = queue.Queue()
+
+    def put(self, msg) -> None:
+        self._queue.put(msg)
+
+    def get(self, timeout_s: float):
+        """The next message, or None after ``timeout_s``."""
+        try:
+            return self._queue.get(timeout=max(timeout_s, 0.0))
+        except queue.Empty:
+            return None
+
+    def drain(self) -> None:
+        with contextlib.suppress(queue.Empty):
+            while True:
+                self._queue.get_nowait()
+
+
+class Link:
+    """One MAVLink connection shared by every protocol client of the GCS."""
+
+    def __init__(self, conn, *, heartbeat_hz: float = 1.0, name: str = "") -> None:
+        self.conn = conn
+        self.name = name or getattr(conn, "address", "")
+        self._send_lock = threading.Lock()
+        self._subs_lock = threading.Lock()
+        self._subs: list[Subscription] = []
+        self._stop = threading.Event()
+        self.vehicles: dict[int, VehicleInfo] = {}
+        self._vehicle_seen = threading.Condition()
+        self.rx_messages = 0
+        self.rx_bad = 0
+        self.last_heartbeat_s: dict[int, float] = {}
+        self._reader = threading.Thread(target=self._read_loop, name=f"mavlink-rx {self.name}", daemon=True)
+        self._heartbeat = None
+        if heartbeat_hz > 0:
+            self._heartbeat_period_s = 1.0 / heartbeat_hz
+            self._heartbeat = threading.Thread(target=self._heartbeat_loop, name="gcs-heartbeat", daemon=True)
+        self._reader.start()
+        if self._heartbeat is not None:
+            self._heartbeat.start()
+
+    @classmethod
+    def open(
+        cls,
+        url: str,
+        *,
+        system_id: int = GCS_SYSTEM_ID,
+        component_id: int = GCS_COMPONENT_ID,
+        signing_key: bytes | None = None,
+        heartbeat_hz: float = 1.0,
+    ) -> Link:
+        conn = open_connection(url, system_id, component_id)
+        if signing_key is not None:
+            conn.setup_signing(signing_key, sign_outgoing=True)
+        return cls(conn, heartbeat_hz=heartbeat_hz, name=url)
+
+    @property
+    def mav(self):
+        """The pymavlink encoder (``link.mav.mission_count_encode(...)``)."""
+        return self.conn.mav
+
+    def send(self, msg) -> None:
+        with self._send_lock:
+            self.conn.mav.send(msg)
+
+    def subscribe(self, types: Iterable[str] | None = None) -> Subscription:
+        sub = Subscription(frozenset(types) if types is not None else None)
+        with self._subs_lock:
+            self._subs.append(sub)
+        return sub
+
+    def unsubscribe(self, sub: Subscription) -> None:
+        with self._subs_lock:
+            if sub in self._subs:
+                self._subs.remove(sub)
+
+    def wait_vehicle(self, timeout_s: float = 10.0, system_id: int | None = None) -> VehicleInfo:
+        """The first vehicle (autopilot) heard, or the one with ``system_id``."""
+        deadline = time.monotonic() + timeout_s
+        with self._vehicle_seen:
+            while True:
+                for info in self.vehicles.values():
+                    if system_id is None or info.system_id == system_id:
+                        return info
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise NoVehicleError(f"no vehicle heartbeat on {self.name} within {timeout_s:g} s")
+                self._vehicle_seen.wait(left)
+
+    def close(self) -> None:
+        self._stop.set()
+        self._reader.join(timeout=2.0)
+        if self._heartbeat is not None:
+            self._heartbeat.join(timeout=2.0)
+        with contextlib.suppress(Exception):
+            self.conn.close()
+
+    def __enter__(self) -> Link:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _heartbeat_loop(self) -> None:
+        while not self._stop.is_set():
+            with contextlib.suppress(OSError):
+                self.send(
+                    self.mav.heartbeat_encode(
+                        mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE
+                    )
+                )
+            self._stop.wait(self._heartbeat_period_s)
+
+    def _read_loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                msg = self.conn.recv_msg()
+            except (OSError, ValueError):
+                msg = None
+                self._stop.wait(0.05)
+            if msg is None:
+                self.conn.select(0.05)
+                continue
+            kind = msg.get_type()
+            if kind == "BAD_DATA":
+                self.rx_bad += 1
+                continue
+            self.rx_messages += 1
+            if kind == "HEARTBEAT":
+                self._note_heartbeat(msg)
+            with self._subs_lock:
+                subs = list(self._subs)
+            for sub in subs:
+                if sub.types is None or kind in sub.types:
+                    sub.put(msg)
+
+    def _note_heartbeat(self, msg) -> None:
+        if msg.type == mavlink.MAV_TYPE_GCS or msg.autopilot == mavlink.MAV_AUTOPILOT_INVALID:
+            return
+        sysid = msg.get_srcSystem()
+        self.last_heartbeat_s[sysid] = time.monotonic()
+        if sysid not in self.vehicles:
+            info = VehicleInfo(sysid, msg.get_srcComponent(), msg.autopilot, msg.type)
+            with self._vehicle_seen:
+                self.vehicles[sysid] = info
+                self._vehicle_seen.notify_all()

@@ -1,0 +1,1 @@
+"""The built-in simulated vehicle: autopilot, flight model, LiDAR, and their MAVLink servers."""

@@ -1,0 +1,53 @@
+"""A minimal vehicle for protocol tests: HEARTBEAT plus the mission protocol, on a thread.
+
+The full simulator (``gcs.sim.vehicle``) adds flight, commands, telemetry and FTP; this
+peer is the mission protocol alone, so transfer tests measure the protocol, not a model.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+from gcs.mavlink import mavlink
+from gcs.sim.mission_server import MissionStore
+
+
+class MissionPeer:
+    def __init__(self, conn, conventions: str = "px4", heartbeat_hz: float = 1.0) -> None:
+        self.conn = conn
+        self.store = MissionStore(conn, conventions)
+        autopilot = (
+            mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA if conventions == "ardupilot" else mavlink.MAV_AUTOPILOT_PX4
+        )
+        self._autopilot = autopilot
+        self._period = 1.0 / heartbeat_hz
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="mission-peer", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        next_hb = 0.0
+        while not self._stop.is_set():
+            now = time.monotonic()
+            if now >= next_hb:
+                self.conn.mav.heartbeat_send(
+                    mavlink.MAV_TYPE_QUADROTOR, self._autopilot, 0, 0, mavlink.MAV_STATE_STANDBY
+                )
+                next_hb = now + self._period
+            msg = self.conn.recv_msg()
+            if msg is None:
+                self.store.tick()
+                self.conn.select(0.01)
+                continue
+            self.store.handle(msg)
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+    def __enter__(self) -> MissionPeer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()

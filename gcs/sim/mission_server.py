@@ -1,0 +1,192 @@
+"""The vehicle side of the MAVLink mission protocol, as ArduPilot or PX4 behave.
+
+Used by the simulator and as the in-process peer of the fault-injection tests. It keeps
+the stored mission until an upload completes (a failed or cancelled upload leaves the
+old one), re-requests an item after its own timeout, ignores duplicates of
+items it holds, re-requests after a gap (ArduPilot also acknowledges that with
+MAV_MISSION_INVALID_SEQUENCE), and with ArduPilot
+conventions stores home at seq 0 and rounds altitudes to centimetres as ArduPilot does.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+from gcs.mavlink import mavlink
+from missions.items import MissionItem
+
+REQUEST_TIMEOUT_S = 0.25
+MAX_REQUEST_RETRIES = 30
+
+
+@dataclass
+class _Receiving:
+    mission_type: int
+    count: int
+    gcs: tuple[int, int]
+    items: list[MissionItem] = field(default_factory=list)
+    last_request_s: float = 0.0
+    retries: int = 0
+
+
+class MissionStore:
+    """Stored missions per type, and the protocol state machine that changes them."""
+
+    def __init__(self, conn, conventions: str = "px4", capacity: int = 10_000) -> None:
+        self.conn = conn
+        self.conventions = conventions
+        self.capacity = capacity
+        self.missions: dict[int, list[MissionItem]] = {t: [] for t in (0, 1, 2)}
+        self.uploads_completed = 0
+        self._rx: _Receiving | None = None
+        self.on_mission_changed = None  # callback(mission_type)
+
+    # --- incoming -----------------------------------------------------------------------
+    def handle(self, msg) -> bool:
+        """Process a mission-protocol message; False if it was not one."""
+        kind = msg.get_type()
+        handler = {
+            "MISSION_COUNT": self._on_count,
+            "MISSION_ITEM_INT": self._on_item,
+            "MISSION_ITEM": self._on_item,
+            "MISSION_REQUEST_LIST": self._on_request_list,
+            "MISSION_REQUEST_INT": self._on_request,
+            "MISSION_REQUEST": self._on_request,
+            "MISSION_CLEAR_ALL": self._on_clear,
+            "MISSION_ACK": self._on_ack,
+        }.get(kind)
+        if handler is None:
+            return False
+        if getattr(msg, "target_system", self.conn.mav.srcSystem) not in (0, self.conn.mav.srcSystem):
+            return True
+        handler(msg)
+        return True
+
+    def tick(self) -> None:
+        """Re-request the expected item when the GCS's answer is overdue."""
+        rx = self._rx
+        if rx is None or time.monotonic() - rx.last_request_s < REQUEST_TIMEOUT_S:
+            return
+        rx.retries += 1
+        if rx.retries > MAX_REQUEST_RETRIES:
+            self._ack(rx.gcs, mavlink.MAV_MISSION_OPERATION_CANCELLED, rx.mission_type)
+            self._rx = None
+            return
+        self._request(len(rx.items))
+
+    def _src(self, msg) -> tuple[int, int]:
+        return msg.get_srcSystem(), msg.get_srcComponent()
+
+    def _ack(self, gcs, result: int, mission_type: int) -> None:
+        self.conn.mav.mission_ack_send(gcs[0], gcs[1], result, mission_type)
+
+    def _request(self, seq: int) -> None:
+        rx = self._rx
+        if rx is None:
+            return
+        rx.last_request_s = time.monotonic()
+        self.conn.mav.mission_request_int_send(rx.gcs[0], rx.gcs[1], seq, rx.mission_type)
+
+    def _on_count(self, msg) -> None:
+        mtype = getattr(msg, "mission_type", 0)
+        if msg.count > self.capacity:
+            self._ack(self._src(msg), mavlink.MAV_MISSION_NO_SPACE, mtype)
+            return
+        if msg.count == 0:
+            self._store(mtype, [])
+            self._ack(self._src(msg), mavlink.MAV_MISSION_ACCEPTED, mtype)
+            return
+        # a new COUNT restarts the transfer (it is also how a GCS retries a lost request)
+        self._rx = _Receiving(mtype, msg.count, self._src(msg))
+        self._request(0)
+
+    def _on_item(self, msg) -> None:
+        rx = self._rx
+        mtype = getattr(msg, "mission_type", 0)
+        if rx is None or mtype != rx.mission_type:
+            if self.conventions == "ardupilot":
+                self._ack(self._src(msg), mavlink.MAV_MISSION_ERROR, mtype)
+            return
+        expected = len(rx.items)
+        if msg.seq < expected:
+            return  # a duplicate of an item already stored; the request timer covers losses
+        if msg.seq > expected:
+            if self.conventions == "ardupilot":
+                self._ack(rx.gcs, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype)
+            self._request(expected)
+            return
+        rx.items.append(self._stored(msg))
+        rx.retries = 0
+        if len(rx.items) < rx.count:
+            self._request(len(rx.items))
+            return
+        self._store(mtype, rx.items)
+        self._rx = None
+        self.uploads_completed += 1
+        self._ack(rx.gcs, mavlink.MAV_MISSION_ACCEPTED, mtype)
+
+    def _stored(self, msg) -> MissionItem:
+        if msg.get_type() == "MISSION_ITEM":
+            x, y = round(msg.x * 1e7), round(msg.y * 1e7)
+        else:
+            x, y = msg.x, msg.y
+        z, params = msg.z, [msg.param1, msg.param2, msg.param3, msg.param4]
+        if self.conventions == "ardupilot":
+            # ArduPilot stores altitude in centimetres and cannot store NaN
+            z = round(z * 100) / 100
+            params = [0.0 if math.isnan(p) else p for p in params]
+        return MissionItem(
+            msg.command, msg.frame, *params, x=x, y=y, z=z, autocontinue=bool(msg.autocontinue)
+        )
+
+    def _store(self, mission_type: int, items: list[MissionItem]) -> None:
+        self.missions[mission_type] = list(items)
+        if self.on_mission_changed is not None:
+            self.on_mission_changed(mission_type)
+
+    def _on_request_list(self, msg) -> None:
+        mtype = getattr(msg, "mission_type", 0)
+        gcs = self._src(msg)
+        self.conn.mav.mission_count_send(gcs[0], gcs[1], len(self.missions.get(mtype, [])), mtype)
+
+    def _on_request(self, msg) -> None:
+        mtype = getattr(msg, "mission_type", 0)
+        items = self.missions.get(mtype, [])
+        gcs = self._src(msg)
+        if not 0 <= msg.seq < len(items):
+            self._ack(gcs, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype)
+            return
+        it = items[msg.seq]
+        self.conn.mav.mission_item_int_send(
+            gcs[0],
+            gcs[1],
+            msg.seq,
+            it.frame,
+            it.command,
+            0,
+            int(it.autocontinue),
+            it.param1,
+            it.param2,
+            it.param3,
+            it.param4,
+            it.x,
+            it.y,
+            it.z,
+            mtype,
+        )
+
+    def _on_clear(self, msg) -> None:
+        mtype = getattr(msg, "mission_type", 0)
+        if mtype == mavlink.MAV_MISSION_TYPE_ALL:
+            for t in self.missions:
+                self._store(t, [])
+        else:
+            self._store(mtype, [])
+        self._ack(self._src(msg), mavlink.MAV_MISSION_ACCEPTED, mtype)
+
+    def _on_ack(self, msg) -> None:
+        rx = self._rx
+        if rx is not None and msg.type == mavlink.MAV_MISSION_OPERATION_CANCELLED:
+            self._rx = None  # the stored mission stays as it was
