@@ -2,8 +2,9 @@
 
 Built for lossy telemetry radios: every wait has a timeout that follows the measured
 round trip (``gcs.rtt``; the spec's 1500 ms / 250 ms are the ceilings), every lost
-packet is re-sent (after a timeout, the item and the one after it, so that a lost request costs
-no vehicle-side timeout either), out-of-sequence and stale replies are recognised and ignored, and
+packet is re-sent (after a timeout, go-back-N from the last requested item to one past
+the last sent, so that a lost request costs no vehicle-side timeout either),
+out-of-sequence and stale replies are recognised and ignored, and
 the retry count is bounded per step (25, not the spec's 5: at 30 % loss each way five
 retries lose about 2 % of steps, which ends almost every 1000-item upload).
 
@@ -38,7 +39,8 @@ MAX_RETRIES_PER_STEP = 25
 DEFAULT_TIMEOUT_S = 1.5
 ITEM_TIMEOUT_S = 0.25
 MAX_UPLOAD_ATTEMPTS = 3
-FINAL_ACK_RETRIES = 4
+FINAL_ACK_RETRIES = 10
+LOOKAHEAD_MAX = 8
 # MISSION_ACK carries no transaction id: an error ACK may be a late answer to a duplicate
 # of an earlier packet. A rejection counts only if it comes at least half a round trip
 # after our latest send (a reply cannot be faster) and only when it repeats.
@@ -213,8 +215,9 @@ class MissionClient:
         self.link = link
         self.target = target
         self.conventions = conventions_for(target, conventions)
-        self.item_rtt = RttEstimator(ITEM_TIMEOUT_S, ITEM_TIMEOUT_S)
-        self.rtt = RttEstimator(DEFAULT_TIMEOUT_S, DEFAULT_TIMEOUT_S)
+        # one estimate of the link serves every exchange; the spec's values are where an
+        # unmeasured exchange starts and what no timeout exceeds
+        self.rtt = RttEstimator(ITEM_TIMEOUT_S, DEFAULT_TIMEOUT_S)
         self._lock = threading.Lock()
 
     # --- filtering ----------------------------------------------------------------------
@@ -260,6 +263,7 @@ class MissionClient:
                 final_ack_lost = not accepted
                 if verify:
                     t0 = time.monotonic()
+                    self._settle()
                     got, dl_retries = self._download_items(mission.mission_type, progress, cancel)
                     phases["verify"] = phases.get("verify", 0.0) + time.monotonic() - t0
                     retries_total += dl_retries
@@ -289,9 +293,21 @@ class MissionClient:
                 phases_s=phases,
             )
 
+    def _settle(self) -> None:
+        """Let the answers to our last re-sends drain before the next exchange: an ArduPilot
+        answers every item that arrives after it finished with MAV_MISSION_ERROR."""
+        srtt = self.rtt.srtt_s or ITEM_TIMEOUT_S
+        time.sleep(min(2 * srtt + 4 * self.rtt.rttvar_s, 0.5))
+
     def _rtt_ms(self) -> float | None:
-        est = self.item_rtt if self.item_rtt.srtt_s is not None else self.rtt
-        return None if est.srtt_s is None else est.srtt_s * 1000
+        return None if self.rtt.srtt_s is None else self.rtt.srtt_s * 1000
+
+    def _timeout(self, opening: bool) -> float:
+        """Unmeasured, every exchange starts at the item timeout (0.25 s) and backs off; an
+        opening exchange (COUNT, REQUEST_LIST, CLEAR_ALL) may grow to the spec's 1.5 s, so a
+        vehicle slow to prepare its storage is still waited for. Re-sending an opening
+        request early is harmless: it restarts a transfer that has not begun."""
+        return self.rtt.timeout_for(ITEM_TIMEOUT_S, DEFAULT_TIMEOUT_S if opening else ITEM_TIMEOUT_S)
 
     def _upload_once(self, items, mission_type, progress, cancel) -> tuple[bool, int, int | None]:
         """One MISSION_COUNT ... MISSION_ACK exchange. True if ACCEPTED arrived; False if every
@@ -311,8 +327,9 @@ class MissionClient:
                 if cancel is not None and cancel.is_set():
                     self._cancel_on_vehicle(mission_type)
                     raise TransferCancelled("upload cancelled by the operator; the vehicle keeps its mission")
-                est = self.rtt if highest < 0 else self.item_rtt
-                msg = sub.get(est.timeout_s)
+                est = self.rtt
+                timeout_s = self._timeout(opening=highest < 0)
+                msg = sub.get(timeout_s)
                 if msg is None:
                     if sent_through == n - 1 and step_retries >= FINAL_ACK_RETRIES:
                         return False, retries, None
@@ -323,16 +340,21 @@ class MissionClient:
                         where = "MISSION_COUNT" if highest < 0 else f"item {highest}"
                         raise TransferTimeout(
                             f"upload timed out: no reply to {where} after {MAX_RETRIES_PER_STEP} retries "
-                            f"(timeout {est.timeout_s * 1000:.0f} ms)"
+                            f"(timeout {timeout_s * 1000:.0f} ms)"
                         )
                     est.on_timeout()
-                    link.send(last_msg)
-                    if 0 <= highest < n - 1:
-                        # the request for the next item may be what was lost: send that item
-                        # too, in order after the one it follows (a vehicle that got item k
-                        # takes k+1 as the expected one; one that did not drops it)
-                        link.send(_item_message(link, tgt, highest + 1, items[highest + 1], mission_type))
-                        sent_through = max(sent_through, highest + 1)
+                    if highest < 0:
+                        link.send(last_msg)  # MISSION_COUNT again
+                    else:
+                        # go-back-N: the vehicle holds at least every item before ``highest`` and
+                        # at most everything sent; re-send that span plus the next item, in order.
+                        # It takes the one it expects and drops the rest, so each timeout makes
+                        # progress whichever way the loss went (and no duplicate starves a vehicle
+                        # whose re-request timer restarts on every item, as MAVSDK's does)
+                        stop = min(sent_through + 1, highest + LOOKAHEAD_MAX, n - 1)
+                        for k in range(highest, stop + 1):
+                            link.send(_item_message(link, tgt, k, items[k], mission_type))
+                        sent_through = max(sent_through, stop)
                     last_any_send_at = time.monotonic()
                     sends_of_last += 1
                     continue
@@ -366,9 +388,10 @@ class MissionClient:
                 now = time.monotonic()
                 if seq == highest + 1 and sends_of_last == 1:
                     # Karn's rule: time only exchanges whose request went out once
-                    (self.rtt if highest < 0 else self.item_rtt).sample(now - last_sent_at)
+                    self.rtt.sample(now - last_sent_at)
                 if seq > highest:
                     highest, step_retries = seq, 0
+                    est.backoff = 1.0  # progress shows the link works; losses are noise
                     if progress is not None:
                         progress("upload", seq, n)
                 if seq == last_seq and not _is_reply(est, last_any_send_at):
@@ -404,16 +427,17 @@ class MissionClient:
         return Mission(tuple(items), mission_type)
 
     def _exchange(
-        self, sub, request, accept: Callable, est: RttEstimator, what: str, mission_type: int, cancel
+        self, sub, request, accept: Callable, opening: bool, what: str, mission_type: int, cancel
     ) -> tuple[object, int]:
         """Send ``request`` until a message ``accept`` takes arrives; (message, retries)."""
+        est = self.rtt
         self.link.send(request)
         sent_at, sends, retries, _rejections = time.monotonic(), 1, 0, 0
         while True:
             if cancel is not None and cancel.is_set():
                 self._cancel_on_vehicle(mission_type)
                 raise TransferCancelled("download cancelled by the operator")
-            msg = sub.get(est.timeout_s)
+            msg = sub.get(self._timeout(opening))
             if msg is None:
                 retries += 1
                 if retries > MAX_RETRIES_PER_STEP:
@@ -446,7 +470,7 @@ class MissionClient:
                 sub,
                 req,
                 lambda m: m.get_type() == "MISSION_COUNT",
-                self.rtt,
+                True,
                 "MISSION_COUNT",
                 mission_type,
                 cancel,
@@ -459,7 +483,7 @@ class MissionClient:
                     sub,
                     req,
                     lambda m, s=seq: m.get_type() in ("MISSION_ITEM_INT", "MISSION_ITEM") and m.seq == s,
-                    self.item_rtt,
+                    False,
                     f"item {seq}",
                     mission_type,
                     cancel,
@@ -489,7 +513,7 @@ class MissionClient:
                 self.link.send(req)
                 retries = 0
                 while True:
-                    msg = sub.get(self.rtt.timeout_s)
+                    msg = sub.get(self._timeout(opening=True))
                     if msg is None:
                         retries += 1
                         if retries > MAX_RETRIES_PER_STEP:

@@ -111,6 +111,12 @@ class MemoryConnection(mavutil.mavfile):
         self._inbox.wait(timeout)
         return True
 
+    def set_faults(self, faults: FaultModel) -> None:
+        """Change what happens to the packets this end sends from now on (e.g. cut the link)."""
+        if self._peer is not None:
+            with self._peer.cond:
+                self._peer.faults = faults
+
     def close(self) -> None:
         self._closed = True
 

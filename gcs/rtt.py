@@ -38,6 +38,13 @@ class RttEstimator:
         base = self.initial_s if self.srtt_s is None else self.srtt_s + max(4 * self.rttvar_s, 0.01) + 0.005
         return min(max(base * self.backoff, self.floor_s), self.ceiling_s)
 
+    def timeout_for(self, initial_s: float, ceiling_s: float) -> float:
+        """The timeout for an exchange whose spec value is ``initial_s``: that value until the
+        link has been measured, then the estimate, never above ``ceiling_s``."""
+        if self.srtt_s is None:
+            return min(initial_s * self.backoff, ceiling_s)
+        return min(self.timeout_s, ceiling_s)
+
     def on_timeout(self) -> None:
         # mild: a telemetry radio loses packets to noise, not to congestion we cause
-        self.backoff = min(self.backoff * 1.25, 3.0)
+        self.backoff = min(self.backoff * 1.25, 2.0 if self.srtt_s is not None else 6.0)
