@@ -1,7 +1,8 @@
 """The ``vantage`` command line: one entry point, subcommands in ``gcs.cmd``.
 
 Every error a user can cause ends as one line on stderr and a non-zero exit code
-(2 bad input, 3 no solution, 1 other); never a traceback.
+(2 bad input, 3 no solution, 4 no vehicle, 5 timeout, 6 rejected by the vehicle,
+7 verification failed, 130 cancelled, 1 other); never a traceback.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from planning.errors import VantageError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from gcs.cmd import demo, map_info, plan_perch
+    from gcs.cmd import demo, map_info, mission, plan_perch
 
     parser = argparse.ArgumentParser(
         prog="vantage", description="Vantage ground station for urban surveillance UAVs"
@@ -23,6 +24,8 @@ def build_parser() -> argparse.ArgumentParser:
     map_info.add_parser(map_parser.add_subparsers(dest="map_command", required=True, metavar="ACTION"))
     plan_parser = sub.add_parser("plan", help="plan perch-and-stare or coverage missions")
     plan_perch.add_parser(plan_parser.add_subparsers(dest="plan_command", required=True, metavar="PLANNER"))
+    mission_parser = sub.add_parser("mission", help="upload, download, clear and show missions")
+    mission.add_parser(mission_parser.add_subparsers(dest="mission_command", required=True, metavar="ACTION"))
     demo.add_parser(sub)
     return parser
 
