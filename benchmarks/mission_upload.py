@@ -134,7 +134,8 @@ def main() -> None:
         tot = statistics.median([r[2] for r in ok]) if ok else float("nan")
         notes = "; ".join(r[3] for r in v_runs if r[3])
         print(
-            f"{loss_pct:6d} {'vantage':<8} {len(ok)}/{len(v_runs):>6} {up:18.1f} {up / floor:8.2f} {tot:11.1f}  {notes}",
+            f"{loss_pct:6d} {'vantage':<8} {len(ok)}/{len(v_runs):>6} {up:18.1f} {up / floor:8.2f} "
+            f"{tot:11.1f}  {notes}",
             flush=True,
         )
         if args.skip_mavsdk:
@@ -144,7 +145,8 @@ def main() -> None:
         up = statistics.median([r[1] for r in ok]) if ok else float("nan")
         notes = "; ".join(r[2] for r in s_runs if r[2])
         print(
-            f"{loss_pct:6d} {'mavsdk':<8} {len(ok)}/{len(s_runs):>6} {up:18.1f} {up / floor:8.2f} {'-':>11}  {notes}",
+            f"{loss_pct:6d} {'mavsdk':<8} {len(ok)}/{len(s_runs):>6} {up:18.1f} {up / floor:8.2f} "
+            f"{'-':>11}  {notes}",
             flush=True,
         )
 

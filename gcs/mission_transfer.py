@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import enum_description, enum_name, has_field, mavlink
+from gcs.mission_wire import item_from_message, item_message
 from gcs.rtt import RttEstimator
 from missions.items import Mission, MissionItem, deg_e7
 from planning.errors import VantageError
@@ -113,23 +114,7 @@ def conventions_for(vehicle: VehicleInfo, forced: str | None = None) -> str:
 
 
 def _item_message(link: Link, target: VehicleInfo, seq: int, item: MissionItem, mission_type: int):
-    return link.mav.mission_item_int_encode(
-        target.system_id,
-        target.component_id,
-        seq,
-        item.frame,
-        item.command,
-        0,
-        int(item.autocontinue),
-        item.param1,
-        item.param2,
-        item.param3,
-        item.param4,
-        item.x,
-        item.y,
-        item.z,
-        mission_type,
-    )
+    return item_message(link.mav, target.system_id, target.component_id, seq, item, mission_type)
 
 
 def _home_item(mission: Mission) -> MissionItem:
@@ -489,7 +474,7 @@ class MissionClient:
                     cancel,
                 )
                 retries += r
-                items.append(_item_from_message(msg))
+                items.append(item_from_message(msg))
                 if progress is not None:
                     progress("download", seq + 1, n)
             link.send(
@@ -530,29 +515,6 @@ class MissionClient:
                     )
             finally:
                 self.link.unsubscribe(sub)
-
-
-def _item_from_message(msg) -> MissionItem:
-    if msg.get_type() == "MISSION_ITEM":  # legacy float lat/lon
-        x, y = (
-            (deg_e7(msg.x), deg_e7(msg.y))
-            if msg.frame in _FRAME_NORMAL.values()
-            else (int(msg.x), int(msg.y))
-        )
-    else:
-        x, y = msg.x, msg.y
-    return MissionItem(
-        msg.command,
-        msg.frame,
-        msg.param1,
-        msg.param2,
-        msg.param3,
-        msg.param4,
-        x,
-        y,
-        msg.z,
-        bool(msg.autocontinue),
-    )
 
 
 def supports_opaque_id() -> bool:

@@ -23,7 +23,9 @@ def _connect(args) -> tuple[Link, MissionClient]:
     from gcs.signing import read_signing_key
 
     key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
-    link = Link.open(args.connect, signing_key=key)
+    link = Link.open(
+        args.connect, signing_key=key, system_id=args.source_system, component_id=args.source_component
+    )
     try:
         target = link.wait_vehicle(args.wait_s)
     except VantageError:
@@ -134,6 +136,8 @@ def _common(p, connect: bool = True) -> None:
             "--wait-s", type=float, default=10.0, help="how long to wait for the vehicle's heartbeat"
         )
         p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+        p.add_argument("--source-system", type=int, default=255, help="our MAVLink system id (default 255)")
+        p.add_argument("--source-component", type=int, default=190, help="our component id (default 190)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 

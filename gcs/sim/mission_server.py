@@ -2,10 +2,11 @@
 
 Used by the simulator and as the in-process peer of the fault-injection tests. It keeps
 the stored mission until an upload completes (a failed or cancelled upload leaves the
-old one), re-requests an item after its own timeout, ignores duplicates of
-items it holds, re-requests after a gap (ArduPilot also acknowledges that with
-MAV_MISSION_INVALID_SEQUENCE), and with ArduPilot
-conventions stores home at seq 0 and rounds altitudes to centimetres as ArduPilot does.
+old one), re-requests an item after its own timeout, ignores duplicates of items it
+holds and re-requests after a gap. With ArduPilot conventions it asks with the legacy
+MISSION_REQUEST, acknowledges gaps with MAV_MISSION_INVALID_SEQUENCE, answers items that
+arrive after a finished transfer with MAV_MISSION_ERROR, and stores altitudes rounded to
+centimetres (and NaN as 0), as ArduPilot does; item 0 of its flight plan is home.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import time
 from dataclasses import dataclass, field
 
 from gcs.mavlink import mavlink
+from gcs.mission_wire import item_from_message, item_message
 from missions.items import MissionItem
 
 REQUEST_TIMEOUT_S = 0.25
@@ -87,7 +89,11 @@ class MissionStore:
         if rx is None:
             return
         rx.last_request_s = time.monotonic()
-        self.conn.mav.mission_request_int_send(rx.gcs[0], rx.gcs[1], seq, rx.mission_type)
+        if self.conventions == "ardupilot":
+            # ArduPilot still asks with the legacy MISSION_REQUEST (and takes MISSION_ITEM_INT)
+            self.conn.mav.mission_request_send(rx.gcs[0], rx.gcs[1], seq, rx.mission_type)
+        else:
+            self.conn.mav.mission_request_int_send(rx.gcs[0], rx.gcs[1], seq, rx.mission_type)
 
     def _on_count(self, msg) -> None:
         mtype = getattr(msg, "mission_type", 0)
@@ -128,17 +134,19 @@ class MissionStore:
         self._ack(rx.gcs, mavlink.MAV_MISSION_ACCEPTED, mtype)
 
     def _stored(self, msg) -> MissionItem:
-        if msg.get_type() == "MISSION_ITEM":
-            x, y = round(msg.x * 1e7), round(msg.y * 1e7)
-        else:
-            x, y = msg.x, msg.y
-        z, params = msg.z, [msg.param1, msg.param2, msg.param3, msg.param4]
-        if self.conventions == "ardupilot":
-            # ArduPilot stores altitude in centimetres and cannot store NaN
-            z = round(z * 100) / 100
-            params = [0.0 if math.isnan(p) else p for p in params]
+        item = item_from_message(msg)
+        if self.conventions != "ardupilot":
+            return item
+        # ArduPilot stores altitude in centimetres and cannot store NaN
+        params = [0.0 if math.isnan(p) else p for p in item.params()]
         return MissionItem(
-            msg.command, msg.frame, *params, x=x, y=y, z=z, autocontinue=bool(msg.autocontinue)
+            item.command,
+            item.frame,
+            *params,
+            x=item.x,
+            y=item.y,
+            z=round(item.z * 100) / 100,
+            autocontinue=item.autocontinue,
         )
 
     def _store(self, mission_type: int, items: list[MissionItem]) -> None:
@@ -158,24 +166,7 @@ class MissionStore:
         if not 0 <= msg.seq < len(items):
             self._ack(gcs, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype)
             return
-        it = items[msg.seq]
-        self.conn.mav.mission_item_int_send(
-            gcs[0],
-            gcs[1],
-            msg.seq,
-            it.frame,
-            it.command,
-            0,
-            int(it.autocontinue),
-            it.param1,
-            it.param2,
-            it.param3,
-            it.param4,
-            it.x,
-            it.y,
-            it.z,
-            mtype,
-        )
+        self.conn.mav.send(item_message(self.conn.mav, gcs[0], gcs[1], msg.seq, items[msg.seq], mtype))
 
     def _on_clear(self, msg) -> None:
         mtype = getattr(msg, "mission_type", 0)

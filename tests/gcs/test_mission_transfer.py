@@ -57,6 +57,7 @@ def memory_vehicle(request):
 FAULTS = [
     (
         FaultModel(
+            corrupt=0.02,
             drop=loss,
             delay_s=0.005,
             jitter_s=0.004,

@@ -13,7 +13,8 @@ def test_local_geodetic_round_trip(lat0, lon0, x, y):
     frame = LocalFrame(lat0, lon0)
     geo = frame.to_geodetic(np.array([x, y, 12.5]))
     back = frame.to_local(geo[0], geo[1], geo[2])
-    assert np.allclose(back, [x, y, 12.5], atol=1e-6)
+    # PROJ's aeqd inverse snaps points within ~0.6 mm of the origin onto it (EPS10 rad)
+    assert np.allclose(back, [x, y, 12.5], atol=1e-3)
 
 
 @given(st.floats(-70, 70), st.floats(-179, 179), st.floats(0, 360), st.floats(1, 3000))
