@@ -1,0 +1,131 @@
+"""Point clouds in and out: PLY and PCD (ascii and binary, through Open3D), LAS/LAZ
+(laspy with lazrs), NPZ and XYZ text.
+
+Non-finite points are removed on reading and counted; an empty cloud, or one with no
+extent (all points on a line or a spot), is a clear error naming the file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from planning.errors import InputError
+
+MIN_POINTS = 3
+MIN_EXTENT_M = 0.05
+
+
+@dataclass(frozen=True)
+class PointCloud:
+    """``xyz`` (N, 3) float64 metres in the cloud's own frame, with optional per-point fields."""
+
+    xyz: np.ndarray
+    fields: dict[str, np.ndarray] = field(default_factory=dict)
+    source: str = ""
+    dropped_non_finite: int = 0
+
+    def __len__(self) -> int:
+        return len(self.xyz)
+
+    def subset(self, keep: np.ndarray) -> PointCloud:
+        return PointCloud(
+            self.xyz[keep], {k: v[keep] for k, v in self.fields.items()}, self.source, self.dropped_non_finite
+        )
+
+
+def _checked(xyz: np.ndarray, fields: dict[str, np.ndarray], source: str) -> PointCloud:
+    xyz = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+    finite = np.all(np.isfinite(xyz), axis=1)
+    dropped = int((~finite).sum())
+    xyz = xyz[finite]
+    fields = {k: np.asarray(v)[finite] for k, v in fields.items() if len(v) == len(finite)}
+    if len(xyz) < MIN_POINTS:
+        raise InputError(f"{source}: point cloud has {len(xyz)} finite points; at least {MIN_POINTS} needed")
+    extent = xyz.max(axis=0) - xyz.min(axis=0)
+    if np.sort(extent)[-2] < MIN_EXTENT_M:
+        raise InputError(f"{source}: point cloud is degenerate (extent {np.round(extent, 3).tolist()} m)")
+    return PointCloud(xyz, fields, source, dropped)
+
+
+def read_cloud(path: str | Path) -> PointCloud:
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: point cloud file not found")
+    suffix = path.suffix.lower()
+    try:
+        if suffix in (".ply", ".pcd"):
+            return _read_open3d(path)
+        if suffix in (".las", ".laz"):
+            return _read_las(path)
+        if suffix == ".npz":
+            with np.load(path) as data:
+                if "xyz" not in data:
+                    raise InputError(f"{path}: NPZ cloud needs an 'xyz' array of shape (N, 3)")
+                fields = {k: data[k] for k in data.files if k != "xyz"}
+                return _checked(data["xyz"], fields, str(path))
+        if suffix in (".xyz", ".txt", ".csv"):
+            delimiter = "," if suffix == ".csv" else None
+            data = np.loadtxt(path, delimiter=delimiter, ndmin=2, comments="#")
+            if data.shape[1] < 3:
+                raise InputError(f"{path}: XYZ text needs at least 3 columns, found {data.shape[1]}")
+            return _checked(data[:, :3], {}, str(path))
+    except (ValueError, OSError) as exc:
+        raise InputError(f"{path}: not a readable {suffix[1:].upper()} point cloud ({exc})") from None
+    raise InputError(f"{path}: unknown point cloud format; expected .ply, .pcd, .las, .laz, .npz or .xyz")
+
+
+def _read_open3d(path: Path) -> PointCloud:
+    import open3d as o3d
+
+    pcd = o3d.t.io.read_point_cloud(str(path))
+    if "positions" not in pcd.point:
+        raise InputError(f"{path}: no points in the file")
+    xyz = pcd.point["positions"].numpy()
+    fields = {k: pcd.point[k].numpy().reshape(len(xyz), -1).squeeze() for k in pcd.point if k != "positions"}
+    return _checked(xyz, fields, str(path))
+
+
+def _read_las(path: Path) -> PointCloud:
+    import laspy
+
+    try:
+        las = laspy.read(str(path))
+    except laspy.errors.LaspyException as exc:
+        raise InputError(f"{path}: not a readable LAS/LAZ file ({exc})") from None
+    xyz = np.column_stack([las.x, las.y, las.z]).astype(np.float64)
+    fields = {"classification": np.asarray(las.classification), "intensity": np.asarray(las.intensity)}
+    return _checked(xyz, fields, str(path))
+
+
+def write_cloud(path: str | Path, cloud: PointCloud, binary: bool = True) -> Path:
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix in (".ply", ".pcd"):
+        import open3d as o3d
+
+        pcd = o3d.t.geometry.PointCloud(o3d.core.Tensor(cloud.xyz.astype(np.float64)))
+        for k, v in cloud.fields.items():
+            pcd.point[k] = o3d.core.Tensor(np.asarray(v).reshape(len(cloud), -1).astype(np.float32))
+        if not o3d.t.io.write_point_cloud(str(path), pcd, write_ascii=not binary):
+            raise InputError(f"{path}: could not write the point cloud")
+    elif suffix in (".las", ".laz"):
+        import laspy
+
+        header = laspy.LasHeader(point_format=1, version="1.2")
+        header.offsets = cloud.xyz.min(axis=0)
+        header.scales = np.array([0.001, 0.001, 0.001])
+        las = laspy.LasData(header)
+        las.x, las.y, las.z = cloud.xyz.T
+        if "classification" in cloud.fields:
+            las.classification = cloud.fields["classification"].astype(np.uint8)
+        las.write(str(path))
+    elif suffix == ".npz":
+        np.savez_compressed(path, xyz=cloud.xyz, **cloud.fields)
+    elif suffix in (".xyz", ".txt"):
+        np.savetxt(path, cloud.xyz, fmt="%.4f")
+    else:
+        raise InputError(f"{path}: unknown point cloud format; expected .ply, .pcd, .las, .laz, .npz or .xyz")
+    return path

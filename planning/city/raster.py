@@ -1,0 +1,98 @@
+"""The offline map as images at a fixed resolution (thesis sec. 4.4-4.5): footprints filled,
+opened (sec. 4.5.5) and reduced to their one-pixel contours.
+
+``RasterFrame`` is the single pixel convention of Vantage (north up: column grows with
+x, row grows southward), shared by the map raster and the contour image of a scan, so
+a match in pixels converts to metres the same way on both sides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import shapely
+
+from planning.city.model import City
+
+
+@dataclass(frozen=True)
+class RasterFrame:
+    """Pixel (row, col) centre <-> metric (x, y): x = x_min + (col + 0.5) r, y = y_max - (row + 0.5) r."""
+
+    x_min_m: float
+    y_max_m: float
+    resolution_m: float
+    shape: tuple[int, int]  # rows, cols
+
+    @classmethod
+    def covering(
+        cls, bounds_m: tuple[float, float, float, float], resolution_m: float, margin_px: int = 2
+    ) -> RasterFrame:
+        xmin, ymin, xmax, ymax = bounds_m
+        cols = int(np.ceil((xmax - xmin) / resolution_m)) + 2 * margin_px
+        rows = int(np.ceil((ymax - ymin) / resolution_m)) + 2 * margin_px
+        return cls(
+            xmin - margin_px * resolution_m, ymax + margin_px * resolution_m, resolution_m, (rows, cols)
+        )
+
+    def to_pixel(self, xy_m: np.ndarray) -> np.ndarray:
+        """(N, 2) metres -> (N, 2) float (col, row) pixel coordinates (OpenCV's x, y)."""
+        xy = np.asarray(xy_m, float)
+        return np.column_stack(
+            [
+                (xy[:, 0] - self.x_min_m) / self.resolution_m - 0.5,
+                (self.y_max_m - xy[:, 1]) / self.resolution_m - 0.5,
+            ]
+        )
+
+    def to_metric(self, colrow: np.ndarray) -> np.ndarray:
+        cr = np.asarray(colrow, float)
+        return np.column_stack(
+            [
+                self.x_min_m + (cr[:, 0] + 0.5) * self.resolution_m,
+                self.y_max_m - (cr[:, 1] + 0.5) * self.resolution_m,
+            ]
+        )
+
+
+def _fixed(points: np.ndarray) -> np.ndarray:
+    """OpenCV draws with sub-pixel precision given fixed-point coordinates (4 fraction bits)."""
+    return np.round(points * 16).astype(np.int32)
+
+
+def footprint_image(city: City, frame: RasterFrame, opening_px: int = 1) -> np.ndarray:
+    """Filled footprints (uint8 0/1), morphologically opened by a (2k+1)^2 square."""
+    img = np.zeros(frame.shape, np.uint8)
+    window = shapely.box(
+        frame.x_min_m,
+        frame.y_max_m - frame.shape[0] * frame.resolution_m,
+        frame.x_min_m + frame.shape[1] * frame.resolution_m,
+        frame.y_max_m,
+    )
+    idx = city.tree.query(window, predicate="intersects")
+    exteriors, holes = [], []
+    for poly in city.footprints[idx]:
+        exteriors.append(_fixed(frame.to_pixel(np.asarray(poly.exterior.coords)[:, :2])))
+        holes.extend(_fixed(frame.to_pixel(np.asarray(r.coords)[:, :2])) for r in poly.interiors)
+    if exteriors:
+        cv2.fillPoly(img, exteriors, 1, lineType=cv2.LINE_8, shift=4)
+    if holes:
+        cv2.fillPoly(img, holes, 0, lineType=cv2.LINE_8, shift=4)
+    if opening_px > 0:
+        kernel = np.ones((2 * opening_px + 1, 2 * opening_px + 1), np.uint8)
+        img = cv2.morphologyEx(img, cv2.MORPH_OPEN, kernel)
+    return img
+
+
+def contour_image(filled: np.ndarray) -> np.ndarray:
+    """The one-pixel inner boundary of a filled binary image."""
+    eroded = cv2.erode(filled, np.ones((3, 3), np.uint8), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    return (filled & (1 - eroded)).astype(np.uint8)
+
+
+def map_contours(city: City, bounds_m, resolution_m: float = 0.1, opening_px: int = 1):
+    """(contour image, frame) of the map's footprints inside ``bounds_m``."""
+    frame = RasterFrame.covering(bounds_m, resolution_m)
+    return contour_image(footprint_image(city, frame, opening_px)), frame
