@@ -48,12 +48,28 @@ def alpha_boundary(xy: np.ndarray, alpha_m: float) -> np.ndarray:
     return np.stack([xy[boundary[:, 0]], xy[boundary[:, 1]]], axis=1)
 
 
-def roof_boundaries(xyz: np.ndarray, cluster: np.ndarray, p: ContourParams = ContourParams()) -> np.ndarray:
-    """Alpha-shape boundary edges of every roof cluster, (E, 2, 2) in the cloud's XY."""
+def roof_boundaries(
+    xyz: np.ndarray,
+    cluster: np.ndarray,
+    p: ContourParams = ContourParams(),
+    sensor_xyz: np.ndarray | None = None,
+    range_max_m: float | None = None,
+) -> np.ndarray:
+    """Alpha-shape boundary edges of every roof cluster, (E, 2, 2) in the cloud's XY.
+
+    Given where the scan was taken from and the LiDAR's range, edges at the edge of its
+    coverage are dropped: they outline what the LiDAR could reach, not a roof.
+    """
     out = []
     for k in np.unique(cluster[cluster >= 0]):
-        pts = thin_to_grid(xyz[cluster == k, :2], p.resolution_m)
-        out.append(alpha_boundary(pts, p.alpha_m))
+        roof = xyz[cluster == k]
+        edges = alpha_boundary(thin_to_grid(roof[:, :2], p.resolution_m), p.alpha_m)
+        if sensor_xyz is not None and range_max_m is not None and len(edges):
+            z = float(np.median(roof[:, 2]))
+            ends = np.concatenate([edges.reshape(-1, 2), np.full((2 * len(edges), 1), z)], axis=1)
+            reach = np.linalg.norm(ends - np.asarray(sensor_xyz, float), axis=1).reshape(-1, 2).max(axis=1)
+            edges = edges[reach < range_max_m - p.coverage_margin_m]
+        out.append(edges)
     return np.concatenate(out) if out else np.zeros((0, 2, 2))
 
 

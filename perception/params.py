@@ -26,3 +26,6 @@ class ContourParams:
 
     alpha_m: float = 2.0
     resolution_m: float = 0.1
+    # boundary edges near the LiDAR's maximum range are where its coverage ends, not roof
+    # outlines (the vehicle knows where it scanned from, in its own frame)
+    coverage_margin_m: float = 1.5
