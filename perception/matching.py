@@ -112,8 +112,8 @@ def match_fast(
         ):
             tmpl = _rotated(t_full, yaw)
             half = tmpl.shape[0] / 2 - 0.5
-            c0 = max(int(round(fcol - half)) - margin, 0)
-            r0 = max(int(round(frow - half)) - margin, 0)
+            c0 = max(int(np.rint(fcol - half)) - margin, 0)
+            r0 = max(int(np.rint(frow - half)) - margin, 0)
             sub = m_full[r0 : r0 + tmpl.shape[0] + 2 * margin, c0 : c0 + tmpl.shape[1] + 2 * margin]
             s = _scores(sub, tmpl)
             if s is None:
