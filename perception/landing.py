@@ -1,0 +1,124 @@
+"""Vetting a landing zone in the scan (thesis sec. 4.6): locate it, fit a plane, judge it.
+
+The zone's corners come from the map through the match (the inverse of eq. 4-8/4-9:
+p_cloud = R(yaw)^T (p_map - t)). A plane is fitted by SVD to the scan points inside the
+zone, refitted without the points that stand off it (roof furniture must not tilt the
+plane), and the zone is feasible when its inclination (from the z component of the
+normal, as eq. 4-10 has it) and roughness (RMS distance to the plane) are under their
+limits, no obstacle stands above it, and enough points cover it to say so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+
+@dataclass(frozen=True)
+class LandingParams:
+    inclination_max_deg: float = 20.0
+    roughness_max_mm: float = 20.0
+    obstacle_height_m: float = 0.15
+    min_points: int = 30
+
+
+@dataclass(frozen=True)
+class ZoneVerdict:
+    index: int
+    corners_cloud: np.ndarray  # (4, 2)
+    points: int
+    inclination_deg: float
+    roughness_mm: float
+    obstacle_points: int
+    feasible: bool
+    reason: str
+
+    def as_dict(self) -> dict:
+        return {
+            "index": self.index,
+            "corners_cloud": np.round(self.corners_cloud, 3).tolist(),
+            "points": self.points,
+            "inclination_deg": round(self.inclination_deg, 2),
+            "roughness_mm": round(self.roughness_mm, 1),
+            "obstacle_points": self.obstacle_points,
+            "feasible": self.feasible,
+            "reason": self.reason,
+        }
+
+
+def map_to_cloud(xy_map: np.ndarray, x_m: float, y_m: float, yaw_deg: float) -> np.ndarray:
+    """Invert p_map = R(yaw) p_cloud + t for (N, 2) map points."""
+    c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
+    d = np.asarray(xy_map, float) - [x_m, y_m]
+    return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+
+
+def fit_plane(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(centroid, unit normal with non-negative z) of the least-squares plane (SVD)."""
+    centroid = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - centroid, full_matrices=False)
+    normal = vt[-1]
+    return centroid, normal if normal[2] >= 0 else -normal
+
+
+def vet_zone(xyz: np.ndarray, corners_cloud: np.ndarray, p: LandingParams, index: int = 0) -> ZoneVerdict:
+    zone = shapely.Polygon(corners_cloud)
+    inside = shapely.contains_xy(zone, xyz[:, 0], xyz[:, 1])
+    pts = xyz[inside]
+    if len(pts) < p.min_points:
+        return ZoneVerdict(
+            index,
+            corners_cloud,
+            len(pts),
+            float("nan"),
+            float("nan"),
+            0,
+            False,
+            f"only {len(pts)} scan points in the zone (need {p.min_points})",
+        )
+    # robust: fit on the lower bulk (the roof), not on what stands on it
+    z_ref = np.percentile(pts[:, 2], 25)
+    base = pts[np.abs(pts[:, 2] - z_ref) < max(p.obstacle_height_m, 0.05) * 2]
+    centroid, normal = fit_plane(base if len(base) >= p.min_points else pts)
+    for _ in range(2):
+        dist = (pts - centroid) @ normal
+        inl = np.abs(dist) < p.obstacle_height_m
+        if inl.sum() < p.min_points:
+            break
+        centroid, normal = fit_plane(pts[inl])
+    dist = (pts - centroid) @ normal
+    inl = np.abs(dist) < p.obstacle_height_m
+    roughness_mm = float(np.sqrt(np.mean(dist[inl] ** 2)) * 1000) if inl.any() else float("inf")
+    inclination = float(np.degrees(np.arccos(np.clip(abs(normal[2]), 0, 1))))
+    obstacles = int((dist > p.obstacle_height_m).sum())
+    reasons = []
+    if inclination >= p.inclination_max_deg:
+        reasons.append(f"inclination {inclination:.1f} deg >= {p.inclination_max_deg:g}")
+    if roughness_mm >= p.roughness_max_mm:
+        reasons.append(f"roughness {roughness_mm:.0f} mm >= {p.roughness_max_mm:g}")
+    if obstacles:
+        reasons.append(f"{obstacles} points stand more than {p.obstacle_height_m:g} m above the plane")
+    return ZoneVerdict(
+        index,
+        corners_cloud,
+        len(pts),
+        inclination,
+        roughness_mm,
+        obstacles,
+        not reasons,
+        "; ".join(reasons) or "flat and smooth",
+    )
+
+
+def rank_zones(verdicts: list[ZoneVerdict]) -> list[ZoneVerdict]:
+    """Feasible first, then the smoothest and flattest."""
+    return sorted(
+        verdicts,
+        key=lambda v: (
+            not v.feasible,
+            np.nan_to_num(v.roughness_mm, nan=1e9),
+            np.nan_to_num(v.inclination_deg, nan=1e9),
+        ),
+    )
