@@ -1,0 +1,60 @@
+"""End to end on real airborne LiDAR (AHN3, Delft) against the BGT footprints of the block.
+
+A scan-sized patch around a building is turned and shifted by an unknown drift; the
+check must place it back in the map (within the issue's 1 m / 2 degree bound for an
+accepted match) and must refuse to land on the steep Dutch roof.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gcs.sim.lidar import Drift
+from perception.cloud import read_cloud
+from perception.landing import LandingParams, map_to_cloud, vet_zone
+from perception.params import FilterParams
+from perception.pipeline import LandingCheckParams, check_landing
+from planning.city import load_city
+from planning.geo import ProjectedToLocal
+from tests.conftest import DATA
+
+
+@pytest.fixture(scope="module")
+def delft():
+    city = load_city(DATA / "city3d" / "delft_bgt_buildings.geojson")
+    cloud = read_cloud(DATA / "lidar" / "delft_ahn3_cropped_2.laz")
+    xyz = ProjectedToLocal("EPSG:28992", frame=city.frame).to_local(*cloud.xyz.T)
+    return city, xyz
+
+
+def test_delft_patch_is_localized_and_the_pitched_roof_refused(delft):
+    city, xyz = delft
+    rng = np.random.default_rng(0)
+    inside = [
+        i
+        for i, b in enumerate(city.buildings)
+        if xyz[:, 0].min() + 25 < b.footprint.centroid.x < xyz[:, 0].max() - 25
+        and xyz[:, 1].min() + 25 < b.footprint.centroid.y < xyz[:, 1].max() - 25
+    ]
+    b = city.buildings[inside[rng.integers(len(inside))]]
+    centre = np.array([b.footprint.centroid.x, b.footprint.centroid.y])
+    patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
+    drift = Drift(rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(0, 360))
+    zone = centre + np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])
+    prior = centre + rng.uniform(-7, 7, 2)
+    params = LandingCheckParams(filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0))
+    report = check_landing(drift.to_vehicle(patch), city, [zone], prior, params=params)
+    assert report.match is not None and report.match.accepted, report.reason
+    m = report.match
+    c, s = np.cos(np.radians(m.yaw_deg)), np.sin(np.radians(m.yaw_deg))
+    hv = drift.to_vehicle(np.array([[*centre, 0.0]]))[0]
+    est = np.array([c * hv[0] - s * hv[1] + m.x_m, s * hv[0] + c * hv[1] + m.y_m])
+    assert np.hypot(*(est - centre)) < 1.0
+    assert abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180) < 2.0
+    assert not report.land and report.zones[0].inclination_deg > 20
+    # and with the true transform the verdict is the same: this roof is too steep
+    truth = vet_zone(
+        drift.to_vehicle(patch), map_to_cloud(zone, drift.x_m, drift.y_m, drift.yaw_deg), LandingParams()
+    )
+    assert not truth.feasible and truth.inclination_deg > 20
