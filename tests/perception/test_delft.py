@@ -41,7 +41,7 @@ def test_delft_patch_is_localized_and_the_pitched_roof_refused(delft):
     centre = np.array([b.footprint.centroid.x, b.footprint.centroid.y])
     patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
     drift = Drift(rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(0, 360))
-    zone = centre + np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])
+    zone = centre + 1.5 * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])  # 3 m x 3 m
     prior = centre + rng.uniform(-7, 7, 2)
     params = LandingCheckParams(filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0))
     report = check_landing(drift.to_vehicle(patch), city, [zone], prior, params=params)
