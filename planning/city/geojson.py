@@ -115,6 +115,7 @@ def load_geojson(
         )
         projected = ProjectedToLocal(crs, frame, centre)
         frame = projected.frame
+        report.source_crs = crs
 
         def to_local(xy: np.ndarray) -> np.ndarray:
             return projected.to_local(xy[:, 0], xy[:, 1])[:, :2]

@@ -98,6 +98,7 @@ class LoadReport:
     heights_default: int = 0
     repaired: int = 0
     dropped: dict[str, int] = field(default_factory=dict)
+    source_crs: str | None = None  # a projected CRS the source was in (None: WGS84)
 
     def drop(self, reason: str) -> None:
         self.dropped[reason] = self.dropped.get(reason, 0) + 1

@@ -58,3 +58,40 @@ def test_delft_patch_is_localized_and_the_pitched_roof_refused(delft):
         drift.to_vehicle(patch), map_to_cloud(zone, drift.x_m, drift.y_m, drift.yaw_deg), LandingParams()
     )
     assert not truth.feasible and truth.inclination_deg > 20
+
+
+def test_land_check_cli_on_a_delft_patch(delft, tmp_path, capsys):
+    import json
+
+    from gcs.cli import main
+    from perception.cloud import PointCloud, write_cloud
+
+    city, xyz = delft
+    centre = np.array([95.0, -10.0])
+    patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
+    cloud_path = write_cloud(tmp_path / "scan.ply", PointCloud(Drift(12, -8, 63).to_vehicle(patch)))
+    to_rd = ProjectedToLocal("EPSG:28992", frame=city.frame)
+    x, y, _ = to_rd.from_local(np.array([[*centre, 0.0]]))[0]
+    zone = f"{x - 1.5},{y - 1.5};{x + 1.5},{y - 1.5};{x + 1.5},{y + 1.5};{x - 1.5},{y + 1.5}"
+    png = tmp_path / "check.png"
+    code = main(
+        [
+            "land-check",
+            str(cloud_path),
+            "--map",
+            str(DATA / "city3d" / "delft_bgt_buildings.geojson"),
+            "--zone",
+            zone,
+            "--prior",
+            f"{x + 5},{y - 4}",
+            "--json",
+            "--png",
+            str(png),
+        ]
+    )
+    out = json.loads(capsys.readouterr().out)
+    assert code == 3 and out["land"] is False  # never "land" on this patch: canal, trees, steep roofs
+    assert {"match", "zones", "best_zone", "timing_s"} <= set(out)
+    assert {"x_m", "y_m", "yaw_deg", "r_pa", "r_fspd", "accepted"} <= set(out["match"])
+    assert {"corners_cloud", "inclination_deg", "roughness_mm", "feasible"} <= set(out["zones"][0])
+    assert png.stat().st_size > 20_000

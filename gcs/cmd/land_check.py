@@ -1,0 +1,89 @@
+"""``vantage land-check CLOUD --map FILE --zone ... --prior X,Y``: where is the zone in this
+scan, and may the vehicle land there (thesis ch. 4)?
+
+Zones and the prior are in the map's own projected CRS when it has one (e.g. EPSG:28992
+for the Delft data), otherwise in the map's local frame (metres east and north of the
+origin that ``vantage map info`` prints). The cloud is in the vehicle's own frame.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from gcs.cmd.args import floats, points
+from gcs.cmd.output import print_json
+from perception.cloud import read_cloud
+from perception.params import FilterParams
+from perception.pipeline import LandingCheckParams, check_landing
+from planning.city import load_city
+from planning.geo import ProjectedToLocal
+from planning.params import load_params
+
+
+def run(args: argparse.Namespace) -> int:
+    city = load_city(args.map, crs=args.map_crs)
+    cloud = read_cloud(args.cloud)
+    crs = city.report.source_crs
+    to_local = ProjectedToLocal(crs, frame=city.frame) if crs else None
+
+    def local(xy: np.ndarray) -> np.ndarray:
+        return to_local.to_local(xy[:, 0], xy[:, 1])[:, :2] if to_local else xy
+
+    zones = [local(np.asarray(points(z, 4, 2, "--zone"))) for z in args.zone]
+    prior = local(np.asarray([floats(args.prior, 2, "--prior")]))[0]
+    filters = load_params(FilterParams, args.params, table="filters")
+    params = LandingCheckParams(filters=filters, search_radius_m=args.search_radius_m)
+    sensor = np.asarray(floats(args.sensor, 3, "--sensor")) if args.sensor else None
+    city.tree  # noqa: B018 - indexes belong to loading
+    report = check_landing(cloud.xyz, city, zones, prior, sensor, params)
+    out = report.as_dict()
+    out["cloud"] = {"file": args.cloud, "points": len(cloud), "non_finite_dropped": cloud.dropped_non_finite}
+    if args.png:
+        from perception.picture import draw_landing_report
+
+        draw_landing_report(cloud.xyz, report, city, args.png)
+    if args.json:
+        print_json(out)
+    else:
+        m = report.match
+        print(f"{'LAND' if report.land else 'DO NOT LAND'}: {report.reason}")
+        if m is not None:
+            print(
+                f"  match  x {m.x_m:.2f} m, y {m.y_m:.2f} m, yaw {m.yaw_deg:.2f} deg; r_pa {m.r_pa:.0%}, "
+                f"r_fspd {m.r_fspd:.0%} -> {'accepted' if m.accepted else 'rejected'}"
+            )
+        for z in report.zones:
+            print(
+                f"  zone {z.index}: {z.points} points, inclination {z.inclination_deg:.1f} deg, "
+                f"roughness {z.roughness_mm:.0f} mm -> {'feasible' if z.feasible else 'not feasible'} "
+                f"({z.reason})"
+            )
+        print("  stages (ms): " + ", ".join(f"{k} {v * 1000:.1f}" for k, v in report.timing_s.items()))
+    return 0 if report.land else 3
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("land-check", help="localize the landing zone in a LiDAR scan and vet it")
+    p.add_argument("cloud", help=".ply, .pcd, .las, .laz, .npz or .xyz, in the vehicle's frame")
+    p.add_argument("--map", required=True)
+    p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one")
+    p.add_argument(
+        "--zone",
+        action="append",
+        required=True,
+        metavar="X,Y;X,Y;X,Y;X,Y",
+        help="a preselected landing zone (repeat for several), map coordinates",
+    )
+    p.add_argument(
+        "--prior", required=True, metavar="X,Y", help="roughly where the scan was taken, map coordinates"
+    )
+    p.add_argument(
+        "--sensor", metavar="X,Y,Z", help="where the LiDAR was, in the cloud's frame (drops coverage edges)"
+    )
+    p.add_argument("--search-radius-m", type=float, default=10.0)
+    p.add_argument("--params", help="TOML file with a [filters] table")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--png", help="write a picture of the check")
+    p.set_defaults(func=run)
