@@ -1,0 +1,138 @@
+"""The thesis's moment-based rotation-invariant template matching (sec. 4.5), the baseline.
+
+1. Trim the contour image by the minimum enclosing circle of its pixels (centre C,
+   radius r; the erratum's full extent C - r .. C + r) and find its principal orientation
+   from second-order central moments, theta = 1/2 atan2(2 mu11, mu20 - mu02) (eq. 4-5 as
+   corrected).
+2. At every window position of the map, trim the map by the same circle and find its
+   principal orientation. This is vectorized: the six circle-masked raw moments of every
+   window are correlations of the map with the kernels disk * u^a v^b (``cv2.filter2D``).
+3. Align the orientations, try the four ambiguous rotations (+0, 90, 180, 270 degrees),
+   and take the normalized cross-correlation (eq. 4-6) of the aligned template with the
+   trimmed window. Window orientations are binned to ``bin_deg`` so that the template is
+   rotated once per bin, not once per window; the correlation is OpenCV's masked
+   TM_CCOEFF_NORMED over the circle.
+4. The peak of the correlation matrix is the match; r_pa and r_fspd (eq. 4-7) come from
+   the matrix, with the second peak the highest local maximum away from the peak.
+
+Status: a baseline, not wired into the landing check. Measured on the synthetic block
+(template cut from the map, 48 m search area, 2 degree bins): 4-5 s per match and wrong
+in 2 of 3 cases (the 180-degree twin chosen), against ``match_fast``'s exact answers in
+0.1 s. Near-isotropic contour sets make the principal orientation ill-conditioned
+(mu20 ~ mu02), so the true window falls in the wrong orientation bin; whether that is
+the method or this implementation is the next thing to settle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from perception.matching import MatchResult
+from planning.city.raster import RasterFrame
+
+
+@dataclass(frozen=True)
+class ThesisMatchParams:
+    bin_deg: float = 1.0
+    r_pa_min: float = 0.70
+    r_fspd_min: float = 0.20
+    second_peak_exclusion_px: int = 20
+
+
+def _orientation(mu20, mu02, mu11):
+    return 0.5 * np.arctan2(2 * mu11, mu20 - mu02)
+
+
+def _trim(contour: np.ndarray):
+    ys, xs = np.nonzero(contour)
+    (cx, cy), r = cv2.minEnclosingCircle(np.column_stack([xs, ys]).astype(np.float32))
+    r = int(np.ceil(r))
+    side = 2 * r + 1
+    out = np.zeros((side, side), np.float32)
+    x0, y0 = round(cx) - r, round(cy) - r
+    src = contour[max(y0, 0) : y0 + side, max(x0, 0) : x0 + side].astype(np.float32)
+    out[max(-y0, 0) : max(-y0, 0) + src.shape[0], max(-x0, 0) : max(-x0, 0) + src.shape[1]] = src
+    disk = np.zeros((side, side), np.uint8)
+    cv2.circle(disk, (r, r), r, 1, -1)
+    return out * disk, disk, (float(x0 + r), float(y0 + r)), r
+
+
+def match_thesis(
+    contour: np.ndarray,
+    contour_frame: RasterFrame,
+    map_img: np.ndarray,
+    map_frame: RasterFrame,
+    params: ThesisMatchParams = ThesisMatchParams(),
+) -> MatchResult:
+    tmpl, disk, (tcx, tcy), r = _trim(contour)
+    m = cv2.moments(tmpl)
+    theta_t = _orientation(m["mu20"], m["mu02"], m["mu11"])
+    ref = map_img.astype(np.float32)
+    if ref.shape[0] <= 2 * r + 1 or ref.shape[1] <= 2 * r + 1:
+        return MatchResult(0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0)
+    # circle-masked moments of every window (centred at each pixel)
+    v, u = np.mgrid[-r : r + 1, -r : r + 1].astype(np.float32)
+    d = disk.astype(np.float32)
+
+    def corr(kernel):
+        return cv2.filter2D(ref, cv2.CV_32F, kernel, borderType=cv2.BORDER_CONSTANT)
+
+    m00 = corr(d)
+    m10, m01 = corr(d * u), corr(d * v)
+    m20, m02, m11 = corr(d * u * u), corr(d * v * v), corr(d * u * v)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xb, yb = m10 / m00, m01 / m00
+        mu20, mu02, mu11 = m20 / m00 - xb * xb, m02 / m00 - yb * yb, m11 / m00 - xb * yb
+    theta_w = np.nan_to_num(_orientation(mu20, mu02, mu11))
+    # valid window centres: the whole circle inside the map image
+    side = 2 * r + 1
+    rows, cols = ref.shape[0] - side + 1, ref.shape[1] - side + 1
+    theta_valid = theta_w[r : r + rows, r : r + cols]
+    bins = np.round(np.degrees(theta_valid) / params.bin_deg).astype(int)
+    gamma = np.full((rows, cols), -1.0, np.float32)
+    rot_of = np.zeros((rows, cols), np.float32)
+    for b in np.unique(bins):
+        where = bins == b
+        for k in range(4):
+            # image rotation by the angle that takes the template's axis onto the window's
+            angle = np.degrees(b * np.radians(params.bin_deg) - theta_t) + 90 * k
+            mrot = cv2.getRotationMatrix2D((r, r), -angle, 1.0)
+            t_rot = cv2.warpAffine(tmpl, mrot, (side, side), flags=cv2.INTER_LINEAR) * d
+            if float(t_rot.max()) <= 0:
+                continue
+            ncc = cv2.matchTemplate(ref, t_rot, cv2.TM_CCOEFF_NORMED, mask=disk.astype(np.float32))
+            ncc = np.nan_to_num(ncc, nan=-1.0, posinf=-1.0, neginf=-1.0)
+            better = where & (ncc > gamma)
+            gamma[better] = ncc[better]
+            rot_of[better] = angle
+    pi, pj = np.unravel_index(int(np.argmax(gamma)), gamma.shape)
+    peak = float(gamma[pi, pj])
+    # the image angle maps to a metric yaw of the opposite sense (image y points south)
+    yaw = float((-rot_of[pi, pj]) % 360)
+    centre_map = map_frame.to_metric(np.array([[pj + r, pi + r]], float))[0]
+    centre_cloud = contour_frame.to_metric(np.array([[tcx, tcy]]))[0]
+    c, s = np.cos(np.radians(yaw)), np.sin(np.radians(yaw))
+    x_m = centre_map[0] - (c * centre_cloud[0] - s * centre_cloud[1])
+    y_m = centre_map[1] - (s * centre_cloud[0] + c * centre_cloud[1])
+    mean = float(gamma[gamma > -1].mean()) if (gamma > -1).any() else 0.0
+    dil = cv2.dilate(gamma, np.ones((5, 5), np.uint8))
+    local_max = (gamma == dil) & (gamma > -1)
+    yy, xx = np.nonzero(local_max)
+    far = np.hypot(yy - pi, xx - pj) > params.second_peak_exclusion_px
+    second = float(gamma[yy[far], xx[far]].max()) if far.any() else 0.0
+    p_ = max(peak, 1e-9)
+    r_pa, r_fspd = (p_ - mean) / p_, (p_ - max(second, 0.0)) / p_
+    accepted = r_pa >= params.r_pa_min and r_fspd >= params.r_fspd_min and peak > 0
+    return MatchResult(
+        float(x_m),
+        float(y_m),
+        yaw,
+        float(r_pa),
+        float(r_fspd),
+        bool(accepted),
+        peak,
+        float(np.clip(r_fspd, 0, 1) * peak),
+    )
