@@ -447,6 +447,21 @@ class MissionClient:
                 return msg, retries
 
     def _download_items(self, mission_type, progress, cancel) -> tuple[list[MissionItem], int]:
+        """All items of ``mission_type``. A download that stalls (the vehicle dropped the
+        transfer, e.g. after missing our heartbeats) restarts from MISSION_REQUEST_LIST,
+        keeping the items already received, up to ``MAX_UPLOAD_ATTEMPTS`` times."""
+        got: dict[int, MissionItem] = {}
+        retries = 0
+        for attempt in range(1, MAX_UPLOAD_ATTEMPTS + 1):
+            try:
+                n, r = self._download_pass(mission_type, got, progress, cancel)
+                return [got[k] for k in range(n)], retries + r
+            except TransferTimeout:
+                if attempt == MAX_UPLOAD_ATTEMPTS:
+                    raise
+                retries += MAX_RETRIES_PER_STEP
+
+    def _download_pass(self, mission_type, got: dict[int, MissionItem], progress, cancel) -> tuple[int, int]:
         link, tgt = self.link, self.target
         sub = link.subscribe({"MISSION_COUNT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"})
         try:
@@ -461,8 +476,11 @@ class MissionClient:
                 cancel,
             )
             n = count.count
-            items: list[MissionItem] = []
+            for key in [k for k in got if k >= n]:
+                del got[key]
             for seq in range(n):
+                if seq in got:
+                    continue
                 req = link.mav.mission_request_int_encode(tgt.system_id, tgt.component_id, seq, mission_type)
                 msg, r = self._exchange(
                     sub,
@@ -474,7 +492,7 @@ class MissionClient:
                     cancel,
                 )
                 retries += r
-                items.append(item_from_message(msg))
+                got[seq] = item_from_message(msg)
                 if progress is not None:
                     progress("download", seq + 1, n)
             link.send(
@@ -482,7 +500,7 @@ class MissionClient:
                     tgt.system_id, tgt.component_id, mavlink.MAV_MISSION_ACCEPTED, mission_type
                 )
             )
-            return items, retries
+            return n, retries
         finally:
             link.unsubscribe(sub)
 

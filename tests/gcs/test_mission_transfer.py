@@ -213,3 +213,22 @@ def test_against_mavsdk_server_through_lossy_relay(mavsdk_vehicle):
         assert result.verified and result.retries > 0 and relay.stats["dropped"] > 0
         assert _wait(lambda: mavsdk_vehicle.incoming)
         assert len(mavsdk_vehicle.incoming[-1][1].mission_items) == 60
+
+
+@pytest.mark.parametrize("memory_vehicle", [(FaultModel(delay_s=0.002), "px4")], indirect=True)
+def test_download_resumes_after_the_vehicle_goes_silent(memory_vehicle, monkeypatch):
+    link, target, peer, gcs_conn = memory_vehicle
+    client = MissionClient(link, target)
+    mission = flight_plan(30)
+    client.upload(mission, verify=False)
+    monkeypatch.setattr("gcs.mission_transfer.MAX_RETRIES_PER_STEP", 5)
+    silenced = []
+
+    def silence_once(phase, done, total):
+        if done == 10 and not silenced:
+            silenced.append(True)
+            gcs_conn.set_faults(FaultModel(drop=1.0))
+            threading.Timer(0.4, gcs_conn.set_faults, args=(FaultModel(delay_s=0.002),)).start()
+
+    back = client.download(progress=silence_once)
+    assert silenced and same_items(list(back.items), list(mission.items), "px4") is None
