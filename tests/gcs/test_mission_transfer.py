@@ -217,7 +217,7 @@ def test_against_mavsdk_server_through_lossy_relay(mavsdk_vehicle):
 
 @pytest.mark.parametrize("memory_vehicle", [(FaultModel(delay_s=0.002), "px4")], indirect=True)
 def test_download_resumes_after_the_vehicle_goes_silent(memory_vehicle, monkeypatch):
-    link, target, peer, gcs_conn = memory_vehicle
+    link, target, _, gcs_conn = memory_vehicle
     client = MissionClient(link, target)
     mission = flight_plan(30)
     client.upload(mission, verify=False)
