@@ -27,7 +27,7 @@ import math
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import enum_description, enum_name, has_field, mavlink
@@ -140,18 +140,7 @@ def _shift_jumps(items: list[MissionItem], offset: int) -> list[MissionItem]:
     out = []
     for it in items:
         if it.command == mavlink.MAV_CMD_DO_JUMP:
-            it = MissionItem(
-                it.command,
-                it.frame,
-                it.param1 + offset,
-                it.param2,
-                it.param3,
-                it.param4,
-                it.x,
-                it.y,
-                it.z,
-                it.autocontinue,
-            )
+            it = replace(it, param1=it.param1 + offset)
         out.append(it)
     return out
 
