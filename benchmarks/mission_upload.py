@@ -41,7 +41,7 @@ def faults(loss: float, seed: int) -> FaultModel:
     return FaultModel(drop=loss, delay_s=DELAY_S, jitter_s=0.002, seed=seed)
 
 
-def run_vantage(m: Mission, loss: float, seed: int) -> tuple[bool, float, float, str]:
+def run_vantage(m: Mission, loss: float, seed: int, verify: bool = True) -> tuple[bool, float, float, str]:
     vehicle = MavsdkVehicle()
     try:
         with (
@@ -50,7 +50,7 @@ def run_vantage(m: Mission, loss: float, seed: int) -> tuple[bool, float, float,
         ):
             client = MissionClient(link, link.wait_vehicle(15.0))
             try:
-                r = client.upload(m)
+                r = client.upload(m, verify=verify)
             except Exception as exc:
                 return False, float("nan"), float("nan"), str(exc)[:60]
             ok = (
@@ -112,6 +112,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--losses", default="0,5,10,20,30")
     ap.add_argument("--skip-mavsdk", action="store_true")
+    ap.add_argument(
+        "--no-verify", action="store_true", help="Vantage trusts the final ACK (as MAVSDK's client)"
+    )
     args = ap.parse_args()
     m = mission(args.items)
     floor = args.items * 2 * DELAY_S
@@ -128,7 +131,7 @@ def main() -> None:
     )
     for loss_pct in [int(v) for v in args.losses.split(",")]:
         loss = loss_pct / 100
-        v_runs = [run_vantage(m, loss, seed) for seed in range(args.seeds)]
+        v_runs = [run_vantage(m, loss, seed, not args.no_verify) for seed in range(args.seeds)]
         ok = [r for r in v_runs if r[0]]
         up = statistics.median([r[1] for r in ok]) if ok else float("nan")
         tot = statistics.median([r[2] for r in ok]) if ok else float("nan")

@@ -436,12 +436,13 @@ class MissionClient:
                 return msg, retries
 
     def _download_items(self, mission_type, progress, cancel) -> tuple[list[MissionItem], int]:
-        """All items of ``mission_type``. A download that stalls (the vehicle dropped the
-        transfer, e.g. after missing our heartbeats) restarts from MISSION_REQUEST_LIST,
-        keeping the items already received, up to ``MAX_UPLOAD_ATTEMPTS`` times."""
-        got: dict[int, MissionItem] = {}
+        """All items of ``mission_type``. A download that stalls (the vehicle abandoned the
+        transfer: MAVSDK's server does after a few re-requests of one item) restarts from
+        MISSION_REQUEST_LIST and item 0, as the spec's in-order requests require, up to
+        ``MAX_UPLOAD_ATTEMPTS`` times."""
         retries = 0
         for attempt in range(1, MAX_UPLOAD_ATTEMPTS + 1):
+            got: dict[int, MissionItem] = {}
             try:
                 n, r = self._download_pass(mission_type, got, progress, cancel)
                 return [got[k] for k in range(n)], retries + r
@@ -465,11 +466,7 @@ class MissionClient:
                 cancel,
             )
             n = count.count
-            for key in [k for k in got if k >= n]:
-                del got[key]
             for seq in range(n):
-                if seq in got:
-                    continue
                 req = link.mav.mission_request_int_encode(tgt.system_id, tgt.component_id, seq, mission_type)
                 msg, r = self._exchange(
                     sub,
