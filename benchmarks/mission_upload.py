@@ -53,12 +53,15 @@ def run_vantage(m: Mission, loss: float, seed: int, verify: bool = True) -> tupl
                 r = client.upload(m, verify=verify)
             except Exception as exc:
                 return False, float("nan"), float("nan"), str(exc)[:60]
-            ok = (
-                r.verified
-                and len(vehicle.incoming) > 0
-                and len(vehicle.incoming[-1][1].mission_items) == len(m)
-            )
-            return ok, r.phases_s.get("upload", r.seconds), r.seconds, ""
+            # MAVSDK reports the incoming mission from its own thread: give it the same 2 s
+            # as the MAVSDK client's run below
+            deadline = time.monotonic() + 2
+            while not vehicle.incoming and time.monotonic() < deadline:
+                time.sleep(0.01)
+            got = len(vehicle.incoming[-1][1].mission_items) if vehicle.incoming else 0
+            if got != len(m):
+                return False, r.phases_s.get("upload", r.seconds), r.seconds, f"server holds {got} items"
+            return (r.verified or not verify), r.phases_s.get("upload", r.seconds), r.seconds, ""
     finally:
         vehicle.close()
 
