@@ -96,8 +96,7 @@ def run_trial(kind, rng, singapore, delft, matchers):
         t = time.perf_counter()
         m = fn(img, frame, map_img, map_frame)
         dt = time.perf_counter() - t
-        c, s = np.cos(np.radians(m.yaw_deg)), np.sin(np.radians(m.yaw_deg))
-        est = np.array([c * hv[0] - s * hv[1] + m.x_m, s * hv[0] + c * hv[1] + m.y_m])
+        est = m.to_map(hv[:2])[0]
         out[name] = (
             m.accepted,
             float(np.hypot(*(est - hover[:2]))),

@@ -31,8 +31,3 @@ def enum_description(enum: str, value: int) -> str:
         return f"unknown {enum} {value}"
     text = (entry.description or "").strip().rstrip(".")
     return f"{entry.name}: {text}" if text else entry.name
-
-
-def has_field(message_name: str, field: str) -> bool:
-    cls = mavlink.mavlink_map.get(getattr(mavlink, f"MAVLINK_MSG_ID_{message_name}", -1))
-    return cls is not None and field in cls.fieldnames

@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from gcs.link import Link, VehicleInfo
-from gcs.mavlink import enum_description, enum_name, has_field, mavlink
+from gcs.mavlink import enum_description, enum_name, mavlink
 from gcs.mission_wire import item_from_message, item_message
 from gcs.rtt import RttEstimator
 from missions.items import Mission, MissionItem, deg_e7
@@ -118,11 +118,7 @@ def _item_message(link: Link, target: VehicleInfo, seq: int, item: MissionItem, 
 
 
 def _home_item(mission: Mission) -> MissionItem:
-    if mission.home is not None:
-        lat, lon, alt = mission.home
-    else:
-        first = next((i for i in mission.items if i.has_position), None)
-        lat, lon, alt = (first.lat_deg, first.lon_deg, 0.0) if first else (0.0, 0.0, 0.0)
+    lat, lon, alt = mission.planned_home
     return MissionItem(
         mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_FRAME_GLOBAL, x=deg_e7(lat), y=deg_e7(lon), z=float(alt)
     )
@@ -174,14 +170,6 @@ def same_items(sent: list[MissionItem], got: list[MissionItem], conventions: str
     return None
 
 
-class _Clock:
-    def __init__(self) -> None:
-        self.start = time.monotonic()
-
-    def elapsed(self) -> float:
-        return time.monotonic() - self.start
-
-
 class MissionClient:
     """Mission protocol client for one vehicle on a ``Link``."""
 
@@ -223,7 +211,7 @@ class MissionClient:
     ) -> TransferResult:
         """Upload ``mission`` (replacing the vehicle's one of the same type); raises on failure."""
         with self._lock:
-            clock = _Clock()
+            started = time.monotonic()
             items = wire_items(mission, self.conventions)
             retries_total, attempts, final_ack_lost = 0, 0, False
             phases: dict[str, float] = {}
@@ -257,7 +245,7 @@ class MissionClient:
             return TransferResult(
                 True,
                 len(mission),
-                clock.elapsed(),
+                time.monotonic() - started,
                 retries_total,
                 verified=verified,
                 final_ack_lost=final_ack_lost,
@@ -493,7 +481,7 @@ class MissionClient:
     # --- clear --------------------------------------------------------------------------
     def clear(self, mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION) -> TransferResult:
         with self._lock:
-            clock = _Clock()
+            started = time.monotonic()
             sub = self.link.subscribe({"MISSION_ACK"})
             try:
                 req = self.link.mav.mission_clear_all_encode(
@@ -513,13 +501,9 @@ class MissionClient:
                     if not self._ours(msg, mission_type):
                         continue
                     if msg.type == mavlink.MAV_MISSION_ACCEPTED:
-                        return TransferResult(True, 0, clock.elapsed(), retries, verified=False)
+                        return TransferResult(True, 0, time.monotonic() - started, retries, verified=False)
                     raise TransferRejected(
                         f"vehicle refused to clear: {enum_name('MAV_MISSION_RESULT', msg.type)}"
                     )
             finally:
                 self.link.unsubscribe(sub)
-
-
-def supports_opaque_id() -> bool:
-    return has_field("MISSION_ACK", "opaque_id")

@@ -289,6 +289,14 @@ class Mission:
                 i += 1
 
     @property
+    def planned_home(self) -> tuple[float, float, float]:
+        """``home``, else the first positioned item at altitude 0, else (0, 0, 0)."""
+        if self.home is not None:
+            return self.home
+        first = next((i for i in self.items if i.has_position), None)
+        return (first.lat_deg, first.lon_deg, 0.0) if first else (0.0, 0.0, 0.0)
+
+    @property
     def type_name(self) -> str:
         return MISSION_TYPE_NAME[self.mission_type]
 

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from planning.geo import rotate_deg
+
 
 @dataclass(frozen=True)
 class LandingParams:
@@ -50,9 +52,7 @@ class ZoneVerdict:
 
 def map_to_cloud(xy_map: np.ndarray, x_m: float, y_m: float, yaw_deg: float) -> np.ndarray:
     """Invert p_map = R(yaw) p_cloud + t for (N, 2) map points."""
-    c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
-    d = np.asarray(xy_map, float) - [x_m, y_m]
-    return np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+    return rotate_deg(np.asarray(xy_map, float)[:, :2] - [x_m, y_m], -yaw_deg)
 
 
 def fit_plane(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -22,6 +22,7 @@ import cv2
 import numpy as np
 
 from planning.city.raster import RasterFrame
+from planning.geo import rotate_deg
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,16 @@ class MatchResult:
 
     def as_dict(self) -> dict:
         return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}
+
+    def to_map(self, xy_cloud: np.ndarray) -> np.ndarray:
+        """(N, 2) cloud points -> map: R(yaw) p + (x_m, y_m)."""
+        return rotate_deg(np.atleast_2d(xy_cloud)[:, :2], self.yaw_deg) + np.array([self.x_m, self.y_m])
+
+
+def translation_for(centre_map: np.ndarray, centre_cloud: np.ndarray, yaw_deg: float) -> tuple[float, float]:
+    """The (x_m, y_m) that, with ``yaw_deg``, carries ``centre_cloud`` onto ``centre_map``."""
+    t = np.asarray(centre_map, float) - rotate_deg(np.asarray(centre_cloud, float)[None, :2], yaw_deg)[0]
+    return float(t[0]), float(t[1])
 
 
 def _blurred(img: np.ndarray, sigma: float) -> np.ndarray:
@@ -127,9 +138,7 @@ def match_fast(
     centre_map = map_frame.to_metric(np.array([[mcol, mrow]]))[0]
     h, w = contour.shape
     centre_cloud = contour_frame.to_metric(np.array([[w / 2 - 0.5, h / 2 - 0.5]]))[0]
-    c, s_ = np.cos(np.radians(yaw)), np.sin(np.radians(yaw))
-    x_m = centre_map[0] - (c * centre_cloud[0] - s_ * centre_cloud[1])
-    y_m = centre_map[1] - (s_ * centre_cloud[0] + c * centre_cloud[1])
+    x_m, y_m = translation_for(centre_map, centre_cloud, yaw)
     # eq. 4-7, both terms on the coarse surfaces (scores of one scale are comparable):
     # the winner's coarse score against the mean of its surface and against the best
     # hypothesis that is a different place or a different heading

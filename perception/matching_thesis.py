@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from perception.matching import MatchResult
+from perception.matching import MatchResult, translation_for
 from planning.city.raster import RasterFrame
 
 
@@ -114,9 +114,7 @@ def match_thesis(
     yaw = float((-rot_of[pi, pj]) % 360)
     centre_map = map_frame.to_metric(np.array([[pj + r, pi + r]], float))[0]
     centre_cloud = contour_frame.to_metric(np.array([[tcx, tcy]]))[0]
-    c, s = np.cos(np.radians(yaw)), np.sin(np.radians(yaw))
-    x_m = centre_map[0] - (c * centre_cloud[0] - s * centre_cloud[1])
-    y_m = centre_map[1] - (s * centre_cloud[0] + c * centre_cloud[1])
+    x_m, y_m = translation_for(centre_map, centre_cloud, yaw)
     mean = float(gamma[gamma > -1].mean()) if (gamma > -1).any() else 0.0
     dil = cv2.dilate(gamma, np.ones((5, 5), np.uint8))
     local_max = (gamma == dil) & (gamma > -1)

@@ -95,3 +95,10 @@ class ProjectedToLocal:
         geo = self.frame.to_geodetic(xyz_m)
         x, y = self._to_wgs84.transform(geo[..., 1], geo[..., 0], direction="INVERSE")
         return np.stack([x, y, geo[..., 2]], axis=-1)
+
+
+def rotate_deg(xy, yaw_deg: float) -> np.ndarray:
+    """(N, 2) points turned counter-clockwise (east towards north) by ``yaw_deg``."""
+    xy = np.atleast_2d(np.asarray(xy, float))
+    c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
+    return np.column_stack([c * xy[:, 0] - s * xy[:, 1], s * xy[:, 0] + c * xy[:, 1]])

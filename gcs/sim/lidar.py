@@ -16,6 +16,7 @@ import numpy as np
 
 from planning.city.mesh import TriangleMesh, city_mesh
 from planning.city.model import City
+from planning.geo import rotate_deg
 
 
 @dataclass(frozen=True)
@@ -39,18 +40,13 @@ class Drift:
     yaw_deg: float = 0.0
 
     def to_map(self, xyz: np.ndarray) -> np.ndarray:
-        c, s = np.cos(np.radians(self.yaw_deg)), np.sin(np.radians(self.yaw_deg))
-        out = xyz.copy()
-        out[:, 0] = c * xyz[:, 0] - s * xyz[:, 1] + self.x_m
-        out[:, 1] = s * xyz[:, 0] + c * xyz[:, 1] + self.y_m
+        out = np.array(xyz, float)
+        out[:, :2] = rotate_deg(out[:, :2], self.yaw_deg) + np.array([self.x_m, self.y_m])
         return out
 
     def to_vehicle(self, xyz: np.ndarray) -> np.ndarray:
-        c, s = np.cos(np.radians(self.yaw_deg)), np.sin(np.radians(self.yaw_deg))
-        x, y = xyz[:, 0] - self.x_m, xyz[:, 1] - self.y_m
-        out = xyz.copy()
-        out[:, 0] = c * x + s * y
-        out[:, 1] = -s * x + c * y
+        out = np.array(xyz, float)
+        out[:, :2] = rotate_deg(out[:, :2] - [self.x_m, self.y_m], -self.yaw_deg)
         return out
 
 
@@ -193,12 +189,8 @@ def simulate_scan(
     # beam directions over one scan: lines at scan_lines_hz, tilt a sinusoid at tilt_hz
     # the scanner's lines are not phase-locked to the tilt motor: each cycle samples new tilts
     period = 1.0 / params.scan_lines_hz
-    t = (
-        np.arange(0, params.scan_s, period)
-        + rng.uniform(0, period, int(np.ceil(params.scan_s / period)))[
-            : len(np.arange(0, params.scan_s, period))
-        ]
-    )
+    t = np.arange(0, params.scan_s, period)
+    t = t + rng.uniform(0, period, len(t))
     tilt = np.radians(params.tilt_range_deg) * np.sin(2 * np.pi * params.tilt_hz * t)
     phi = np.radians(np.arange(-params.fan_deg / 2, params.fan_deg / 2 + 1e-9, params.angular_step_deg))
     th, ph = np.meshgrid(tilt, phi, indexing="ij")

@@ -44,12 +44,7 @@ class MissionStore:
         self.uploads_completed = 0
         self._rx: _Receiving | None = None
         self.on_mission_changed = None  # callback(mission_type)
-
-    # --- incoming -----------------------------------------------------------------------
-    def handle(self, msg) -> bool:
-        """Process a mission-protocol message; False if it was not one."""
-        kind = msg.get_type()
-        handler = {
+        self._handlers = {
             "MISSION_COUNT": self._on_count,
             "MISSION_ITEM_INT": self._on_item,
             "MISSION_ITEM": self._on_item,
@@ -58,7 +53,13 @@ class MissionStore:
             "MISSION_REQUEST": self._on_request,
             "MISSION_CLEAR_ALL": self._on_clear,
             "MISSION_ACK": self._on_ack,
-        }.get(kind)
+        }
+
+    # --- incoming -----------------------------------------------------------------------
+    def handle(self, msg) -> bool:
+        """Process a mission-protocol message; False if it was not one."""
+        kind = msg.get_type()
+        handler = self._handlers.get(kind)
         if handler is None:
             return False
         if getattr(msg, "target_system", self.conn.mav.srcSystem) not in (0, self.conn.mav.srcSystem):

@@ -51,9 +51,7 @@ def write_plan(
     path: Path, missions: dict[str, Mission], firmware: str = "px4", vehicle: str = "copter"
 ) -> None:
     mission = missions.get("mission") or Mission(())
-    home = mission.home or next(
-        ((i.lat_deg, i.lon_deg, 0.0) for i in mission.items if i.has_position), (0, 0, 0)
-    )
+    home = mission.planned_home
     doc = {
         "fileType": "Plan",
         "version": 1,

@@ -24,9 +24,7 @@ def _fmt(v: float) -> str:
 def write_waypoints(path: Path, mission: Mission) -> None:
     if mission.type_name != "mission":
         raise InputError(f"{path}: .waypoints holds flight plans only; save a {mission.type_name} as .plan")
-    home = mission.home or next(
-        ((i.lat_deg, i.lon_deg, 0.0) for i in mission.items if i.has_position), (0, 0, 0)
-    )
+    home = mission.planned_home
     lines = [
         HEADER,
         "\t".join(

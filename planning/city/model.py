@@ -64,9 +64,8 @@ class Terrain:
         h = self.heights_m
         fx = np.clip((np.asarray(x_m, float) - self.origin_m[0]) / self.cell_m, 0, h.shape[1] - 1)
         fy = np.clip((np.asarray(y_m, float) - self.origin_m[1]) / self.cell_m, 0, h.shape[0] - 1)
-        x0 = np.minimum(np.floor(fx).astype(int), h.shape[1] - 2) if h.shape[1] > 1 else 0 * fx
-        y0 = np.minimum(np.floor(fy).astype(int), h.shape[0] - 2) if h.shape[0] > 1 else 0 * fy
-        x0, y0 = np.asarray(x0, int), np.asarray(y0, int)
+        x0 = np.clip(np.floor(fx).astype(int), 0, max(h.shape[1] - 2, 0))
+        y0 = np.clip(np.floor(fy).astype(int), 0, max(h.shape[0] - 2, 0))
         x1 = np.minimum(x0 + 1, h.shape[1] - 1)
         y1 = np.minimum(y0 + 1, h.shape[0] - 1)
         tx, ty = fx - x0, fy - y0

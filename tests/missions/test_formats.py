@@ -205,3 +205,10 @@ def test_kml_and_geojson_export(tmp_path):
     doc = json.loads((tmp_path / "m.geojson").read_text())
     assert doc["features"][0]["geometry"]["type"] == "LineString"
     assert doc["features"][1]["geometry"]["coordinates"][:2] == [103.8515, 1.2841]
+
+
+def test_planned_home_falls_back_to_the_first_positioned_item():
+    m = Mission((return_to_launch(), waypoint(1.5, 103.5, 40.0)))
+    assert m.planned_home == (1.5, 103.5, 0.0)
+    assert sample_mission().planned_home == HOME
+    assert Mission(()).planned_home == (0.0, 0.0, 0.0)

@@ -47,9 +47,8 @@ def test_delft_patch_is_localized_and_the_pitched_roof_refused(delft):
     report = check_landing(drift.to_vehicle(patch), city, [zone], prior, params=params)
     assert report.match is not None and report.match.accepted, report.reason
     m = report.match
-    c, s = np.cos(np.radians(m.yaw_deg)), np.sin(np.radians(m.yaw_deg))
     hv = drift.to_vehicle(np.array([[*centre, 0.0]]))[0]
-    est = np.array([c * hv[0] - s * hv[1] + m.x_m, s * hv[0] + c * hv[1] + m.y_m])
+    est = m.to_map(hv[:2])[0]
     assert np.hypot(*(est - centre)) < 1.0
     assert abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180) < 2.0
     assert not report.land and report.zones[0].inclination_deg > 20

@@ -27,8 +27,7 @@ CITY = city_of(
 
 def _pose_error_at(hover, drift, m):
     hv = drift.to_vehicle(np.array([hover]))[0]
-    c, s = np.cos(np.radians(m.yaw_deg)), np.sin(np.radians(m.yaw_deg))
-    est = np.array([c * hv[0] - s * hv[1] + m.x_m, s * hv[0] + c * hv[1] + m.y_m])
+    est = m.to_map(hv[:2])[0]
     return float(np.hypot(*(est - np.asarray(hover[:2])))), abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)
 
 

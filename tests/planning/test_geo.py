@@ -45,3 +45,11 @@ def test_bad_frames_are_clear_errors():
         ProjectedToLocal("EPSG:999999", centre_xy=(0, 0))
     with pytest.raises(InputError, match="geographic"):
         ProjectedToLocal("EPSG:4326", centre_xy=(0, 0))
+
+
+def test_rotate_deg_turns_east_towards_north():
+    from planning.geo import rotate_deg
+
+    assert np.allclose(rotate_deg([[1.0, 0.0]], 90.0), [[0.0, 1.0]])
+    pts = np.random.default_rng(0).normal(size=(50, 2))
+    assert np.allclose(rotate_deg(rotate_deg(pts, 37.0), -37.0), pts)

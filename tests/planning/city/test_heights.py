@@ -36,3 +36,15 @@ def test_roof_slopes():
     assert roof_slope_deg("skillion", rect, 10, None) == pytest.approx(45.0)
     assert roof_slope_deg("hipped", rect, 0, 30.0) == 30.0
     assert math.isnan(roof_slope_deg("gabled", rect, 0, None))
+
+
+def test_terrain_bilinear_and_clamped():
+    import numpy as np
+
+    from planning.city.model import Terrain
+
+    t = Terrain(np.array([[0.0, 10.0], [20.0, 30.0]]), cell_m=5.0, origin_m=(100.0, 200.0))
+    assert t.height_at(100.0, 200.0) == 0.0
+    assert t.height_at(102.5, 202.5) == pytest.approx(15.0)  # the centre of the cell
+    assert t.height_at(110.0, 190.0) == pytest.approx(10.0)  # outside: the nearest edge
+    assert Terrain(np.array([[7.0]]), cell_m=1.0).height_at(3.0, -2.0) == 7.0
