@@ -4,8 +4,8 @@ The alpha shape keeps the Delaunay triangles of the XY-projected points whose
 circumradius is under alpha_h; its boundary is every edge that only one kept triangle
 has. Written here (on scipy's Delaunay) because no maintained library offers a
 vectorized 2D alpha-shape boundary; Open3D's alpha shapes are 3D surface meshes.
-Points are first thinned to one per raster cell: the boundary is drawn at that
-resolution anyway, and it keeps the triangulation cheap at a million points.
+Points are first thinned to one per ``thin_cell_m`` square (kept points keep their
+measured positions), which keeps the triangulation cheap at a million points.
 """
 
 from __future__ import annotations
@@ -14,19 +14,24 @@ import cv2
 import numpy as np
 from scipy.spatial import Delaunay, QhullError
 
+from perception.height_grid import HeightGrid
 from perception.params import ContourParams
+from perception.scan_geometry import ScanGeometry
 from planning.city.raster import RasterFrame
 
 
 def thin_to_grid(xy: np.ndarray, cell_m: float) -> np.ndarray:
     """One point (the first) per ``cell_m`` square."""
-    keys = np.floor(xy / cell_m).astype(np.int64)
-    _, first = np.unique(keys, axis=0, return_index=True)
+    cells = np.floor(xy / cell_m).astype(np.int64)
+    cells -= cells.min(axis=0)
+    key = cells[:, 0] * (cells[:, 1].max() + 1) + cells[:, 1]
+    _, first = np.unique(key, return_index=True)
     return xy[np.sort(first)]
 
 
 def alpha_boundary(xy: np.ndarray, alpha_m: float) -> np.ndarray:
-    """Boundary edges (E, 2, 2) of the alpha shape of 2D points."""
+    """Boundary edges (E, 2, 2) of the alpha shape of 2D points, each directed with the
+    shape on its left (outer outlines run counter-clockwise, holes clockwise)."""
     if len(xy) < 3:
         return np.zeros((0, 2, 2))
     try:
@@ -36,40 +41,85 @@ def alpha_boundary(xy: np.ndarray, alpha_m: float) -> np.ndarray:
     s = tri.simplices
     a, b, c = xy[s[:, 0]], xy[s[:, 1]], xy[s[:, 2]]
     la, lb, lc = np.linalg.norm(b - c, axis=1), np.linalg.norm(a - c, axis=1), np.linalg.norm(a - b, axis=1)
-    cross = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    cross = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
-        circumradius = la * lb * lc / (2 * cross)
-    kept = s[circumradius < alpha_m]
+        circumradius = la * lb * lc / (2 * np.abs(cross))
+    keep = circumradius < alpha_m
+    kept = s[keep]
     if not len(kept):
         return np.zeros((0, 2, 2))
-    edges = np.sort(np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]]), axis=1)
-    uniq, counts = np.unique(edges, axis=0, return_counts=True)
-    boundary = uniq[counts == 1]
+    ccw = cross[keep] > 0
+    kept = np.where(ccw[:, None], kept, kept[:, [0, 2, 1]])  # every kept triangle counter-clockwise
+    directed = np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]])
+    lo, hi = directed.min(axis=1), directed.max(axis=1)
+    _, first, counts = np.unique(lo * len(xy) + hi, return_index=True, return_counts=True)
+    boundary = directed[first[counts == 1]]  # a CCW triangle has its inside on each edge's left
     return np.stack([xy[boundary[:, 0]], xy[boundary[:, 1]]], axis=1)
+
+
+def real_edges(
+    edges: np.ndarray,
+    roof_z_m: float,
+    grid: HeightGrid | None,
+    ground_z_m: float,
+    geometry: ScanGeometry | None,
+    p: ContourParams,
+) -> np.ndarray:
+    """True for edges where the roof really ends, not the scan.
+
+    Beyond a real edge the LiDAR saw the surface drop or rise by ``edge_step_m`` (seen
+    from the sensor, a roof hides the ground behind it for d * roof height / sensor height
+    over the roof, so the probe reaches past that shadow). Where the scan's field of
+    regard is known, an edge whose outside the beams swept but found nothing is real too
+    (the drop went out of range), and an edge whose outside no beam reached is not.
+    Without a field of regard, an edge near the maximum range is not.
+    """
+    mid = edges.mean(axis=1)
+    d = edges[:, 1] - edges[:, 0]
+    normal = np.column_stack([d[:, 1], -d[:, 0]]) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)[:, None]
+    if grid is None:
+        return np.ones(len(edges), bool)
+    reach = np.full(len(edges), p.probe_m)
+    if geometry is not None:
+        above = max(float(geometry.sensor_xyz[2]) - roof_z_m, 1.0)
+        shadow = np.hypot(*(mid - geometry.xy).T) * max(roof_z_m - ground_z_m, 0.0) / above
+        reach = reach + np.minimum(shadow, p.shadow_max_m)
+    steps = np.arange(p.probe_step_m, p.probe_m + p.shadow_max_m + 1e-9, p.probe_step_m)
+    probes = mid[:, None, :] + normal[:, None, :] * steps[None, :, None]
+    z_lo, z_hi = grid.at(probes)
+    within = steps[None, :] <= reach[:, None]
+    stepped = (((z_lo < roof_z_m - p.edge_step_m) | (z_hi > roof_z_m + p.edge_step_m)) & within).any(axis=1)
+    if geometry is None:
+        return stepped
+    outside = np.column_stack([mid + normal * p.probe_step_m, np.full(len(mid), roof_z_m)])
+    swept = geometry.covers(outside, p.coverage_margin_m)
+    if geometry.yaw_deg is None:
+        return stepped & swept
+    nothing = ~(np.isfinite(z_lo) & within).any(axis=1)
+    return swept & (stepped | nothing)
 
 
 def roof_boundaries(
     xyz: np.ndarray,
     cluster: np.ndarray,
     p: ContourParams = ContourParams(),
-    sensor_xyz: np.ndarray | None = None,
-    range_max_m: float | None = None,
+    geometry: ScanGeometry | None = None,
+    scan_xyz: np.ndarray | None = None,
+    grid: HeightGrid | None = None,
 ) -> np.ndarray:
-    """Alpha-shape boundary edges of every roof cluster, (E, 2, 2) in the cloud's XY.
-
-    Given where the scan was taken from and the LiDAR's range, edges at the edge of its
-    coverage are dropped: they outline what the LiDAR could reach, not a roof.
+    """Alpha-shape boundary edges of every roof cluster, (E, 2, 2) in the cloud's XY, each
+    directed with its roof on the left. Given the whole scan (and, better, how it was
+    taken), edges where the scan rather than the roof ends are dropped (``real_edges``).
     """
+    if grid is None and scan_xyz is not None and len(scan_xyz):
+        grid = HeightGrid(scan_xyz, p.probe_cell_m)
+    ground_z = grid.ground_z_m if grid is not None else 0.0
     out = []
     for k in np.unique(cluster[cluster >= 0]):
         roof = xyz[cluster == k]
-        edges = alpha_boundary(thin_to_grid(roof[:, :2], p.resolution_m), p.alpha_m)
-        if sensor_xyz is not None and range_max_m is not None and len(edges):
-            z = float(np.median(roof[:, 2]))
-            ends = np.concatenate([edges.reshape(-1, 2), np.full((2 * len(edges), 1), z)], axis=1)
-            reach = np.linalg.norm(ends - np.asarray(sensor_xyz, float), axis=1).reshape(-1, 2).max(axis=1)
-            edges = edges[reach < range_max_m - p.coverage_margin_m]
-        out.append(edges)
+        edges = alpha_boundary(thin_to_grid(roof[:, :2], p.thin_cell_m), p.alpha_m)
+        if len(edges):
+            out.append(edges[real_edges(edges, float(np.median(roof[:, 2])), grid, ground_z, geometry, p)])
     return np.concatenate(out) if out else np.zeros((0, 2, 2))
 
 

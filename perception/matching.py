@@ -1,172 +1,382 @@
-"""Localizing the scan in the offline map: contour image -> (x, y, yaw) (thesis sec. 4.5).
+"""Localizing the scan in the offline map (thesis sec. 4.5): Vantage's matcher.
 
-``match_fast`` is Vantage's matcher: a rotation sweep of OpenCV's normalized
-cross-correlation (``cv2.matchTemplate``, FFT-based) between the blurred roof-contour
-image of the scan and the blurred contour map, coarse to fine. The coarse pass runs at
-``coarse_factor`` times the resolution over every ``coarse_step_deg``; the best few
-hypotheses are refined at full resolution within ±``coarse_step_deg``. Blurring turns a
-one-pixel contour into a ridge, so the score degrades gracefully with noise, scale
-error and partial scans instead of collapsing.
+Both outlines are oriented samples (``perception.edges``): points on roof edges with the
+roof's outward normal. Knowing which side of an edge the roof is on is what the thesis's
+moment-based matcher lacks; it removes the 180-degree twin and most false matches.
 
-Acceptance follows eq. 4-7: r_pa (peak against the mean of the score surface) and
-r_fspd (peak against the best *distinct* hypothesis: more than ``distinct_m`` away or
-``distinct_deg`` turned) must both reach the thesis's thresholds (70 % and 20 %).
-The transform maps a cloud point p to the map as R(yaw) p + (x_m, y_m).
+1. Heading candidates: the circular cross-correlation of the two outlines' normal-angle
+   histograms (length-weighted, 1 degree bins) peaks at the headings that align the
+   scan's walls with the map's. The best ``yaw_candidates`` peaks, each tried at
+   ``yaw_local_deg`` around it, replace a sweep over all 360 degrees.
+2. Position per heading: the scan's outline, rotated, is correlated with the map's over
+   the search window as one complex image, e^{i phi} weighted by length
+   (``cv2.matchTemplate``, FFT-based, on the real and imaginary parts). The score is the
+   mean of cos(phi_scan - phi_map) over the scan's outline, blurred over ``blur_sigma_m``:
+   1 when every scan edge lies on a map edge facing the same way, negative when they
+   face away. Positions are confined to ``search_radius_m`` around the prior.
+3. The best distinct hypotheses are refined by point-to-line ICP against the map's
+   samples (scipy's k-d tree), solving for rotation, translation and, if asked, scale
+   (regularized towards 1), with correspondences gated by distance and normal agreement.
+4. Acceptance needs all of: eq. 4-7's r_pa >= 70 % on the winning correlation surface
+   and r_fspd >= 20 % between the winner and the best *distinct* refined hypothesis
+   (more than ``distinct_m`` or ``distinct_deg`` away), at least ``inlier_min`` of the
+   scan's outline on the map's outline after refinement, and a fit that constrains every
+   direction: the smallest eigenvalue of the normalized information matrix of
+   (x, y, yaw) must reach ``constraint_min``, so a scan of one straight wall, which could
+   slide along it, is refused.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
+from scipy.spatial import cKDTree
 
+from perception.edges import OrientedEdges
+from perception.height_grid import HeightGrid
+from perception.match_result import MatchResult, rejected
 from planning.city.raster import RasterFrame
-from planning.geo import rotate_deg
 
 
 @dataclass(frozen=True)
 class MatchParams:
-    blur_sigma_px: float = 2.0
-    coarse_factor: int = 4
-    coarse_step_deg: float = 3.0
-    fine_step_deg: float = 0.5
-    refine_top: int = 3
+    coarse_resolution_m: float = 0.4
+    blur_sigma_m: float = 0.6
+    yaw_candidates: int = 8
+    yaw_nms_deg: float = 8.0
+    yaw_local_deg: tuple[float, ...] = (-2.0, 0.0, 2.0)
+    peaks_per_yaw: int = 3
+    hypotheses: int = 6
     distinct_m: float = 2.0
     distinct_deg: float = 10.0
+    icp_gates_m: tuple[float, ...] = (2.0, 1.2, 0.8, 0.5, 0.35, 0.3, 0.3, 0.3)
+    fine_refine_top: int = 3  # hypotheses refined again on the full outline
+    icp_sparse_every: int = 3  # hypotheses are first refined on every third outline sample
+    normal_agree_deg: float = 40.0
+    inlier_m: float = 0.3
+    estimate_scale: bool = True
+    scale_prior_sigma: float = 0.05
+    scale_starts: tuple[float, ...] = (0.93, 1.0, 1.07)
+    scale_max_error: float = 0.11  # the +-10 % a visual-odometry frame is specified to stay within
+    lever_m: float = 10.0
+    window_slack_m: float = 3.0  # how far refinement may carry the pose past the search radius
+    height_probe_m: float = 0.6  # either side of a map edge, where the scan's heights are read
+    height_step_m: float = 1.0
+    contradiction_max: float = 0.35
     r_pa_min: float = 0.70
     r_fspd_min: float = 0.20
+    inlier_min: float = 0.30
+    constraint_min: float = 0.06
+    scale_constraint_min: float = 0.06  # below it the outline cannot fix scale: fit rigidly
+
+
+def _rot(yaw_deg: float) -> np.ndarray:
+    c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
+    return np.array([[c, -s], [s, c]])
+
+
+def _angle_histogram(edges: OrientedEdges, sigma_bins: float = 1.5) -> np.ndarray:
+    deg = np.degrees(edges.angle_rad()) % 360
+    h = np.bincount(np.floor(deg).astype(int) % 360, edges.length_m, 360)
+    k = np.arange(-6, 7)
+    g = np.exp(-0.5 * (k / sigma_bins) ** 2)
+    return np.convolve(np.concatenate([h[-6:], h, h[:6]]), g / g.sum(), mode="valid")
+
+
+def yaw_candidates(scan: OrientedEdges, ref: OrientedEdges, p: MatchParams) -> list[float]:
+    """Headings that best align the scan's wall directions with the map's, best first."""
+    hs, hm = _angle_histogram(scan), _angle_histogram(ref)
+    corr = np.real(np.fft.ifft(np.conj(np.fft.fft(hs)) * np.fft.fft(hm)))  # corr[k]: scan turned by k
+    order = np.argsort(-corr)
+    out: list[float] = []
+    for k in order:
+        if all(abs((k - c + 180) % 360 - 180) > p.yaw_nms_deg for c in out):
+            out.append(float(k))
+        if len(out) == p.yaw_candidates:
+            break
+    return out
+
+
+def _complex_image(edges: OrientedEdges, frame: RasterFrame) -> np.ndarray:
+    """(rows, cols, 2) float32: length-weighted (cos, sin) of the normals, per pixel."""
+    cr = np.rint(frame.to_pixel(edges.xy_m)).astype(int)
+    rows, cols = frame.shape
+    ok = (cr[:, 0] >= 0) & (cr[:, 0] < cols) & (cr[:, 1] >= 0) & (cr[:, 1] < rows)
+    flat = cr[ok, 1] * cols + cr[ok, 0]
+    w = edges.length_m[ok]
+    re = np.bincount(flat, w * edges.normal[ok, 0], rows * cols)
+    im = np.bincount(flat, w * edges.normal[ok, 1], rows * cols)
+    return np.stack([re, im], axis=1).reshape(rows, cols, 2).astype(np.float32)
 
 
 @dataclass(frozen=True)
-class MatchResult:
-    x_m: float
-    y_m: float
+class _Hypothesis:
+    score: float
     yaw_deg: float
-    r_pa: float
-    r_fspd: float
-    accepted: bool
-    peak: float
-    confidence: float
-
-    def as_dict(self) -> dict:
-        return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}
-
-    def to_map(self, xy_cloud: np.ndarray) -> np.ndarray:
-        """(N, 2) cloud points -> map: R(yaw) p + (x_m, y_m)."""
-        return rotate_deg(np.atleast_2d(xy_cloud)[:, :2], self.yaw_deg) + np.array([self.x_m, self.y_m])
+    centre_m: np.ndarray  # where the scan's reference point lands in the map
 
 
-def translation_for(centre_map: np.ndarray, centre_cloud: np.ndarray, yaw_deg: float) -> tuple[float, float]:
-    """The (x_m, y_m) that, with ``yaw_deg``, carries ``centre_cloud`` onto ``centre_map``."""
-    t = np.asarray(centre_map, float) - rotate_deg(np.asarray(centre_cloud, float)[None, :2], yaw_deg)[0]
-    return float(t[0]), float(t[1])
+def _surface_peaks(surface, valid, count, t0, res):
+    """Up to ``count`` local maxima (score, translation) of a correlation surface."""
+    s = np.where(valid, surface, -np.inf).astype(np.float32)
+    dil = cv2.dilate(s, np.ones((5, 5), np.uint8))
+    rows, cols = np.nonzero((s == dil) & valid)
+    order = np.argsort(-s[rows, cols])[:count]
+    return [(float(s[rows[i], cols[i]]), t0 + np.array([cols[i] * res, -rows[i] * res])) for i in order]
 
 
-def _blurred(img: np.ndarray, sigma: float) -> np.ndarray:
-    f = img.astype(np.float32)
-    return cv2.GaussianBlur(f, (0, 0), sigma) if sigma > 0 else f
+class _Refiner:
+    """Point-to-line ICP of the scan's samples onto the map's, similarity or rigid."""
+
+    def __init__(self, scan: OrientedEdges, ref: OrientedEdges, p0: np.ndarray, p: MatchParams):
+        self.scan, self.ref, self.p0, self.p = scan, ref, p0, p
+        self.tree = cKDTree(ref.xy_m)
+        self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
+        self.local = scan.xy_m - p0
+        self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
+
+    def _pairs(self, yaw, scale, centre, gate):
+        q = scale * self.local @ _rot(yaw).T + centre
+        nq = self.scan.normal @ _rot(yaw).T
+        d, j = self.tree.query(q, distance_upper_bound=gate)
+        ok = np.isfinite(d)
+        jj = np.where(ok, j, 0)
+        ok &= np.einsum("ij,ij->i", nq, self.ref.normal[jj]) > self.cos_agree
+        return q, ok, jj
+
+    def refine(self, yaw, centre, scale=1.0, gates=()):
+        p = self.p
+        a, b = scale * np.cos(np.radians(yaw)), scale * np.sin(np.radians(yaw))
+        cx, cy = centre
+        for gate in gates:
+            yaw, scale = np.degrees(np.arctan2(b, a)), float(np.hypot(a, b))
+            _, ok, j = self._pairs(yaw, scale, np.array([cx, cy]), gate)
+            if ok.sum() < 10:
+                break
+            n, m, loc = self.ref.normal[j[ok]], self.ref.xy_m[j[ok]], self.local[ok]
+            w = self.scan.length_m[ok]
+            rows = np.column_stack(
+                [
+                    n[:, 0] * loc[:, 0] + n[:, 1] * loc[:, 1],
+                    -n[:, 0] * loc[:, 1] + n[:, 1] * loc[:, 0],
+                    n[:, 0],
+                    n[:, 1],
+                ]
+            )
+            rhs = np.einsum("ij,ij->i", n, m)
+            sw = np.sqrt(w)
+            lhs, target = rows * sw[:, None], rhs * sw
+            # priors: stay near the current pose when a direction is unconstrained; scale near 1
+            damp = 1e-3 * w.sum()
+            reg = [np.sqrt(damp) * np.eye(4)]
+            reg_t = [np.sqrt(damp) * np.array([a, b, cx, cy])]
+            if not p.estimate_scale:
+                # rigid: (a, b) = (cos, sin)(theta0 + d), linearized in d
+                lhs = np.column_stack([lhs[:, 1] * a - lhs[:, 0] * b, lhs[:, 2], lhs[:, 3]])
+                target = target - (rows[:, 0] * a + rows[:, 1] * b) * sw
+                damp_t = np.sqrt(damp) * np.array([0.0, cx, cy])
+                sol, *_ = np.linalg.lstsq(
+                    np.vstack([lhs, np.sqrt(damp) * np.eye(3)]), np.concatenate([target, damp_t]), rcond=None
+                )
+                theta = np.arctan2(b, a) + sol[0]
+                a, b, cx, cy = np.cos(theta), np.sin(theta), sol[1], sol[2]
+                continue
+            # pull (a, b) towards the unit circle at the current heading
+            u = np.array([a, b]) / max(np.hypot(a, b), 1e-9)
+            wt = np.sqrt(w.sum()) * 0.1 / p.scale_prior_sigma  # as if 0.1 m residuals
+            reg.append(wt * np.array([[u[0], u[1], 0, 0]]))
+            reg_t.append(wt * np.array([1.0]))
+            sol, *_ = np.linalg.lstsq(np.vstack([lhs, *reg]), np.concatenate([target, *reg_t]), rcond=None)
+            a, b, cx, cy = sol
+        yaw, scale = float(np.degrees(np.arctan2(b, a))), float(np.hypot(a, b))
+        return yaw % 360, np.array([cx, cy]), scale
+
+    def contradiction(self, yaw, centre, scale, grid: HeightGrid | None) -> float:
+        """Share of the map's roof edges, where the scan saw both sides, at which the scan's
+        heights show no step: evidence against the pose that the outline alone misses."""
+        if grid is None:
+            return 0.0
+        ref = self.ref_sparse
+        rot = _rot(-yaw)
+        p = self.p0 + (ref.xy_m - centre) @ rot.T / scale
+        n = ref.normal @ rot.T
+        _, in_max = grid.at(p - n * self.p.height_probe_m)
+        out_min, out_max = grid.at(p + n * self.p.height_probe_m)
+        seen = np.isfinite(in_max) & np.isfinite(out_min)
+        if seen.sum() < 20:
+            return 0.0
+        with np.errstate(invalid="ignore"):  # unseen sides are +-inf; they are not counted
+            step = (in_max - out_min > self.p.height_step_m) | (out_max - in_max > self.p.height_step_m)
+        return float((seen & ~step).sum() / seen.sum())
+
+    def quality(self, yaw, centre, scale):
+        """(inlier share of the outline's length, weakest constraint of x, y, yaw (and scale))."""
+        q, ok, j = self._pairs(yaw, scale, centre, self.p.inlier_m)
+        w = self.scan.length_m
+        inlier = float(w[ok].sum() / max(w.sum(), 1e-9))
+        if ok.sum() < 3:
+            return inlier, 0.0
+        n = self.ref.normal[j[ok]]
+        arm = (q[ok] - centre) / self.p.lever_m
+        cols = [n[:, 0], n[:, 1], n[:, 1] * arm[:, 0] - n[:, 0] * arm[:, 1]]
+        if self.p.estimate_scale:  # a scale error about the reference point moves it too
+            cols.append(np.einsum("ij,ij->i", n, arm))
+        jac = np.column_stack(cols)
+        info = (jac * w[ok, None]).T @ jac / w[ok].sum()
+        return inlier, float(np.linalg.eigvalsh(info)[0])
 
 
-def _rotated(template: np.ndarray, yaw_deg: float) -> np.ndarray:
-    """The template turned by ``yaw_deg`` (counter-clockwise in metric x-y) on a canvas that holds it."""
-    h, w = template.shape
-    side = int(np.ceil(np.hypot(h, w))) | 1
-    m = cv2.getRotationMatrix2D((w / 2 - 0.5, h / 2 - 0.5), yaw_deg, 1.0)  # image y points south
-    m[:, 2] += [(side - w) / 2, (side - h) / 2]
-    return cv2.warpAffine(template, m, (side, side), flags=cv2.INTER_LINEAR, borderValue=0)
-
-
-def _scores(map_img, tmpl):
-    if tmpl.shape[0] > map_img.shape[0] or tmpl.shape[1] > map_img.shape[1]:
-        return None
-    if float(tmpl.max()) <= 0:
-        return None
-    return cv2.matchTemplate(map_img, tmpl, cv2.TM_CCOEFF_NORMED)
+def _distinct(a_yaw, a_centre, b_yaw, b_centre, p: MatchParams) -> bool:
+    dyaw = abs((a_yaw - b_yaw + 180) % 360 - 180)
+    return dyaw > p.distinct_deg or float(np.hypot(*(a_centre - b_centre))) > p.distinct_m
 
 
 def match_fast(
-    contour: np.ndarray,
-    contour_frame: RasterFrame,
-    map_img: np.ndarray,
-    map_frame: RasterFrame,
+    scan: OrientedEdges,
+    ref: OrientedEdges,
+    prior_m,
+    search_radius_m: float,
+    reference_cloud_m=None,
     params: MatchParams = MatchParams(),
+    scan_heights: HeightGrid | None = None,
 ) -> MatchResult:
-    """Best (x, y, yaw) placing the scan's contour image in the map's (same resolution)."""
-    res = map_frame.resolution_m
-    k = params.coarse_factor
-    t_full = _blurred(contour, params.blur_sigma_px)
-    m_full = _blurred(map_img, params.blur_sigma_px)
-    t_small = cv2.resize(t_full, None, fx=1 / k, fy=1 / k, interpolation=cv2.INTER_AREA)
-    m_small = cv2.resize(m_full, None, fx=1 / k, fy=1 / k, interpolation=cv2.INTER_AREA)
-    hyps = []  # (score, yaw, centre col, centre row) at coarse scale
+    """Best similarity (x, y, yaw, scale) placing the scan's outline on the map's.
+
+    ``reference_cloud_m`` is the point of the scan that should land within
+    ``search_radius_m`` of ``prior_m`` (where the LiDAR was; the outline's centre if not
+    given). ``ref`` must cover the prior's surroundings by the search radius plus the
+    scan's extent.
+    """
+    p = params
+    if len(scan) < 10 or len(ref) < 10:
+        return rejected("too little outline to match")
+    prior = np.asarray(prior_m, float)[:2]
+    p0 = np.asarray(reference_cloud_m, float)[:2] if reference_cloud_m is not None else scan.xy_m.mean(axis=0)
+    res = p.coarse_resolution_m
+    extent = float(np.max(np.linalg.norm(scan.xy_m - p0, axis=1)))
+    half = search_radius_m + extent + 3 * res
+    mframe = RasterFrame.covering((prior[0] - half, prior[1] - half, prior[0] + half, prior[1] + half), res)
+    sigma_px = p.blur_sigma_m / res
+    line_peak = res / (np.sqrt(2 * np.pi) * sigma_px)  # a blurred line of unit density
+    m_img = cv2.GaussianBlur(_complex_image(ref, mframe), (0, 0), sigma_px) / line_peak
+    m_img = (m_img / np.maximum(np.linalg.norm(m_img, axis=2), 1.0)[..., None]).astype(
+        np.float32
+    )  # overlaps once
+    total = scan.total_m
+
+    yaws = sorted({round((c + d) % 360, 3) for c in yaw_candidates(scan, ref, p) for d in p.yaw_local_deg})
+    hyps: list[_Hypothesis] = []
     surfaces = {}
-    for yaw in np.arange(0.0, 360.0, params.coarse_step_deg):
-        tmpl = _rotated(t_small, yaw)
-        s = _scores(m_small, tmpl)
-        if s is None:
+    for yaw in yaws:
+        rs = scan.transformed(yaw, -_rot(yaw) @ p0)  # reference point at the origin
+        lo, hi = rs.xy_m.min(axis=0), rs.xy_m.max(axis=0)
+        tframe = RasterFrame.covering((*lo, *hi), res, margin_px=1)
+        t_img = _complex_image(rs, tframe)
+        if t_img.shape[0] > m_img.shape[0] or t_img.shape[1] > m_img.shape[1]:
             continue
-        half = tmpl.shape[0] / 2 - 0.5
-        surfaces[yaw] = (s, half)
-        _, mx, _, loc = cv2.minMaxLoc(s)
-        hyps.append((mx, yaw, loc[0] + half, loc[1] + half))
-    if not hyps:
-        return MatchResult(0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0)
-    hyps.sort(reverse=True)
-    best = None
-    margin = 2 * k  # full-resolution pixels searched around each coarse hypothesis
-    for _, yaw0, ccol, crow in hyps[: params.refine_top]:
-        # the coarse centre pixel (c) covers full-resolution pixels k*c .. k*c + k - 1
-        fcol, frow = ccol * k + (k - 1) / 2, crow * k + (k - 1) / 2
-        for yaw in np.arange(
-            yaw0 - params.coarse_step_deg, yaw0 + params.coarse_step_deg + 1e-9, params.fine_step_deg
-        ):
-            tmpl = _rotated(t_full, yaw)
-            half = tmpl.shape[0] / 2 - 0.5
-            c0 = max(int(np.rint(fcol - half)) - margin, 0)
-            r0 = max(int(np.rint(frow - half)) - margin, 0)
-            sub = m_full[r0 : r0 + tmpl.shape[0] + 2 * margin, c0 : c0 + tmpl.shape[1] + 2 * margin]
-            s = _scores(sub, tmpl)
-            if s is None:
-                continue
-            _, mx, _, loc = cv2.minMaxLoc(s)
-            if best is None or mx > best[0]:
-                best = (mx, float(yaw), c0 + loc[0] + half, r0 + loc[1] + half)
-    if best is None:
-        return MatchResult(0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0)
-    peak, yaw, mcol, mrow = best
-    centre_map = map_frame.to_metric(np.array([[mcol, mrow]]))[0]
-    h, w = contour.shape
-    centre_cloud = contour_frame.to_metric(np.array([[w / 2 - 0.5, h / 2 - 0.5]]))[0]
-    x_m, y_m = translation_for(centre_map, centre_cloud, yaw)
-    # eq. 4-7, both terms on the coarse surfaces (scores of one scale are comparable):
-    # the winner's coarse score against the mean of its surface and against the best
-    # hypothesis that is a different place or a different heading
-    win_ccol, win_crow = (mcol - (k - 1) / 2) / k, (mrow - (k - 1) / 2) / k
-    peak_c, second, mean = -1.0, -1.0, 0.0
-    for yaw_c, (surf, half) in surfaces.items():
-        dyaw = abs((yaw_c - yaw + 180) % 360 - 180)
+        # two channels: OpenCV sums the correlation over them, Re(sum M conj(T))
+        surf = cv2.matchTemplate(m_img, t_img, cv2.TM_CCORR) / total
+        # result (row v, col u): the template's origin pixel lands on the map at t0 + (u, -v) res
+        t0 = np.array([mframe.x_min_m - tframe.x_min_m, mframe.y_max_m - tframe.y_max_m])
         rows, cols = np.indices(surf.shape)
-        dist_m = np.hypot(cols + half - win_ccol, rows + half - win_crow) * res * k
-        same = (dist_m <= params.distinct_m) & (dyaw <= params.distinct_deg)
-        if same.any():
-            val = float(surf[same].max())
-            if val > peak_c:
-                peak_c, mean = val, float(surf.mean())
-        if (~same).any():
-            second = max(second, float(surf[~same].max()))
-    peak_c = max(peak_c, 1e-9)
-    r_pa = (peak_c - mean) / peak_c
-    r_fspd = (peak_c - max(second, 0.0)) / peak_c
-    accepted = r_pa >= params.r_pa_min and r_fspd >= params.r_fspd_min and peak > 0
-    confidence = float(np.clip(min(r_fspd / params.r_fspd_min, 2.0) / 2.0 * peak, 0.0, 1.0))
+        cx, cy = t0[0] + cols * res, t0[1] - rows * res
+        valid = np.hypot(cx - prior[0], cy - prior[1]) <= search_radius_m
+        if not valid.any():
+            continue
+        surfaces[yaw] = (surf, valid)
+        for score, centre in _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res):
+            hyps.append(_Hypothesis(score, yaw, centre))
+    if not hyps:
+        return rejected("the scan does not fit in the search window")
+    hyps.sort(key=lambda h: -h.score)
+    chosen: list[_Hypothesis] = []
+    for h in hyps:
+        if all(_distinct(h.yaw_deg, h.centre_m, c.yaw_deg, c.centre_m, p) for c in chosen):
+            chosen.append(h)
+        if len(chosen) == p.hypotheses:
+            break
+
+    # every hypothesis is refined on a sparser outline; the two best again on the full one
+    sparse = scan.subset(np.arange(len(scan)) % p.icp_sparse_every == 0)
+    sparse = OrientedEdges(sparse.xy_m, sparse.normal, sparse.length_m * p.icp_sparse_every)
+    coarse, fine = _Refiner(sparse, ref, p0, p), _Refiner(scan, ref, p0, p)
+    refined = []
+    starts = p.scale_starts if p.estimate_scale else (1.0,)
+    for h in chosen:
+        # ICP's shrinking gates lock onto the middle of the outline; an outline off in scale
+        # by 8 % is off by 1.6 m at 20 m, so each hypothesis also starts from other scales
+        tries = []
+        for s0 in starts:
+            yaw, centre, scale = coarse.refine(h.yaw_deg, h.centre_m, s0, gates=p.icp_gates_m[:-3])
+            tries.append((coarse.quality(yaw, centre, scale)[0], yaw, centre, scale, h))
+        refined.append(max(tries, key=lambda r: r[0]))
+    refined.sort(key=lambda r: -r[0])
+    # a hypothesis's score: its outline's share on the map's, less where the raw heights
+    # contradict the map's edges
+    refined = [
+        (q * (1 - fine.contradiction(y, c, sc, scan_heights)), y, c, sc, h) for q, y, c, sc, h in refined
+    ]
+    refined.sort(key=lambda r: -r[0])
+    finals = []
+    for _, yaw, centre, scale, h in refined[: p.fine_refine_top]:
+        yaw, centre, scale = fine.refine(yaw, centre, scale, gates=p.icp_gates_m[-3:])
+        inlier, constraint = fine.quality(yaw, centre, scale)
+        against = fine.contradiction(yaw, centre, scale, scan_heights)
+        finals.append((inlier * (1 - against), inlier, constraint, against, yaw, centre, scale, h))
+    finals.sort(key=lambda r: -r[0])
+    score, inlier, constraint, against, yaw, centre, scale, h = finals[0]
+    scale_observed = p.estimate_scale and constraint >= p.scale_constraint_min
+    if p.estimate_scale and not scale_observed:
+        # the outline cannot fix scale and position together (one corner, say): fit it
+        # rigidly; at the outline the pose stays right, away from it a scale error grows
+        rigid = _Refiner(scan, ref, p0, replace(p, estimate_scale=False))
+        yaw, centre, scale = rigid.refine(yaw, centre, 1.0, gates=p.icp_gates_m[-4:])
+        inlier, constraint = rigid.quality(yaw, centre, scale)
+        against = rigid.contradiction(yaw, centre, scale, scan_heights)
+        score = inlier * (1 - against)
+    rivals = [(r[0], r[4], r[5]) for r in finals[1:]] + [r[:3] for r in refined[p.fine_refine_top :]]
+    second = max((q for q, y, c in rivals if _distinct(y, c, yaw, centre, p)), default=0.0)
+    surf, valid = surfaces[h.yaw_deg]
+    peak = h.score
+    mean = float(surf[valid].mean())
+    r_pa = (peak - mean) / peak if peak > 0 else 0.0
+    r_fspd = (score - second) / score if score > 0 else 0.0
+    t = centre - scale * _rot(yaw) @ p0
+    checks = [
+        (r_pa >= p.r_pa_min, f"r_pa {r_pa:.0%} < {p.r_pa_min:.0%}"),
+        (
+            r_fspd >= p.r_fspd_min,
+            f"r_fspd {r_fspd:.0%} < {p.r_fspd_min:.0%} (an alternative fits nearly as well)",
+        ),
+        (inlier >= p.inlier_min, f"only {inlier:.0%} of the scan's outline lies on the map's"),
+        (constraint >= p.constraint_min, f"the outline does not pin the pose (constraint {constraint:.3f})"),
+        (
+            against <= p.contradiction_max,
+            f"the scan's heights show no step at {against:.0%} of the map's edges it saw",
+        ),
+        (abs(scale - 1) <= p.scale_max_error, f"scale {scale:.3f} is implausible"),
+        (
+            np.hypot(*(centre - prior)) <= search_radius_m + p.window_slack_m,
+            "the refined pose left the search window",
+        ),
+    ]
+    failed = [why for ok, why in checks if not ok]
+    confidence = float(np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, constraint / 0.1), 0, 1))
     return MatchResult(
-        float(x_m),
-        float(y_m),
+        float(t[0]),
+        float(t[1]),
         float(yaw % 360),
         float(r_pa),
         float(r_fspd),
-        bool(accepted),
+        not failed,
         float(peak),
         confidence,
+        scale=float(scale),
+        inlier_fraction=inlier,
+        constraint=constraint,
+        contradiction=against,
+        scale_observed=bool(scale_observed),
+        reason="; ".join(failed) if failed else "accepted",
     )

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from perception.matching import MatchResult, translation_for
+from perception.match_result import MatchResult, rejected, translation_for
 from planning.city.raster import RasterFrame
 
 
@@ -72,7 +72,7 @@ def match_thesis(
     theta_t = _orientation(m["mu20"], m["mu02"], m["mu11"])
     ref = map_img.astype(np.float32)
     if ref.shape[0] <= 2 * r + 1 or ref.shape[1] <= 2 * r + 1:
-        return MatchResult(0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0)
+        return rejected("the search window is smaller than the scan")
     # circle-masked moments of every window (centred at each pixel)
     v, u = np.mgrid[-r : r + 1, -r : r + 1].astype(np.float32)
     d = disk.astype(np.float32)
@@ -124,6 +124,7 @@ def match_thesis(
     p_ = max(peak, 1e-9)
     r_pa, r_fspd = (p_ - mean) / p_, (p_ - max(second, 0.0)) / p_
     accepted = r_pa >= params.r_pa_min and r_fspd >= params.r_fspd_min and peak > 0
+    reason = "accepted" if accepted else f"r_pa {r_pa:.0%}, r_fspd {r_fspd:.0%} (need 70 % and 20 %)"
     return MatchResult(
         float(x_m),
         float(y_m),
@@ -133,4 +134,5 @@ def match_thesis(
         bool(accepted),
         peak,
         float(np.clip(r_fspd, 0, 1) * peak),
+        reason=reason,
     )

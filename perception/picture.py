@@ -13,7 +13,6 @@ import numpy as np
 import shapely
 from matplotlib.collections import LineCollection
 
-from perception.landing import map_to_cloud
 from perception.pipeline import LandingReport
 from planning.city.model import City
 
@@ -32,13 +31,10 @@ def draw_landing_report(xyz: np.ndarray, report: LandingReport, city: City, path
     if m is not None:
         # the map's footprints near the match, brought into the cloud frame
         lo, hi = xyz[:, :2].min(axis=0), xyz[:, :2].max(axis=0)
-        c, s = np.cos(np.radians(m.yaw_deg)), np.sin(np.radians(m.yaw_deg))
         corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-        in_map = corners @ np.array([[c, s], [-s, c]]) + [m.x_m, m.y_m]
+        in_map = m.to_map(corners)
         for i in city.tree.query(shapely.Polygon(in_map), predicate="intersects"):
-            ring = map_to_cloud(
-                np.asarray(city.footprints[i].exterior.coords)[:, :2], m.x_m, m.y_m, m.yaw_deg
-            )
+            ring = m.to_cloud(np.asarray(city.footprints[i].exterior.coords)[:, :2])
             ax.plot(ring[:, 0], ring[:, 1], color="red" if m.accepted else "grey", lw=0.9)
     for z in report.zones:
         ring = np.vstack([z.corners_cloud, z.corners_cloud[:1]])

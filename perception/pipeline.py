@@ -14,10 +14,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from perception.contour import rasterize_edges, roof_boundaries
+from perception.edges import from_map, from_segments
 from perception.filters import filter_roofs
-from perception.landing import LandingParams, ZoneVerdict, map_to_cloud, rank_zones, vet_zone
-from perception.matching import MatchParams, MatchResult, match_fast
+from perception.height_grid import HeightGrid
+from perception.landing import LandingParams, ZoneVerdict, rank_zones, vet_zone
+from perception.match_result import MatchResult
+from perception.matching import MatchParams, match_fast
+from perception.matching_thesis import ThesisMatchParams, match_thesis
 from perception.params import ContourParams, FilterParams
+from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
 from planning.city.raster import map_contours
 from planning.errors import InputError
@@ -32,8 +37,9 @@ class LandingCheckParams:
     contour: ContourParams = field(default_factory=ContourParams)
     match: MatchParams = field(default_factory=MatchParams)
     landing: LandingParams = field(default_factory=LandingParams)
+    thesis_match: ThesisMatchParams = field(default_factory=ThesisMatchParams)
+    matcher: str = "fast"  # or "thesis", the moment-based baseline
     search_radius_m: float = 10.0
-    lidar_range_m: float = 30.0
 
 
 @dataclass(frozen=True)
@@ -59,70 +65,89 @@ class LandingReport:
         }
 
 
+@dataclass(frozen=True)
+class Localization:
+    match: MatchResult | None  # None when the scan had no roof outline
+    edges_cloud: np.ndarray  # (E, 2, 2) the scan's roof outline
+    counts: dict[str, int]
+    reason: str
+
+
+def localize(
+    xyz: np.ndarray,
+    city: City,
+    prior_map_xy,
+    sensor=None,
+    params: LandingCheckParams = LandingCheckParams(),
+    timer: StageTimer | None = None,
+) -> Localization:
+    """Where the scan ``xyz`` (vehicle frame) sits in ``city``, searched near ``prior_map_xy``.
+
+    ``sensor`` is a ``ScanGeometry`` (or just the LiDAR's x, y, z) in the cloud's frame.
+    """
+    timer = timer or StageTimer()
+    with timer.stage("filtering"):
+        f = filter_roofs(xyz, params.filters)
+    counts = dict(f.counts)
+    geometry = ScanGeometry.of(sensor)
+    with timer.stage("contour_extraction"):
+        heights = HeightGrid(xyz, params.contour.probe_cell_m)
+        edges = roof_boundaries(xyz[f.keep], f.cluster[f.keep], params.contour, geometry, grid=heights)
+    counts["boundary_edges"] = len(edges)
+    if len(edges) < MIN_OUTLINE_EDGES:
+        return Localization(None, edges, counts, "no roof outline in the scan to match against the map")
+    prior = np.asarray(prior_map_xy, float)[:2]
+    res = params.contour.resolution_m
+    outline = edges.reshape(-1, 2)
+    reference = geometry.xy if geometry is not None else outline.mean(axis=0)
+    r = params.search_radius_m + float(np.max(np.linalg.norm(outline - reference, axis=1))) + 2.0
+    window = (prior[0] - r, prior[1] - r, prior[0] + r, prior[1] + r)
+    if params.matcher == "thesis":
+        with timer.stage("rasterization"):
+            img, frame = rasterize_edges(edges, res)
+            map_img, map_frame = map_contours(city, window, res)
+        with timer.stage("matching"):
+            match = match_thesis(img, frame, map_img, map_frame, params.thesis_match)
+    elif params.matcher == "fast":
+        with timer.stage("rasterization"):
+            scan_edges = from_segments(edges, res)
+            band = (params.filters.altitude_min_m, params.filters.altitude_max_m)
+            map_edges = from_map(city, window, res, band)
+        counts["map_edge_samples"] = len(map_edges)
+        with timer.stage("matching"):
+            match = match_fast(
+                scan_edges, map_edges, prior, params.search_radius_m, reference, params.match, heights
+            )
+    else:
+        raise InputError(f"unknown matcher {params.matcher!r} (fast or thesis)")
+    return Localization(match, edges, counts, match.reason)
+
+
 def check_landing(
     xyz: np.ndarray,
     city: City,
     zones_map: list[np.ndarray],
     prior_map_xy,
-    sensor_xyz=None,
+    sensor=None,
     params: LandingCheckParams = LandingCheckParams(),
 ) -> LandingReport:
     """Localize the scan ``xyz`` (vehicle frame) in ``city`` near ``prior_map_xy``; vet the zones."""
     if not zones_map:
         raise InputError("give at least one landing zone (4 corners in map coordinates)")
     timer = StageTimer()
-    with timer.stage("filtering"):
-        f = filter_roofs(xyz, params.filters)
-    counts = dict(f.counts)
-    with timer.stage("contour_extraction"):
-        edges = roof_boundaries(
-            xyz[f.keep],
-            f.cluster[f.keep],
-            params.contour,
-            sensor_xyz,
-            params.lidar_range_m if sensor_xyz is not None else None,
-        )
-    counts["boundary_edges"] = len(edges)
-    if len(edges) < MIN_OUTLINE_EDGES:
-        return LandingReport(
-            None,
-            [],
-            None,
-            False,
-            "no roof outline in the scan to match against the map",
-            timer.as_dict(),
-            counts,
-            edges,
-        )
-    with timer.stage("rasterization"):
-        img, frame = rasterize_edges(edges, params.contour.resolution_m)
-        prior = np.asarray(prior_map_xy, float)
-        r = params.search_radius_m + 0.75 * max(img.shape) * params.contour.resolution_m
-        map_img, map_frame = map_contours(
-            city, (prior[0] - r, prior[1] - r, prior[0] + r, prior[1] + r), params.contour.resolution_m
-        )
-    with timer.stage("matching"):
-        match = match_fast(img, frame, map_img, map_frame, params.match)
+    loc = localize(xyz, city, prior_map_xy, sensor, params, timer)
+    match, edges, counts = loc.match, loc.edges_cloud, loc.counts
+    if match is None:
+        return LandingReport(None, [], None, False, loc.reason, timer.as_dict(), counts, edges)
     with timer.stage("zone_evaluation"):
         verdicts = [
-            vet_zone(
-                xyz,
-                map_to_cloud(np.asarray(z, float)[:, :2], match.x_m, match.y_m, match.yaw_deg),
-                params.landing,
-                i,
-            )
+            vet_zone(xyz, match.to_cloud(np.asarray(z, float)[:, :2]), params.landing, i)
             for i, z in enumerate(zones_map)
         ]
         ranked = rank_zones(verdicts)
     best = ranked[0]
     if not match.accepted:
-        land, reason = (
-            False,
-            (
-                f"match rejected: r_pa {match.r_pa:.0%} (need {params.match.r_pa_min:.0%}), "
-                f"r_fspd {match.r_fspd:.0%} (need {params.match.r_fspd_min:.0%})"
-            ),
-        )
+        land, reason = False, f"match rejected: {match.reason}"
     elif not best.feasible:
         land, reason = False, f"no feasible zone: {best.reason}"
     else:

@@ -17,6 +17,7 @@ from gcs.cmd.output import print_json
 from perception.cloud import read_cloud
 from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
+from perception.scan_geometry import ScanGeometry
 from planning.city import load_city
 from planning.geo import ProjectedToLocal
 from planning.params import load_params
@@ -34,8 +35,12 @@ def run(args: argparse.Namespace) -> int:
     zones = [local(np.asarray(points(z, 4, 2, "--zone"))) for z in args.zone]
     prior = local(np.asarray([floats(args.prior, 2, "--prior")]))[0]
     filters = load_params(FilterParams, args.params, table="filters")
-    params = LandingCheckParams(filters=filters, search_radius_m=args.search_radius_m)
-    sensor = np.asarray(floats(args.sensor, 3, "--sensor")) if args.sensor else None
+    params = LandingCheckParams(filters=filters, search_radius_m=args.search_radius_m, matcher=args.matcher)
+    sensor = None
+    if args.sensor:
+        parts = args.sensor.split(",")
+        xyz_yaw = floats(args.sensor, 4 if len(parts) == 4 else 3, "--sensor")
+        sensor = ScanGeometry(tuple(xyz_yaw[:3]), xyz_yaw[3] if len(xyz_yaw) == 4 else None)
     city.tree  # noqa: B018 - indexes belong to loading
     report = check_landing(cloud.xyz, city, zones, prior, sensor, params)
     out = report.as_dict()
@@ -51,8 +56,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"{'LAND' if report.land else 'DO NOT LAND'}: {report.reason}")
         if m is not None:
             print(
-                f"  match  x {m.x_m:.2f} m, y {m.y_m:.2f} m, yaw {m.yaw_deg:.2f} deg; r_pa {m.r_pa:.0%}, "
-                f"r_fspd {m.r_fspd:.0%} -> {'accepted' if m.accepted else 'rejected'}"
+                f"  match  x {m.x_m:.2f} m, y {m.y_m:.2f} m, yaw {m.yaw_deg:.2f} deg, scale {m.scale:.3f}; "
+                f"r_pa {m.r_pa:.0%}, r_fspd {m.r_fspd:.0%}, on the map {m.inlier_fraction:.0%}, "
+                f"constraint {m.constraint:.2f} -> {'accepted' if m.accepted else 'rejected'}"
             )
         for z in report.zones:
             print(
@@ -80,7 +86,12 @@ def add_parser(sub) -> None:
         "--prior", required=True, metavar="X,Y", help="roughly where the scan was taken, map coordinates"
     )
     p.add_argument(
-        "--sensor", metavar="X,Y,Z", help="where the LiDAR was, in the cloud's frame (drops coverage edges)"
+        "--sensor",
+        metavar="X,Y,Z[,YAW]",
+        help="the LiDAR's position and the vehicle's heading (deg), cloud frame; drops coverage edges",
+    )
+    p.add_argument(
+        "--matcher", choices=["fast", "thesis"], default="fast", help="fast (default) or the thesis baseline"
     )
     p.add_argument("--search-radius-m", type=float, default=10.0)
     p.add_argument("--params", help="TOML file with a [filters] table")

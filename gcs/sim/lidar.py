@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.scan_geometry import ScanGeometry
 from planning.city.mesh import TriangleMesh, city_mesh
 from planning.city.model import City
 from planning.geo import rotate_deg
@@ -57,6 +58,7 @@ class Scan:
     drift: Drift
     hover_map_m: tuple[float, float, float]
     label: np.ndarray  # (N,) 0 ground, 1 building, 2 clutter
+    geometry: ScanGeometry  # where and how it was taken, in the vehicle's frame
 
 
 def _box(cx, cy, z0, sx, sy, sz, yaw=0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -83,6 +85,35 @@ def _box(cx, cy, z0, sx, sy, sz, yaw=0.0) -> tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
+def _crown(cx, cy, cz, radius_m, half_height_m, rng) -> tuple[np.ndarray, np.ndarray]:
+    """A tree crown: an ellipsoid whose surface is pushed in and out at random, so that,
+    as with real foliage, its points are rough at the scale of a normal estimate."""
+    n_lat, n_lon = 10, 16
+    lat = np.linspace(-np.pi / 2, np.pi / 2, n_lat)[1:-1]
+    lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
+    la, lo = np.meshgrid(lat, lon, indexing="ij")
+    bump = rng.uniform(0.6, 1.25, la.shape)
+    ring = np.stack(
+        [
+            cx + radius_m * bump * np.cos(la) * np.cos(lo),
+            cy + radius_m * bump * np.cos(la) * np.sin(lo),
+            cz + half_height_m * bump * np.sin(la),
+        ],
+        axis=-1,
+    ).reshape(-1, 3)
+    verts = np.vstack([ring, [[cx, cy, cz - half_height_m], [cx, cy, cz + half_height_m]]])
+    bottom, top = len(ring), len(ring) + 1
+    faces = []
+    for i in range(n_lat - 3):
+        for j in range(n_lon):
+            a, b = i * n_lon + j, i * n_lon + (j + 1) % n_lon
+            faces += [[a, b, b + n_lon], [a, b + n_lon, a + n_lon]]
+    last = (n_lat - 3) * n_lon
+    for j in range(n_lon):
+        faces += [[bottom, (j + 1) % n_lon, j], [top, last + j, last + (j + 1) % n_lon]]
+    return verts, np.array(faces)
+
+
 def clutter_mesh(
     city: City,
     centre_xy,
@@ -92,7 +123,7 @@ def clutter_mesh(
     cars: int = 10,
     roof_units: int = 8,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Trees (crown as a box over a trunk), cars on the ground, AC units on roofs near ``centre_xy``."""
+    """Trees (a rough crown over a trunk), cars on the ground, AC units on roofs near ``centre_xy``."""
     import shapely
 
     verts, faces = [], []
@@ -117,9 +148,7 @@ def clutter_mesh(
     for x, y in free_ground(trees):
         h = rng.uniform(4, 9)
         add(*_box(x, y, 0, 0.4, 0.4, h * 0.6))
-        add(
-            *_box(x, y, h * 0.5, rng.uniform(2.5, 4.5), rng.uniform(2.5, 4.5), h * 0.5, rng.uniform(0, np.pi))
-        )
+        add(*_crown(x, y, h * 0.75, rng.uniform(1.2, 2.5), h * 0.25, rng))
     for x, y in free_ground(cars):
         add(*_box(x, y, 0, 4.3, 1.8, 1.5, rng.uniform(0, np.pi)))
     near = city.tree.query(shapely.Point(*centre_xy).buffer(radius_m), predicate="intersects")
@@ -205,4 +234,11 @@ def simulate_scan(
     dist = dist[ok] + rng.normal(0, params.range_noise_m, ok.sum())
     pts_map = hover + world[ok] * dist[:, None]
     label = tri_label[hit["primitive_ids"].numpy()[ok].astype(np.int64)]
-    return Scan(drift.to_vehicle(pts_map), pts_map, drift, tuple(hover), label)
+    sv = drift.to_vehicle(hover[None])[0]
+    geometry = ScanGeometry(
+        (float(sv[0]), float(sv[1]), float(sv[2])),
+        float((np.degrees(heading) - drift.yaw_deg) % 360),
+        params.tilt_range_deg,
+        params.range_max_m,
+    )
+    return Scan(drift.to_vehicle(pts_map), pts_map, drift, tuple(hover), label, geometry)

@@ -62,16 +62,20 @@ def _fixed(points: np.ndarray) -> np.ndarray:
     return np.round(points * 16).astype(np.int32)
 
 
-def footprint_image(city: City, frame: RasterFrame, opening_px: int = 1) -> np.ndarray:
-    """Filled footprints (uint8 0/1), morphologically opened by a (2k+1)^2 square."""
-    img = np.zeros(frame.shape, np.uint8)
-    window = shapely.box(
+def frame_box(frame: RasterFrame) -> shapely.Polygon:
+    """The metric rectangle a frame covers."""
+    return shapely.box(
         frame.x_min_m,
         frame.y_max_m - frame.shape[0] * frame.resolution_m,
         frame.x_min_m + frame.shape[1] * frame.resolution_m,
         frame.y_max_m,
     )
-    idx = city.tree.query(window, predicate="intersects")
+
+
+def footprint_image(city: City, frame: RasterFrame, opening_px: int = 1) -> np.ndarray:
+    """Filled footprints (uint8 0/1), morphologically opened by a (2k+1)^2 square."""
+    img = np.zeros(frame.shape, np.uint8)
+    idx = city.tree.query(frame_box(frame), predicate="intersects")
     exteriors, holes = [], []
     for poly in city.footprints[idx]:
         exteriors.append(_fixed(frame.to_pixel(np.asarray(poly.exterior.coords)[:, :2])))
@@ -84,6 +88,29 @@ def footprint_image(city: City, frame: RasterFrame, opening_px: int = 1) -> np.n
         kernel = np.ones((2 * opening_px + 1, 2 * opening_px + 1), np.uint8)
         img = cv2.morphologyEx(img, cv2.MORPH_OPEN, kernel)
     return img
+
+
+GROUND_TOP_M = -1e6  # the 'top' of open ground in a label image
+
+
+def footprint_labels(city: City, frame: RasterFrame, opening_px: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(label image, top height per label): each pixel holds the id (1-based) of the highest
+    footprint over it, 0 for open ground; ``tops[0]`` is -inf. The union of footprints is
+    opened as in sec. 4.5.5, so slivers under the kernel do not make edges."""
+    labels = np.zeros(frame.shape, np.int32)
+    idx = city.tree.query(frame_box(frame), predicate="intersects")
+    tops = city.top_m[idx]
+    order = np.argsort(tops, kind="stable")
+    for label, i in enumerate(order, start=1):
+        poly = city.footprints[idx[i]]
+        rings = [poly.exterior, *poly.interiors]
+        cv2.fillPoly(
+            labels, [_fixed(frame.to_pixel(np.asarray(r.coords)[:, :2])) for r in rings], label, shift=4
+        )
+    if opening_px > 0:
+        kernel = np.ones((2 * opening_px + 1, 2 * opening_px + 1), np.uint8)
+        labels[cv2.morphologyEx((labels > 0).astype(np.uint8), cv2.MORPH_OPEN, kernel) == 0] = 0
+    return labels, np.concatenate([[GROUND_TOP_M], tops[order]])
 
 
 def contour_image(filled: np.ndarray) -> np.ndarray:

@@ -28,35 +28,42 @@ def delft():
     return city, xyz
 
 
-def test_delft_patch_is_localized_and_the_pitched_roof_refused(delft):
+def test_delft_patches_are_localized_and_pitched_roofs_refused(delft):
+    """Eight patches around buildings, each turned and shifted by a seeded drift: none may
+    be accepted at a wrong pose, most must be found, and no steep roof may pass."""
     city, xyz = delft
-    rng = np.random.default_rng(0)
     inside = [
         i
         for i, b in enumerate(city.buildings)
         if xyz[:, 0].min() + 25 < b.footprint.centroid.x < xyz[:, 0].max() - 25
         and xyz[:, 1].min() + 25 < b.footprint.centroid.y < xyz[:, 1].max() - 25
     ]
-    b = city.buildings[inside[rng.integers(len(inside))]]
-    centre = np.array([b.footprint.centroid.x, b.footprint.centroid.y])
-    patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
-    drift = Drift(rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(0, 360))
-    zone = centre + 1.5 * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])  # 3 m x 3 m
-    prior = centre + rng.uniform(-7, 7, 2)
-    params = LandingCheckParams(filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0))
-    report = check_landing(drift.to_vehicle(patch), city, [zone], prior, params=params)
-    assert report.match is not None and report.match.accepted, report.reason
-    m = report.match
-    hv = drift.to_vehicle(np.array([[*centre, 0.0]]))[0]
-    est = m.to_map(hv[:2])[0]
-    assert np.hypot(*(est - centre)) < 1.0
-    assert abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180) < 2.0
-    assert not report.land and report.zones[0].inclination_deg > 20
-    # and with the true transform the verdict is the same: this roof is too steep
-    truth = vet_zone(
-        drift.to_vehicle(patch), map_to_cloud(zone, drift.x_m, drift.y_m, drift.yaw_deg), LandingParams()
-    )
-    assert not truth.feasible and truth.inclination_deg > 20
+    found = 0
+    for seed in range(8):
+        rng = np.random.default_rng(seed)
+        b = city.buildings[inside[rng.integers(len(inside))]]
+        centre = np.array([b.footprint.centroid.x, b.footprint.centroid.y])
+        patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
+        drift = Drift(rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(0, 360))
+        zone = centre + 1.5 * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])  # 3 m x 3 m
+        prior = centre + rng.uniform(-7, 7, 2)
+        params = LandingCheckParams(filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0))
+        report = check_landing(drift.to_vehicle(patch), city, [zone], prior, params=params)
+        m = report.match
+        if m is None or not m.accepted:
+            continue
+        est = m.to_map(drift.to_vehicle(np.array([[*centre, 0.0]]))[:, :2])[0]
+        err_m, err_deg = np.hypot(*(est - centre)), abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)
+        assert err_m < 1.0 and err_deg < 2.0, f"seed {seed}: accepted {err_m:.2f} m, {err_deg:.2f} deg off"
+        found += 1
+        # the verdict is the one the true transform gives
+        truth = vet_zone(
+            drift.to_vehicle(patch), map_to_cloud(zone, drift.x_m, drift.y_m, drift.yaw_deg), LandingParams()
+        )
+        assert report.land == truth.feasible, f"seed {seed}: {report.reason} / truth {truth.reason}"
+        if report.zones[0].inclination_deg > 20:
+            assert not report.land
+    assert found >= 6, f"only {found} of 8 Delft patches localized"
 
 
 def test_land_check_cli_on_a_delft_patch(delft, tmp_path, capsys):
@@ -66,7 +73,7 @@ def test_land_check_cli_on_a_delft_patch(delft, tmp_path, capsys):
     from perception.cloud import PointCloud, write_cloud
 
     city, xyz = delft
-    centre = np.array([95.0, -10.0])
+    centre = np.array([96.0, -66.0])  # a flat-roofed block with pitched neighbours
     patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
     cloud_path = write_cloud(tmp_path / "scan.ply", PointCloud(Drift(12, -8, 63).to_vehicle(patch)))
     to_rd = ProjectedToLocal("EPSG:28992", frame=city.frame)

@@ -72,16 +72,25 @@ def test_real_delft_laz_reads():
 
 def test_filters_keep_flat_roofs_and_drop_steep_and_small():
     roof = _plane(3000, z=10)
-    steep = _plane(3000, z=8, tilt_deg=60, seed=1) + np.array([30, 0, 0])
+    steep = _plane(3000, z=8, tilt_deg=80, seed=1, size=2.0) + np.array([30, 0, 0])  # 8-19 m high
     ground = _plane(3000, z=0.0, seed=2) + np.array([0, 30, 0])
     speck = _plane(30, z=12, seed=3, size=0.5) + np.array([50, 50, 0])
-    f = filter_roofs(np.concatenate([roof, steep, ground, speck]), FilterParams())
+    rng = np.random.default_rng(4)
+    foliage = rng.uniform([-2, -2, 8], [2, 2, 11], (3000, 3)) + np.array([-30, 0, 0])  # a crown's volume
+    pitched = _plane(3000, z=6, tilt_deg=55, seed=5, size=8.0) + np.array([0, -30, 0])  # 6-17 m high
+    cloud = np.concatenate([roof, steep, ground, speck, foliage, pitched])
+    f = filter_roofs(cloud, FilterParams())
     kept = f.keep.reshape(-1)
     assert kept[:3000].mean() > 0.97  # the flat roof
-    assert kept[3000:6000].mean() < 0.05  # 60 degrees is steeper than 45
+    assert kept[3000:6000].mean() < 0.05  # 80 degrees is steeper than 70
     assert not kept[6000:9000].any()  # below the altitude band
-    assert not kept[9000:].any()  # a cluster of 30 < 80 points
-    assert f.counts["clusters"] == 1
+    assert not kept[9000:9030].any()  # a cluster of 30 < 80 points
+    assert kept[9030:12030].mean() < 0.05  # not planar: foliage
+    assert kept[12030:].mean() > 0.9  # a 55-degree roof stays whole
+    assert f.counts["clusters"] == 2
+    # the thesis's own filter: 45 degrees, so the pitched roof goes too
+    thesis = filter_roofs(cloud, FilterParams.thesis()).keep
+    assert thesis[:3000].mean() > 0.97 and thesis[12030:].mean() < 0.05
 
 
 @given(st.floats(3, 30), st.floats(3, 30), st.floats(0, 90))

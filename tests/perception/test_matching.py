@@ -1,5 +1,6 @@
 """The fast matcher recovers a drifted scan's pose (heading uniform in 0-360 degrees, tens of
-metres of drift, a prior 5 m off) in a distinctive synthetic city."""
+metres of drift, a prior 5 m off) in a distinctive synthetic city, and refuses what it
+cannot pin down."""
 
 from __future__ import annotations
 
@@ -7,11 +8,11 @@ import numpy as np
 import pytest
 
 from gcs.sim.lidar import Drift, simulate_scan
-from perception.contour import rasterize_edges, roof_boundaries
-from perception.filters import filter_roofs
+from perception.edges import OrientedEdges, from_map
 from perception.matching import match_fast
 from perception.params import FilterParams
-from planning.city.raster import map_contours
+from perception.pipeline import LandingCheckParams, localize
+from planning.geo import rotate_deg
 from tests.planning.synthetic import box_building, city_of
 
 CITY = city_of(
@@ -23,12 +24,15 @@ CITY = city_of(
         box_building(4, -20, -8, 10, 16, 11.0, yaw_deg=70),
     ]
 )
+BAND = FilterParams(altitude_min_m=5, altitude_max_m=20)
 
 
-def _pose_error_at(hover, drift, m):
-    hv = drift.to_vehicle(np.array([hover]))[0]
-    est = m.to_map(hv[:2])[0]
-    return float(np.hypot(*(est - np.asarray(hover[:2])))), abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)
+def _pose_error_at(point_map, drift, m):
+    pv = drift.to_vehicle(np.array([point_map]))[0]
+    est = m.to_map(pv[:2])[0]
+    return float(np.hypot(*(est - np.asarray(point_map[:2])))), abs(
+        (m.yaw_deg - drift.yaw_deg + 180) % 360 - 180
+    )
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -37,20 +41,56 @@ def test_recovers_the_drifted_pose(seed):
     hover = (rng.uniform(-4, 4), rng.uniform(-4, 4), 24.0)
     drift = Drift(rng.uniform(-40, 40), rng.uniform(-40, 40), rng.uniform(0, 360))
     scan = simulate_scan(CITY, hover, drift, seed=seed)
-    f = filter_roofs(scan.xyz_vehicle, FilterParams(altitude_min_m=5, altitude_max_m=20))
-    edges = roof_boundaries(
-        scan.xyz_vehicle[f.keep],
-        f.cluster[f.keep],
-        sensor_xyz=drift.to_vehicle(np.array([hover]))[0],
-        range_max_m=30.0,
-    )
-    img, frame = rasterize_edges(edges, 0.1)
     prior = np.asarray(hover[:2]) + rng.uniform(-5, 5, 2)
-    r = 10 + 0.75 * max(img.shape) * 0.1
-    map_img, map_frame = map_contours(CITY, (prior[0] - r, prior[1] - r, prior[0] + r, prior[1] + r), 0.1)
-    m = match_fast(img, frame, map_img, map_frame)
+    m = localize(scan.xyz_vehicle, CITY, prior, scan.geometry, LandingCheckParams(filters=BAND)).match
     err_m, err_deg = _pose_error_at(hover, drift, m)
-    assert m.accepted, (
-        f"rejected (r_pa {m.r_pa:.2f}, r_fspd {m.r_fspd:.2f}); error {err_m:.2f} m {err_deg:.2f} deg"
+    assert m.accepted, f"rejected ({m.reason}); error {err_m:.2f} m {err_deg:.2f} deg"
+    assert err_m < 0.3 and err_deg < 1.0, f"accepted a wrong pose: {err_m:.2f} m, {err_deg:.2f} deg"
+    assert abs(m.scale - 1) < 0.02
+
+
+def _map_outline_as_scan(drift, centre, radius_m, scale=1.0):
+    """The map's own outline near ``centre``, carried into a drifted frame and scaled about
+    the centre's image there: (scan outline, map outline, centre in the scan's frame)."""
+    ref = from_map(CITY, (centre[0] - 40, centre[1] - 40, centre[0] + 40, centre[1] + 40), 0.1, (5, 20))
+    near = ref.subset(np.hypot(*(ref.xy_m - np.asarray(centre)).T) < radius_m)
+    to_vehicle = drift.to_vehicle
+    xy = to_vehicle(np.column_stack([near.xy_m, np.zeros(len(near))]))[:, :2]
+    cv = to_vehicle(np.array([[*centre, 0.0]]))[0, :2]
+    return (
+        OrientedEdges(cv + (xy - cv) * scale, rotate_deg(near.normal, -drift.yaw_deg), near.length_m * scale),
+        ref,
+        cv,
     )
-    assert err_m < 0.5 and err_deg < 1.0, f"accepted a wrong pose: {err_m:.2f} m, {err_deg:.2f} deg"
+
+
+@pytest.mark.parametrize("scale", [0.92, 1.0, 1.08])
+def test_scale_error_is_estimated(scale):
+    drift = Drift(12.0, -30.0, 233.0)
+    scan, ref, cv = _map_outline_as_scan(drift, (2.0, 1.0), 22.0, scale)
+    m = match_fast(scan, ref, (5.0, -3.0), 10.0, cv)
+    assert m.accepted, m.reason
+    assert abs(m.scale * scale - 1) < 0.01
+    err_m, err_deg = _pose_error_at((2.0, 1.0, 0.0), drift, m)
+    assert err_m < 0.2 and err_deg < 0.5
+
+
+def test_one_straight_wall_is_refused():
+    """A scan that sees only one straight roof edge could slide along it: not accepted."""
+    x = np.arange(-10, 10, 0.1)
+    wall = OrientedEdges(
+        np.column_stack([x, np.zeros_like(x)]), np.tile([0.0, -1.0], (len(x), 1)), np.full(len(x), 0.1)
+    )
+    ref = from_map(CITY, (-50, -50, 50, 50), 0.1, (5, 20))
+    m = match_fast(wall, ref, (0.0, -6.0), 10.0)
+    assert not m.accepted
+
+
+def test_a_scan_of_somewhere_else_is_refused():
+    """The outline of another block (here the map turned 37 degrees and moved 200 m) finds
+    no home in this one."""
+    elsewhere = city_of([box_building(0, 0, 0, 30, 6, 10.0), box_building(1, 0, 12, 6, 6, 10.0)])
+    scan = from_map(elsewhere, (-30, -30, 30, 30), 0.1, (5, 20))
+    ref = from_map(CITY, (-60, -60, 60, 60), 0.1, (5, 20))
+    m = match_fast(scan, ref, (0.0, 0.0), 10.0, (0.0, 0.0))
+    assert not m.accepted, m

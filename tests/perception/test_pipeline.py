@@ -28,7 +28,7 @@ def test_check_landing_finds_the_zone_and_says_land():
         CITY,
         zones,
         prior_map_xy=(4.0, 2.0),
-        sensor_xyz=drift.to_vehicle(np.array([hover]))[0],
+        sensor=scan.geometry,
         params=params,
     )
     assert report.match.accepted and report.land, report.reason

@@ -1,0 +1,121 @@
+"""Outlines as oriented samples: points along roof edges with the outward normal of the roof.
+
+Both sides of the match are brought to this form. The scan's come from the alpha-shape
+boundary (each edge directed with its roof on the left, so the outward normal is on the
+right). The map's come from a raster of the roofs the scan can see: each footprint is
+painted with its id, lowest first, and an edge is drawn between two neighbouring pixels
+wherever a roof ends - at open ground, at a building outside the scan's altitude band,
+or at a roof more than ``step_m`` higher or lower. Adjoining footprints of one height are
+one roof to a LiDAR, so no edge is drawn between them, but a step between two roof
+levels gives an edge on each, facing opposite ways, exactly as the scan sees it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from planning.city.model import City
+from planning.city.raster import RasterFrame, footprint_labels
+
+
+@dataclass(frozen=True)
+class OrientedEdges:
+    xy_m: np.ndarray  # (N, 2) sample points
+    normal: np.ndarray  # (N, 2) unit outward normals of the roof
+    length_m: np.ndarray  # (N,) outline length each sample stands for
+
+    def __len__(self) -> int:
+        return len(self.xy_m)
+
+    @property
+    def total_m(self) -> float:
+        return float(self.length_m.sum())
+
+    def angle_rad(self) -> np.ndarray:
+        return np.arctan2(self.normal[:, 1], self.normal[:, 0])
+
+    def subset(self, mask: np.ndarray) -> OrientedEdges:
+        return OrientedEdges(self.xy_m[mask], self.normal[mask], self.length_m[mask])
+
+    def transformed(self, yaw_deg: float, t_m=(0.0, 0.0), scale: float = 1.0) -> OrientedEdges:
+        c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
+        rot = np.array([[c, -s], [s, c]])
+        return OrientedEdges(
+            scale * self.xy_m @ rot.T + np.asarray(t_m, float), self.normal @ rot.T, scale * self.length_m
+        )
+
+
+def from_segments(segments: np.ndarray, spacing_m: float) -> OrientedEdges:
+    """Samples every ``spacing_m`` along (E, 2, 2) segments directed with the roof on their left."""
+    if not len(segments):
+        return OrientedEdges(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    a, b = segments[:, 0], segments[:, 1]
+    d = b - a
+    length = np.linalg.norm(d, axis=1)
+    ok = length > 1e-9
+    a, d, length = a[ok], d[ok], length[ok]
+    n_per = np.maximum(1, np.ceil(length / spacing_m).astype(int))
+    seg = np.repeat(np.arange(len(a)), n_per)
+    k = np.arange(len(seg)) - np.repeat(np.cumsum(n_per) - n_per, n_per)
+    frac = (k + 0.5) / n_per[seg]
+    xy = a[seg] + d[seg] * frac[:, None]
+    unit = d / length[:, None]
+    normal = np.column_stack([unit[:, 1], -unit[:, 0]])[seg]  # right of the direction = outward
+    return OrientedEdges(xy, normal, (length / n_per)[seg])
+
+
+def from_map(
+    city: City,
+    bounds_m: tuple[float, float, float, float],
+    resolution_m: float,
+    top_band_m: tuple[float, float],
+    step_m: float = 1.5,
+    opening_px: int = 1,
+) -> OrientedEdges:
+    """Roof-edge samples of the map inside ``bounds_m`` for roofs whose top is in ``top_band_m``."""
+    frame = RasterFrame.covering(bounds_m, resolution_m)
+    labels, tops = footprint_labels(city, frame, opening_px)
+    lo, hi = top_band_m
+    height = tops[labels]  # labels index tops; 0 is open ground at -inf
+    roof = (height > lo) & (height < hi)
+    # only pixels on a label boundary can start an edge (dilation and erosion differ there)
+    f = labels.astype(np.float32)
+    cand = cv2.dilate(f, np.ones((3, 3), np.uint8)) != cv2.erode(f, np.ones((3, 3), np.uint8))
+    rows, cols = np.nonzero(cand & roof)
+    n_rows, n_cols = labels.shape
+    pts, normals = [], []
+    for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+        qr, qc = rows + dr, cols + dc
+        inside = (qr >= 0) & (qr < n_rows) & (qc >= 0) & (qc < n_cols)
+        r, c, qr, qc = rows[inside], cols[inside], qr[inside], qc[inside]
+        lp, lq = labels[r, c], labels[qr, qc]
+        edge = (lp != lq) & (~roof[qr, qc] | (np.abs(height[r, c] - height[qr, qc]) > step_m))
+        pts.append(frame.to_metric(np.column_stack([c[edge] + dc / 2, r[edge] + dr / 2])))  # between p and q
+        normals.append(np.tile([dc, -dr], (int(edge.sum()), 1)).astype(float))  # rows grow southward
+    xy = np.concatenate(pts)
+    raw = np.concatenate(normals)
+    if not len(xy):
+        return OrientedEdges(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
+    normal = _smoothed_normals(xy, raw, frame)
+    return OrientedEdges(xy, normal, np.full(len(xy), resolution_m))
+
+
+def _smoothed_normals(
+    xy: np.ndarray, raw: np.ndarray, frame: RasterFrame, sigma_px: float = 2.0
+) -> np.ndarray:
+    """Pixel-step normals (four directions) averaged over a few pixels, so a diagonal wall
+    reads as diagonal, not as a staircase."""
+    rows, cols = frame.shape
+    cr = np.clip(np.rint(frame.to_pixel(xy)).astype(int), 0, [cols - 1, rows - 1])
+    flat = cr[:, 1] * cols + cr[:, 0]
+    field = np.stack([np.bincount(flat, raw[:, k], rows * cols) for k in range(2)], axis=1)
+    field = cv2.GaussianBlur(field.reshape(rows, cols, 2).astype(np.float32), (0, 0), sigma_px)
+    n = field[cr[:, 1], cr[:, 0]].astype(float)
+    norm = np.linalg.norm(n, axis=1)
+    bad = norm < 1e-6
+    n[bad] = raw[bad]
+    norm[bad] = 1.0
+    return n / norm[:, None]

@@ -1,0 +1,54 @@
+"""What a matcher answers: the transform cloud -> map and how far to trust it.
+
+A cloud point p maps to the map as scale * R(yaw) p + (x_m, y_m). ``scale`` is 1 unless
+the matcher estimates it (a visual-odometry frame can be off in scale by a few percent).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planning.geo import rotate_deg
+
+
+@dataclass(frozen=True)
+class MatchResult:
+    x_m: float
+    y_m: float
+    yaw_deg: float
+    r_pa: float
+    r_fspd: float
+    accepted: bool
+    peak: float
+    confidence: float
+    scale: float = 1.0
+    inlier_fraction: float = float("nan")  # share of the scan's outline lying on the map's
+    constraint: float = float("nan")  # weakest direction of the fit (0: slides, 1: pinned)
+    contradiction: float = float("nan")  # share of map edges seen in the scan without a height step
+    scale_observed: bool = False  # False: the outline could not fix scale, 1 was assumed
+    reason: str = ""
+
+    def as_dict(self) -> dict:
+        return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}
+
+    def to_map(self, xy_cloud: np.ndarray) -> np.ndarray:
+        """(N, 2) cloud points -> map."""
+        xy = np.atleast_2d(xy_cloud)[:, :2]
+        return self.scale * rotate_deg(xy, self.yaw_deg) + np.array([self.x_m, self.y_m])
+
+    def to_cloud(self, xy_map: np.ndarray) -> np.ndarray:
+        """(N, 2) map points -> cloud (the inverse of eq. 4-8/4-9)."""
+        xy = np.atleast_2d(np.asarray(xy_map, float))[:, :2]
+        return rotate_deg(xy - np.array([self.x_m, self.y_m]), -self.yaw_deg) / self.scale
+
+
+def rejected(reason: str) -> MatchResult:
+    return MatchResult(0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0, reason=reason)
+
+
+def translation_for(centre_map: np.ndarray, centre_cloud: np.ndarray, yaw_deg: float) -> tuple[float, float]:
+    """The (x_m, y_m) that, with ``yaw_deg``, carries ``centre_cloud`` onto ``centre_map``."""
+    t = np.asarray(centre_map, float) - rotate_deg(np.asarray(centre_cloud, float)[None, :2], yaw_deg)[0]
+    return float(t[0]), float(t[1])
