@@ -50,7 +50,12 @@ DELFT_PATCH_M = 25.0  # patches of the airborne LiDAR as big as a 30 m scanner's
 def perch_spot(city, candidates, rng, at_corner=True):
     """A point 2 m inside a random candidate roof's outline: at one of its corners (as the
     perch planner ranks spots, corners first) or anywhere along it."""
-    b = city.buildings[rng.choice(candidates)]
+    for _ in range(50):  # a roof with nothing over it (OSM parts can float above podiums)
+        i = rng.choice(candidates)
+        b = city.buildings[i]
+        over = city.tree.query(b.footprint, predicate="intersects")
+        if not any(city.top_m[j] > b.top_m and city.base_m[j] < b.top_m + HOVER_ABOVE_ROOF_M for j in over):
+            break
     inner = b.footprint.buffer(-PERCH_INSET_M, join_style="mitre")
     if inner.geom_type != "Polygon":
         inner = max(inner.geoms, key=lambda g: g.area)
@@ -160,6 +165,12 @@ def main() -> None:
     ap.add_argument("--thesis-trials", type=int, default=20)
     ap.add_argument("--verbose", action="store_true", help="print every failed trial")
     ap.add_argument(
+        "--first-seed",
+        type=int,
+        default=0,
+        help="trials use seeds from here (the defaults were tuned on 0-199)",
+    )
+    ap.add_argument(
         "--spots",
         choices=["corners", "edges"],
         default="corners",
@@ -192,7 +203,7 @@ def main() -> None:
     rows = {"fast": [], "thesis": []}
     per_kind = {k: [] for k in kinds}
     for i in range(args.trials):
-        rng = np.random.default_rng(i)
+        rng = np.random.default_rng(args.first_seed + i)
         kind = kinds[i % len(kinds)]
         matchers = ["fast"] + (["thesis"] if i < args.thesis_trials else [])
         res = run_trial(kind, rng, scenes, matchers, args.spots == "corners")
@@ -202,7 +213,7 @@ def main() -> None:
                 verdict = "FALSE ACCEPT" if r[0] else "rejected"
                 print(f"  trial {i} {kind} {name}: {verdict} {r[1]:.2f} m {r[2]:.2f} deg {r[5]} - {r[4]}")
         per_kind[kind].append(res["fast"])
-    print(f"hover spots: {args.spots}")
+    print(f"hover spots: {args.spots}; seeds {args.first_seed}-{args.first_seed + args.trials - 1}")
     print(HEADER)
     for name, r in rows.items():
         if r:

@@ -28,6 +28,8 @@ class MatchResult:
     constraint: float = float("nan")  # weakest direction of the fit (0: slides, 1: pinned)
     contradiction: float = float("nan")  # share of map edges seen in the scan without a height step
     scale_observed: bool = False  # False: the outline could not fix scale, 1 was assumed
+    sigma_xy_m: float = float("nan")  # predicted 1-sigma of the position at the scan's reference point
+    sigma_yaw_deg: float = float("nan")
     reason: str = ""
 
     def as_dict(self) -> dict:

@@ -51,16 +51,20 @@ class MatchParams:
     hypotheses: int = 6
     distinct_m: float = 2.0
     distinct_deg: float = 10.0
-    icp_gates_m: tuple[float, ...] = (2.0, 1.2, 0.8, 0.5, 0.35, 0.3, 0.3, 0.3)
+    icp_gates_m: tuple[float, ...] = (2.0, 1.0, 0.6, 0.35, 0.3, 0.3, 0.3)  # the last 3 on the full outline
     fine_refine_top: int = 3  # hypotheses refined again on the full outline
     icp_sparse_every: int = 3  # hypotheses are first refined on every third outline sample
     normal_agree_deg: float = 40.0
     inlier_m: float = 0.3
     estimate_scale: bool = True
     scale_prior_sigma: float = 0.05
-    scale_starts: tuple[float, ...] = (0.93, 1.0, 1.07)
+    scale_starts: tuple[float, ...] = (0.93, 1.07)  # besides 1, for the best hypotheses
     scale_max_error: float = 0.11  # the +-10 % a visual-odometry frame is specified to stay within
     lever_m: float = 10.0
+    split_max_m: float = 1.0  # the halves of the outline, refitted apart, must agree this well
+    split_max_deg: float = 2.0
+    split_max_scale: float = 0.1
+    correlation_m: float = 1.0  # along an outline, residuals this far apart count as independent
     window_slack_m: float = 3.0  # how far refinement may carry the pose past the search radius
     height_probe_m: float = 0.6  # either side of a map edge, where the scan's heights are read
     height_step_m: float = 1.0
@@ -68,6 +72,7 @@ class MatchParams:
     r_pa_min: float = 0.70
     r_fspd_min: float = 0.20
     inlier_min: float = 0.30
+    score_min: float = 0.28  # the outline's share on the map's times (1 - contradiction)
     constraint_min: float = 0.06
     scale_constraint_min: float = 0.06  # below it the outline cannot fix scale: fit rigidly
 
@@ -130,9 +135,9 @@ def _surface_peaks(surface, valid, count, t0, res):
 class _Refiner:
     """Point-to-line ICP of the scan's samples onto the map's, similarity or rigid."""
 
-    def __init__(self, scan: OrientedEdges, ref: OrientedEdges, p0: np.ndarray, p: MatchParams):
+    def __init__(self, scan: OrientedEdges, ref: OrientedEdges, p0: np.ndarray, p: MatchParams, tree=None):
         self.scan, self.ref, self.p0, self.p = scan, ref, p0, p
-        self.tree = cKDTree(ref.xy_m)
+        self.tree = tree if tree is not None else cKDTree(ref.xy_m)
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
         self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
@@ -193,6 +198,25 @@ class _Refiner:
         yaw, scale = float(np.degrees(np.arctan2(b, a))), float(np.hypot(a, b))
         return yaw % 360, np.array([cx, cy]), scale
 
+    def split_disagreement(self, yaw, centre, scale) -> tuple[float, float, float]:
+        """Refit each half of the inlier outline (split across its principal axis) from the
+        pose and compare: (position shift at the reference point m, heading shift deg,
+        scale shift). Noise moves the halves a little; a fit that only one part of the
+        outline supports, or that the parts pull apart, moves them a lot. Directions a
+        half cannot see stay where the whole fit put them (the damping)."""
+        q, ok, _ = self._pairs(yaw, scale, centre, self.p.inlier_m)
+        if ok.sum() < 40:
+            return np.inf, np.inf, np.inf
+        pts = q[ok] - q[ok].mean(axis=0)
+        axis = np.linalg.eigh(pts.T @ pts)[1][:, -1]
+        along = (q - q[ok].mean(axis=0)) @ axis
+        poses = []
+        for half in (along < 0, along >= 0):
+            sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.p, self.tree)
+            poses.append(sub.refine(yaw, centre, scale, gates=self.p.icp_gates_m[-3:]))
+        (ya, ca, sa), (yb, cb, sb) = poses
+        return float(np.hypot(*(ca - cb))), abs((ya - yb + 180) % 360 - 180), abs(sa - sb)
+
     def contradiction(self, yaw, centre, scale, grid: HeightGrid | None) -> float:
         """Share of the map's roof edges, where the scan saw both sides, at which the scan's
         heights show no step: evidence against the pose that the outline alone misses."""
@@ -216,15 +240,29 @@ class _Refiner:
         q, ok, j = self._pairs(yaw, scale, centre, self.p.inlier_m)
         w = self.scan.length_m
         inlier = float(w[ok].sum() / max(w.sum(), 1e-9))
+        self.last_sigma = (np.inf, np.inf)
         if ok.sum() < 3:
             return inlier, 0.0
         n = self.ref.normal[j[ok]]
+        resid = np.einsum("ij,ij->i", n, q[ok] - self.ref.xy_m[j[ok]])
         arm = (q[ok] - centre) / self.p.lever_m
         cols = [n[:, 0], n[:, 1], n[:, 1] * arm[:, 0] - n[:, 0] * arm[:, 1]]
         if self.p.estimate_scale:  # a scale error about the reference point moves it too
             cols.append(np.einsum("ij,ij->i", n, arm))
         jac = np.column_stack(cols)
         info = (jac * w[ok, None]).T @ jac / w[ok].sum()
+        # predicted 1-sigma of the reference point and heading: residuals of one wall are
+        # correlated, so the outline counts as one observation per correlation_m of length
+        var_r = float(np.sum(w[ok] * resid**2) / w[ok].sum())
+        n_eff = max(float(w[ok].sum()) / self.p.correlation_m, 1.0)
+        try:
+            cov = var_r * np.linalg.inv(info) / n_eff
+            self.last_sigma = (
+                float(np.sqrt(np.linalg.eigvalsh(cov[:2, :2])[-1])),
+                float(np.degrees(np.sqrt(cov[2, 2]) / self.p.lever_m)),
+            )
+        except np.linalg.LinAlgError:
+            pass
         return inlier, float(np.linalg.eigvalsh(info)[0])
 
 
@@ -301,18 +339,20 @@ def match_fast(
     # every hypothesis is refined on a sparser outline; the two best again on the full one
     sparse = scan.subset(np.arange(len(scan)) % p.icp_sparse_every == 0)
     sparse = OrientedEdges(sparse.xy_m, sparse.normal, sparse.length_m * p.icp_sparse_every)
-    coarse, fine = _Refiner(sparse, ref, p0, p), _Refiner(scan, ref, p0, p)
-    refined = []
-    starts = p.scale_starts if p.estimate_scale else (1.0,)
-    for h in chosen:
+    fine = _Refiner(scan, ref, p0, p)
+    coarse = _Refiner(sparse, ref, p0, p, fine.tree)
+
+    def sparse_fit(h, s0):
+        yaw, centre, scale = coarse.refine(h.yaw_deg, h.centre_m, s0, gates=p.icp_gates_m[:-3])
+        return coarse.quality(yaw, centre, scale)[0], yaw, centre, scale, h
+
+    refined = sorted((sparse_fit(h, 1.0) for h in chosen), key=lambda r: -r[0])
+    if p.estimate_scale:
         # ICP's shrinking gates lock onto the middle of the outline; an outline off in scale
-        # by 8 % is off by 1.6 m at 20 m, so each hypothesis also starts from other scales
-        tries = []
-        for s0 in starts:
-            yaw, centre, scale = coarse.refine(h.yaw_deg, h.centre_m, s0, gates=p.icp_gates_m[:-3])
-            tries.append((coarse.quality(yaw, centre, scale)[0], yaw, centre, scale, h))
-        refined.append(max(tries, key=lambda r: r[0]))
-    refined.sort(key=lambda r: -r[0])
+        # by 8 % is off by 1.6 m at 20 m, so the best hypotheses start from other scales too
+        for i, r in enumerate(refined[: p.fine_refine_top]):
+            refined[i] = max([r] + [sparse_fit(r[4], s0) for s0 in p.scale_starts], key=lambda t: t[0])
+        refined.sort(key=lambda r: -r[0])
     # a hypothesis's score: its outline's share on the map's, less where the raw heights
     # contradict the map's edges
     refined = [
@@ -327,13 +367,16 @@ def match_fast(
         finals.append((inlier * (1 - against), inlier, constraint, against, yaw, centre, scale, h))
     finals.sort(key=lambda r: -r[0])
     score, inlier, constraint, against, yaw, centre, scale, h = finals[0]
+    fine.quality(yaw, centre, scale)
+    sigma = fine.last_sigma
     scale_observed = p.estimate_scale and constraint >= p.scale_constraint_min
     if p.estimate_scale and not scale_observed:
         # the outline cannot fix scale and position together (one corner, say): fit it
         # rigidly; at the outline the pose stays right, away from it a scale error grows
-        rigid = _Refiner(scan, ref, p0, replace(p, estimate_scale=False))
+        rigid = _Refiner(scan, ref, p0, replace(p, estimate_scale=False), fine.tree)
         yaw, centre, scale = rigid.refine(yaw, centre, 1.0, gates=p.icp_gates_m[-4:])
         inlier, constraint = rigid.quality(yaw, centre, scale)
+        sigma = rigid.last_sigma
         against = rigid.contradiction(yaw, centre, scale, scan_heights)
         score = inlier * (1 - against)
     rivals = [(r[0], r[4], r[5]) for r in finals[1:]] + [r[:3] for r in refined[p.fine_refine_top :]]
@@ -351,6 +394,7 @@ def match_fast(
             f"r_fspd {r_fspd:.0%} < {p.r_fspd_min:.0%} (an alternative fits nearly as well)",
         ),
         (inlier >= p.inlier_min, f"only {inlier:.0%} of the scan's outline lies on the map's"),
+        (score >= p.score_min, f"net of contradictions only {score:.0%} of the outline is explained"),
         (constraint >= p.constraint_min, f"the outline does not pin the pose (constraint {constraint:.3f})"),
         (
             against <= p.contradiction_max,
@@ -362,6 +406,15 @@ def match_fast(
             "the refined pose left the search window",
         ),
     ]
+    if all(ok for ok, _ in checks):  # the dearer check only for a pose that passed the rest
+        judge = fine if scale_observed or not p.estimate_scale else rigid
+        d_m, d_deg, d_scale = judge.split_disagreement(yaw, centre, scale)
+        checks.append(
+            (
+                d_m <= p.split_max_m and d_deg <= p.split_max_deg and d_scale <= p.split_max_scale,
+                f"the outline's two halves disagree by {d_m:.2f} m, {d_deg:.2f} deg, scale {d_scale:.3f}",
+            )
+        )
     failed = [why for ok, why in checks if not ok]
     confidence = float(np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, constraint / 0.1), 0, 1))
     return MatchResult(
@@ -378,5 +431,7 @@ def match_fast(
         constraint=constraint,
         contradiction=against,
         scale_observed=bool(scale_observed),
+        sigma_xy_m=sigma[0],
+        sigma_yaw_deg=sigma[1],
         reason="; ".join(failed) if failed else "accepted",
     )

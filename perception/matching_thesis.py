@@ -15,12 +15,17 @@
 4. The peak of the correlation matrix is the match; r_pa and r_fspd (eq. 4-7) come from
    the matrix, with the second peak the highest local maximum away from the peak.
 
-Status: a baseline, not wired into the landing check. Measured on the synthetic block
-(template cut from the map, 48 m search area, 2 degree bins): 4-5 s per match and wrong
-in 2 of 3 cases (the 180-degree twin chosen), against ``match_fast``'s exact answers in
-0.1 s. Near-isotropic contour sets make the principal orientation ill-conditioned
-(mu20 ~ mu02), so the true window falls in the wrong orientation bin; whether that is
-the method or this implementation is the next thing to settle.
+Status: the baseline, selectable with ``--matcher thesis`` (``LandingCheckParams.matcher``).
+``benchmarks/landing_accuracy.py`` runs it beside the fast matcher. On a template cut
+from the map itself it recovers the pose at every heading tried (0, 30, 100, 200 and 290
+degrees; within its 1-degree bins, 14-16 s each over a 60 m window), so the method is
+implemented as described; on real scans it is let down by what the method cannot see:
+an unoriented contour image cannot tell a wall's roof side, so a near-symmetric contour
+set fits its 180-degree twin about as well as the truth, and a near-isotropic one makes
+the principal orientation ill-conditioned (mu20 ~ mu02), so the true window can fall in
+the wrong orientation bin. Measured on the same map: a 15 m template (eigenvalue
+anisotropy 0.56) is found; a 12 m one around the same point (anisotropy 0.10) is matched
+to its 180-degree twin, and accepted.
 """
 
 from __future__ import annotations

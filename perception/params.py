@@ -48,7 +48,7 @@ class ContourParams:
     # outlines (the vehicle knows where it scanned from, in its own frame)
     coverage_margin_m: float = 1.5
     # roof points are thinned to one per square of this side before triangulation
-    thin_cell_m: float = 0.2
+    thin_cell_m: float = 0.25
     # the outward-drop test: beyond a real roof edge the LiDAR saw the surface step by
     # edge_step_m within probe_m (plus the roof's shadow, up to shadow_max_m)
     edge_step_m: float = 1.0

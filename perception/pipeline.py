@@ -2,9 +2,16 @@
 zones + a prior position -> where the scan sits in the map, and whether a zone is safe.
 
 ``check_landing`` is what the procedure, the CLI and the TUI call. The verdict is
-"land" only when the match is accepted (both eq. 4-7 criteria) and the best zone passed
-slope, roughness and obstacle checks; every number and the time of every stage come
-with it.
+"land" only when the match is accepted (eq. 4-7's criteria and Vantage's own, see
+``perception.matching``) and the best zone passed slope, roughness and obstacle checks;
+every number and the time of every stage come with it. ``localize`` is the first half
+alone (filter, outline, match), for the benchmarks and for a localization without zones.
+
+Departures from the thesis's stages, each measured in ``benchmarks/``: the cloud is
+thinned to voxels before normals and clustering; clustering is on a grid, not DBSCAN;
+foliage is dropped by planarity; outline edges where the scan (not the roof) ends are
+dropped, from the scan's field of regard when the vehicle gives it; and the match uses
+oriented outlines (``perception.edges``) instead of moment-aligned contour images.
 """
 
 from __future__ import annotations

@@ -1,0 +1,94 @@
+"""Oriented outlines on both sides of the match, and which scan edges are real roof edges."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given
+from hypothesis import strategies as st
+
+from gcs.sim.lidar import Drift, simulate_scan
+from perception.contour import alpha_boundary, roof_boundaries
+from perception.edges import from_map, from_segments
+from perception.filters import filter_roofs
+from perception.height_grid import HeightGrid
+from perception.params import FilterParams
+from perception.scan_geometry import ScanGeometry
+from tests.planning.synthetic import box_building, city_of
+
+
+@given(st.floats(4, 25), st.floats(4, 25), st.floats(0, 90))
+def test_alpha_outline_normals_point_out_of_the_roof(w, h, yaw):
+    rect = shapely.affinity.rotate(shapely.box(0, 0, w, h), yaw, origin=(0, 0))
+    minx, miny, maxx, maxy = rect.bounds
+    g = np.mgrid[minx:maxx:0.25, miny:maxy:0.25].reshape(2, -1).T
+    pts = g[shapely.contains_xy(rect, g[:, 0], g[:, 1])]
+    samples = from_segments(alpha_boundary(pts, 2.0), 0.1)
+    outside = samples.xy_m + 0.3 * samples.normal
+    inside = samples.xy_m - 0.3 * samples.normal
+    # a rotated grid sample outlines a staircase: its risers' normals are off by up to 45 deg
+    assert shapely.contains_xy(rect, outside[:, 0], outside[:, 1]).mean() < 0.05
+    assert shapely.contains_xy(rect, inside[:, 0], inside[:, 1]).mean() > 0.95
+    assert samples.total_m == pytest.approx(
+        np.linalg.norm(np.diff(alpha_boundary(pts, 2.0), axis=1), axis=2).sum()
+    )
+
+
+def test_map_edges_join_equal_roofs_and_face_both_ways_at_a_step():
+    # three blocks in a row: 0 and 1 share a wall at one height, 2 is 4 m taller than 1
+    city = city_of(
+        [
+            box_building(0, 0, 0, 10, 10, 10.0),
+            box_building(1, 10, 0, 10, 10, 10.0),
+            box_building(2, 20, 0, 10, 10, 14.0),
+        ]
+    )
+    e = from_map(city, (-10, -10, 30, 10), 0.1, (5, 20))
+
+    def wall_at(edges, x):  # samples on the north-south wall at x, facing east or west
+        return (np.abs(edges.xy_m[:, 0] - x) < 0.11) & (np.abs(edges.normal[:, 0]) > 0.5)
+
+    assert not wall_at(e, 5.0).any()  # the shared wall of two equal roofs is no edge
+    at_step = wall_at(e, 15.0) & (np.abs(e.xy_m[:, 1]) < 4)
+    assert at_step.sum() > 60
+    facing = np.sign(e.normal[at_step, 0])
+    assert (facing > 0).any() and (facing < 0).any()  # the low roof's edge faces east, the high one's west
+    total = from_map(city, (-10, -10, 30, 10), 0.1, (5, 12))  # 14 m is outside the band: no roof there
+    assert not (wall_at(total, 15.0) & (total.normal[:, 0] < 0)).any()
+    assert (wall_at(total, 15.0) & (total.normal[:, 0] > 0)).sum() > 60
+    # every normal points from a roof to lower ground (or to a roof out of the band)
+    assert np.allclose(np.linalg.norm(e.normal, axis=1), 1.0)
+
+
+def test_field_of_regard_is_the_tilting_fan():
+    g = ScanGeometry((0.0, 0.0, 20.0), yaw_deg=90.0, tilt_max_deg=40.0, range_max_m=30.0)
+    # heading north: along-track is y; the fan spans x
+    pts = np.array([[0, 10, 5], [0, 13.5, 5], [15, 0, 5], [0, 0, 25], [0, 30, 0]], float)
+    assert g.covers(pts).tolist() == [True, False, True, False, False]
+    assert ScanGeometry.of((1, 2, 3)).yaw_deg is None and ScanGeometry.of(None) is None
+
+
+def test_coverage_edges_are_dropped_and_roof_edges_kept():
+    """A roof larger than the scan: the outline of what the LiDAR reached is not a roof edge."""
+    city = city_of([box_building(0, 0, 0, 80, 16, 10.0)])  # 80 m long, 16 m wide
+    drift = Drift(3.0, -7.0, 20.0)
+    scan = simulate_scan(city, (0.0, 6.0, 25.0), drift, seed=1, clutter=False)
+    f = filter_roofs(scan.xyz_vehicle, FilterParams(altitude_min_m=5, altitude_max_m=20))
+    roof = scan.xyz_vehicle[f.keep]
+    raw = roof_boundaries(roof, f.cluster[f.keep])
+    kept = roof_boundaries(roof, f.cluster[f.keep], geometry=scan.geometry, scan_xyz=scan.xyz_vehicle)
+    footprint = city.footprints[0].exterior
+    mid = drift.to_map(np.column_stack([kept.mean(axis=1), np.zeros(len(kept))]))[:, :2]
+    on_roof_edge = shapely.distance(footprint, shapely.points(mid)) < 0.5
+    assert on_roof_edge.mean() > 0.9
+    mid_raw = drift.to_map(np.column_stack([raw.mean(axis=1), np.zeros(len(raw))]))[:, :2]
+    assert (shapely.distance(footprint, shapely.points(mid_raw)) >= 0.5).sum() > 20  # there were some
+
+
+def test_height_grid_reads_lowest_and_highest():
+    xyz = np.array([[0.1, 0.1, 5.0], [0.2, 0.3, 7.0], [3.0, 3.0, 1.0]])
+    g = HeightGrid(xyz, 0.5)
+    lo, hi = g.at(np.array([[0.4, 0.4], [3.1, 3.2], [1.5, 1.5], [-9.0, 0.0]]))
+    assert lo.tolist()[:2] == [5.0, 1.0] and hi.tolist()[:2] == [7.0, 1.0]
+    assert np.isinf(lo[2:]).all() and np.isinf(hi[2:]).all()
