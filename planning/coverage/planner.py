@@ -1,0 +1,361 @@
+"""The coverage planner end to end (thesis ch. 2), with a timing for every stage.
+
+1. sampling: surface points with normals (``surface``);
+2. visibility: each point's sky, one batched ray cast (``horizon``); points no admissible
+   camera can image are set aside as unreachable;
+3. stage I, view directions by PSO (``view_search``): ``per_point`` is the thesis - one
+   PSO per surface point; ``greedy`` (the default) runs PSO only for a still-uncovered
+   point, hardest first, scoring what it newly covers - the same optimizer, a fraction of
+   the runs;
+4. stage II, the vantage set (``selection``): set cover (ILP, greedy beyond) or the GA;
+   with hazards a view's cost grows with its closeness to them;
+5. sequencing: tours per UAV (``sequence``);
+6. paths: a closed C2 B-spline per UAV within the airframe's limits (``path``); each
+   photo is taken from the loop sample nearest its vantage point, gimbal re-aimed;
+7. verification: exact ray casts from those photo positions (``verify``) - the coverage
+   a plan reports.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import shapely
+
+from planning.city.model import City
+from planning.coverage.altitude import level_views
+from planning.coverage.camera import aim, imaged, reachable
+from planning.coverage.hazard import closeness, exposure, path_hazard
+from planning.coverage.horizon import Horizon, scene_mesh
+from planning.coverage.params import CoverageParams
+from planning.coverage.path import Loop, check_loop, fly_loop
+from planning.coverage.selection import ga_cover, set_cover
+from planning.coverage.sequence import edge_costs, plan_tours, tour_length
+from planning.coverage.surface import SurfacePoints, sample_surface
+from planning.coverage.verify import verified_coverage
+from planning.coverage.view_search import View, ViewFitness, pso_view
+from planning.errors import InputError, NoSolutionError
+from planning.timing import StageTimer
+from planning.visibility import SightLines
+
+
+@dataclass(frozen=True)
+class VantagePoint:
+    position_m: np.ndarray  # where the photo is taken (on the loop)
+    view_dir: np.ndarray  # unit gimbal axis, ENU
+    target: int  # the surface point the view was built for
+    covers: np.ndarray  # surface point ids imaged (verified)
+
+
+@dataclass(frozen=True)
+class UavPlan:
+    vantage_points: list[VantagePoint]
+    loop: Loop
+
+    @property
+    def length_m(self) -> float:
+        return self.loop.length_m
+
+
+@dataclass(frozen=True)
+class CoveragePlan:
+    surface: SurfacePoints
+    uavs: list[UavPlan]
+    reachable: np.ndarray  # (N,) bool
+    covered: np.ndarray  # (N,) bool, verified
+    exposure: dict[str, float]
+    timing_s: dict[str, float]
+    notes: dict[str, str] = field(default_factory=dict)
+    candidates: int = 0
+
+    @property
+    def coverage_fraction(self) -> float:
+        """Verified share of the reachable surface points."""
+        return float(self.covered[self.reachable].mean()) if self.reachable.any() else 1.0
+
+    @property
+    def unreachable_points(self) -> int:
+        return int((~self.reachable).sum())
+
+    @property
+    def feasible(self) -> bool:
+        return all(u.loop.check.ok for u in self.uavs)
+
+    def as_dict(self) -> dict:
+        return {
+            "surface_points_m": np.round(self.surface.xyz_m, 3).tolist(),
+            "uavs": [
+                {
+                    "vantage_points": [
+                        {
+                            "position_m": np.round(v.position_m, 3).tolist(),
+                            "view_dir": np.round(v.view_dir, 4).tolist(),
+                            "covers": v.covers.tolist(),
+                        }
+                        for v in u.vantage_points
+                    ],
+                    "path_m": np.round(u.loop.samples_m, 3).tolist(),
+                    "length_m": round(u.length_m, 2),
+                    "limits": {
+                        "ok": u.loop.check.ok,
+                        "violations": list(u.loop.check.violations),
+                        "turn_radius_min_m": round(1 / max(u.loop.check.curvature_max, 1e-9), 2),
+                        "climb_max_deg": round(u.loop.check.climb_max_deg, 2),
+                        "clearance_min_m": round(u.loop.check.clearance_min_m, 2),
+                    },
+                }
+                for u in self.uavs
+            ],
+            "coverage_fraction": round(self.coverage_fraction, 5),
+            "covered_points": int(self.covered.sum()),
+            "reachable_points": int(self.reachable.sum()),
+            "unreachable_points": self.unreachable_points,
+            "exposure": {k: round(v, 6) for k, v in self.exposure.items()},
+            "feasible": self.feasible,
+            "notes": self.notes,
+            "timing_s": {k: round(v, 4) for k, v in self.timing_s.items()},
+        }
+
+
+def _greedy_views(surface, horizon, reach, params, rng, hazards) -> list[View]:
+    cam, pso = params.camera, params.pso
+    uncovered = reach.copy()
+    # hardest first: the points with the fewest clear, facing directions within alpha_max
+    zen = horizon.zeniths[:, None]
+    az = horizon.azimuths[None, :]
+    dirs = np.stack(
+        np.broadcast_arrays(np.sin(zen) * np.cos(az), np.sin(zen) * np.sin(az), np.cos(zen)), axis=-1
+    )
+    ok = (horizon.t_hit >= cam.range_min_m) & (zen <= np.radians(cam.alpha_max_deg))[None]
+    ok &= np.einsum("zaj,nj->nza", dirs, surface.normal) >= np.cos(np.radians(cam.incidence_max_deg))
+    freedom = ok.sum(axis=(1, 2))
+    views, tried = [], np.zeros(len(surface), bool)
+    while (uncovered & ~tried).any():
+        open_ = np.flatnonzero(uncovered & ~tried)
+        target = int(open_[np.argmin(freedom[open_])])
+        tried[target] = True
+        fit = ViewFitness(surface, horizon, cam, None, np.flatnonzero(uncovered))
+        radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
+        v = pso_view(fit, target, radius, pso, rng)
+        if v.fitness <= 0:
+            continue
+        views.append(v)
+        seen = imaged(v.position_m[None], v.axis[None], surface, horizon, cam)[0]
+        uncovered &= ~seen
+    return views
+
+
+def _per_point_views(surface, horizon, reach, params, rng, hazards) -> list[View]:
+    cam, pso = params.camera, params.pso
+    fit = ViewFitness(surface, horizon, cam, hazards if len(hazards) else None)
+    views = []
+    for target in np.flatnonzero(reach):
+        radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
+        v = pso_view(fit, int(target), radius, pso, rng)
+        if v.fitness > 0:
+            views.append(v)
+    return views
+
+
+def plan_coverage(
+    city: City,
+    area: shapely.Polygon,
+    interval_m: float,
+    uavs: int = 1,
+    params: CoverageParams | None = None,
+    stage1: str = "greedy",
+    progress=None,
+) -> CoveragePlan:
+    if uavs < 1:
+        raise InputError("--uavs must be at least 1")
+    if stage1 not in ("greedy", "per_point"):
+        raise InputError(f"stage I mode {stage1!r} is not greedy or per_point")
+    params = params or CoverageParams()
+    if params.selector not in ("setcover", "ga"):
+        raise InputError(f"--selector {params.selector!r} is not ga or setcover")
+    rng = np.random.default_rng(params.seed)
+    timer = StageTimer()
+    hazards = np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)
+    say = progress or (lambda stage: None)
+    cam = params.camera
+    notes: dict[str, str] = {}
+
+    say("sampling")
+    with timer.stage("sampling"):
+        surface = sample_surface(city, area, interval_m)
+    if not len(surface):
+        raise InputError("the area holds no surface to cover (check [area] bounds_m and the map)")
+    say("visibility")
+    with timer.stage("visibility"):
+        sight = SightLines(scene_mesh(city))
+        horizon = Horizon(surface.xyz_m, surface.normal, sight, params.horizon_step_deg)
+        reach = reachable(surface, horizon, cam)
+    say("stage I (PSO)")
+    with timer.stage("stage1_views"):
+        make = _greedy_views if stage1 == "greedy" else _per_point_views
+        views = make(surface, horizon, reach, params, rng, hazards)
+    if not views:
+        raise NoSolutionError("no camera configuration images any surface point")
+    say("stage II (selection)")
+    with timer.stage("stage2_selection"):
+        pos = np.array([v.position_m for v in views])
+        axes = np.array([v.axis for v in views])
+        cover = imaged(pos, axes, surface, horizon, cam).T  # (points, views)
+        cost = np.ones(len(views))
+        if len(hazards):
+            cost += np.array([closeness(p[None], hazards) for p in pos]) * 10.0
+        if params.selector == "setcover":
+            chosen, how = set_cover(cover, cost)
+        else:
+            climb = params.uav.climb_max_deg
+
+            def fitness(sel):
+                if len(hazards):
+                    return float(sum(path_hazard(pos[[j]], hazards, params.hazard_fitness) for j in sel))
+                c = edge_costs(pos[sel], 90.0 if len(sel) < 3 else climb)
+                order = _nearest_neighbour(c)
+                return tour_length(np.where(np.isfinite(c), c, 1e6), order)
+
+            g = params.ga
+            chosen, _ = ga_cover(cover, fitness, g.offspring, g.mutation, g.population, rng)
+            how = "GA (thesis sec. 2.6.2)"
+    notes["selection"] = how
+    with timer.stage("stage2_altitude"):
+        leveled, cruise = level_views([views[j] for j in chosen], surface, horizon, cam)
+        for j, v in zip(chosen, leveled, strict=True):
+            views[j] = v
+        chosen_pos = np.array([v.position_m for v in leveled])
+    notes["cruise_altitude_m"] = f"{cruise:.1f}"
+    say("sequencing")
+    with timer.stage("sequencing"):
+        k = min(uavs, len(chosen))
+        if k < uavs:
+            notes["uavs"] = f"{len(chosen)} vantage points for {uavs} UAVs: {k} fly"
+        tours, how = plan_tours(chosen_pos, k, params.uav.climb_max_deg)
+        if not tours or any(not t for t in tours):
+            raise NoSolutionError("no visiting order respects the climb/dive limit")
+    notes["sequencing"] = how
+    say("paths")
+    with timer.stage("paths"):
+        import open3d as o3d
+
+        scene = o3d.t.geometry.RaycastingScene()
+        mesh = scene_mesh(city)
+        scene.add_triangles(
+            o3d.core.Tensor(mesh.vertices.astype(np.float32)),
+            o3d.core.Tensor(mesh.triangles.astype(np.uint32)),
+        )
+
+        def clearance(samples):
+            d = scene.compute_distance(o3d.core.Tensor(samples.astype(np.float32))).numpy()
+            ground = (
+                city.terrain.height_at(samples[:, 0], samples[:, 1])
+                if city.terrain
+                else np.zeros(len(samples))
+            )
+            return np.minimum(d, samples[:, 2] - ground)
+
+        loops = [fly_loop(chosen_pos[t], params.uav, clearance) for t in tours]
+        # separation: each further UAV flies its whole loop a band above the one before
+        for i in range(1, len(loops)):
+            floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m
+            dz = max(floor - float(loops[i].samples_m[:, 2].min()), 0.0)
+            loops[i] = _raised(loops[i], dz, params.uav, clearance)
+    if len(loops) > 1:
+        gap = min(
+            float(np.min(np.linalg.norm(a.samples_m[:, None, :] - b.samples_m[None], axis=-1)))
+            for i, a in enumerate(loops)
+            for b in loops[i + 1 :]
+        )
+        notes["separation"] = (
+            f"altitude bands {params.uav.separation_m:g} m apart; closest approach {gap:.1f} m"
+        )
+    say("verification")
+    with timer.stage("verification"):
+        plans, covered = [], np.zeros(len(surface), bool)
+        for t, loop in zip(tours, loops, strict=True):
+            vps = []
+            for j in t:
+                view = views[chosen[j]]
+                near = loop.samples_m[np.argmin(np.linalg.norm(loop.samples_m - view.position_m, axis=1))]
+                axis = aim(near, surface.xyz_m[view.target], cam)
+                seen = verified_coverage(near[None], axis[None], surface, sight, cam)[0]
+                covered |= seen
+                vps.append(VantagePoint(near, axis, view.target, np.flatnonzero(seen)))
+            plans.append(UavPlan(vps, loop))
+        added = _repair_on_loops(plans, surface, sight, cam, reach, covered)
+        if added:
+            notes["repair"] = f"{added} photos added along the loops for points the vantage set missed"
+    all_samples = np.concatenate([u.loop.samples_m for u in plans])
+    hz = {
+        "exposure": sum(exposure(u.loop.samples_m, hazards) for u in plans) if len(hazards) else 0.0,
+        "min_distance": closeness(all_samples, hazards) if len(hazards) else 0.0,
+    }
+    for i, u in enumerate(plans):
+        if not u.loop.check.ok:
+            notes[f"uav{i + 1}"] = "limits not met: " + "; ".join(u.loop.check.violations)
+    return CoveragePlan(surface, plans, reach, covered, hz, timer.as_dict(), notes, len(views))
+
+
+def _repair_on_loops(
+    plans, surface, sight, cam, reach, covered, per_point: int = 12, rounds: int = 200
+) -> int:
+    """Photos along the flown loops for reachable points still unimaged: for the point, the
+    loop samples it can be imaged from (range, incidence, clear line), each aimed at it,
+    and the one imaging most still-uncovered points is added. ``covered`` is updated."""
+    samples = [(u, p) for u, plan in enumerate(plans) for p in plan.loop.samples_m[::3]]
+    if not samples:
+        return 0
+    owner = np.array([u for u, _ in samples])
+    pts = np.array([p for _, p in samples])
+    added, skipped = 0, np.zeros(len(surface), bool)
+    for _ in range(rounds):
+        todo = np.flatnonzero(reach & ~covered & ~skipped)
+        if not len(todo):
+            break
+        t = int(todo[0])
+        v = surface.xyz_m[t] - pts
+        r = np.linalg.norm(v, axis=1)
+        ok = (r >= cam.range_min_m) & (r <= cam.range_max_m)
+        ok &= -np.einsum("ij,j->i", v, surface.normal[t]) >= np.cos(np.radians(cam.incidence_max_deg)) * r
+        cand = np.flatnonzero(ok)
+        if len(cand):
+            lifted = surface.xyz_m[t] + surface.normal[t] * 0.05
+            cand = cand[sight.clear(np.broadcast_to(lifted, (len(cand), 3)), pts[cand])]
+        if not len(cand):
+            skipped[t] = True
+            continue
+        cand = cand[np.linspace(0, len(cand) - 1, min(per_point, len(cand))).astype(int)]
+        axes = aim(pts[cand], np.broadcast_to(surface.xyz_m[t], (len(cand), 3)), cam)
+        seen = verified_coverage(pts[cand], axes, surface, sight, cam)
+        gain = (seen & ~covered).sum(axis=1)
+        best = int(np.argmax(gain))
+        if gain[best] == 0:
+            skipped[t] = True
+            continue
+        c = cand[best]
+        covered |= seen[best]
+        plans[owner[c]].vantage_points.append(VantagePoint(pts[c], axes[best], t, np.flatnonzero(seen[best])))
+        added += 1
+    return added
+
+
+def _raised(loop: Loop, dz_m: float, uav, clearance) -> Loop:
+    if dz_m == 0:
+        return loop
+    samples = loop.samples_m + np.array([0.0, 0.0, dz_m])
+    return replace(loop, samples_m=samples, check=check_loop(samples, uav, clearance))
+
+
+def _nearest_neighbour(cost: np.ndarray) -> list[int]:
+    n = len(cost)
+    if n == 0:
+        return []
+    order, left = [0], set(range(1, n))
+    while left:
+        last = order[-1]
+        j = min(left, key=lambda k: cost[last, k])
+        order.append(j)
+        left.remove(j)
+    return order

@@ -1,0 +1,134 @@
+"""Coverage scenarios: the thesis's synthetic cities in TOML, or an OSM map with an area.
+
+[city]
+crs = "local"                     # metres east/north of origin_lat_lon
+origin_lat_lon = [1.2841, 103.8515]
+[[city.building]]
+shape = "cuboid"                  # cuboid | cylinder | dome | prism
+center_m = [x, y]
+size_m = [dx, dy]                 # cylinder/dome: [diameter]; prism: [circumradius]
+height_m = 8.0
+yaw_deg = 0.0                     # optional
+sides = 6                         # prism only
+[terrain]                         # optional DEM
+grid = "file.npy"                 # heights_m[row, col], row = +y
+cell_m = 2.0
+origin_m = [x0, y0]
+[[hazard]]
+position_m = [x, y, z]
+[area]
+bounds_m = [xmin, ymin, xmax, ymax]
+[sampling]
+interval_m = 0.67
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from planning.city.model import City, Hazard, LoadReport, Terrain
+from planning.coverage.shapes import shape_buildings
+from planning.errors import InputError
+from planning.geo import LocalFrame
+
+DEFAULT_ORIGIN = (1.2841, 103.8515)  # Raffles Place, as the bundled defaults
+
+
+@dataclass(frozen=True)
+class Scenario:
+    city: City
+    area: shapely.Polygon  # what must be covered, local metres
+    interval_m: float
+    name: str = ""
+
+    @property
+    def hazards(self) -> tuple[Hazard, ...]:
+        return self.city.hazards
+
+
+def _floats(value, n, where):
+    try:
+        out = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise InputError(f"{where} must be a list of {n} numbers") from None
+    if len(out) != n or not all(np.isfinite(out)):
+        raise InputError(f"{where} must be a list of {n} finite numbers")
+    return out
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: scenario file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML ({exc})") from None
+    city_t = data.get("city", {})
+    if city_t.get("crs", "local") != "local":
+        raise InputError(f'{path}: [city] crs must be "local" (use --map for projected or OSM data)')
+    lat, lon = _floats(city_t.get("origin_lat_lon", DEFAULT_ORIGIN), 2, f"{path}: [city] origin_lat_lon")
+    terrain = None
+    if "terrain" in data:
+        t = data["terrain"]
+        grid = path.parent / str(t.get("grid", ""))
+        try:
+            heights = np.load(grid)
+        except (OSError, ValueError) as exc:
+            raise InputError(f"{path}: [terrain] grid {grid}: {exc}") from None
+        if heights.ndim != 2 or not np.isfinite(heights).all():
+            raise InputError(f"{path}: [terrain] grid must be a finite 2D array")
+        origin = tuple(_floats(t.get("origin_m", [0, 0]), 2, f"{path}: [terrain] origin_m"))
+        terrain = Terrain(heights.astype(float), float(t.get("cell_m", 1.0)), origin)
+    buildings = []
+    for i, b in enumerate(city_t.get("building", [])):
+        where = f"{path}: [[city.building]] #{i + 1}"
+        if "shape" not in b or "center_m" not in b or "size_m" not in b or "height_m" not in b:
+            raise InputError(f"{where} needs shape, center_m, size_m and height_m")
+        size = b["size_m"] if isinstance(b["size_m"], list) else [b["size_m"]]
+        centre = _floats(b["center_m"], 2, f"{where} center_m")
+        solids = shape_buildings(
+            str(b.get("id", f"b{i}")),
+            str(b["shape"]),
+            centre,
+            [float(v) for v in size],
+            float(b["height_m"]),
+            float(b.get("base_m", 0.0)),
+            float(b.get("yaw_deg", 0.0)),
+            b.get("sides"),
+        )
+        if terrain is not None:  # the solid stands on the lowest ground under its footprint
+            ring = np.asarray(solids[0].footprint.exterior.coords)
+            ground = float(np.min(terrain.height_at(ring[:, 0], ring[:, 1])))
+            solids = [replace(s, base_m=s.base_m + ground, top_m=s.top_m + ground) for s in solids]
+        buildings += solids
+    hazards = tuple(
+        Hazard(tuple(_floats(h.get("position_m"), 3, f"{path}: [[hazard]] position_m")))
+        for h in data.get("hazard", [])
+    )
+    if "area" in data:
+        x0, y0, x1, y1 = _floats(data["area"].get("bounds_m"), 4, f"{path}: [area] bounds_m")
+        if x1 <= x0 or y1 <= y0:
+            raise InputError(
+                f"{path}: [area] bounds_m must be [xmin, ymin, xmax, ymax] with xmin < xmax, ymin < ymax"
+            )
+        area = shapely.box(x0, y0, x1, y1)
+    else:
+        raise InputError(f"{path}: [area] bounds_m is required (what must be covered)")
+    interval = float(data.get("sampling", {}).get("interval_m", 2.0))
+    if interval <= 0:
+        raise InputError(f"{path}: [sampling] interval_m must be positive")
+    city = City(
+        tuple(buildings),
+        LocalFrame(lat, lon),
+        terrain=terrain,
+        hazards=hazards,
+        report=LoadReport(),
+        name=path.stem,
+    )
+    return Scenario(city, area, interval, path.stem)

@@ -1,0 +1,115 @@
+"""Stage II, the visiting order (sec. 2.6.3): closed tours through the vantage points.
+
+Edge costs are 3D lengths, infinite where the climb or dive exceeds the UAV's limit.
+``branch_and_bound_tour`` is the thesis's exact method (depth-first, bounded by the cost
+so far plus every unvisited node's cheapest way out); it is exponential, so it is used up
+to ``BNB_MAX_NODES``. Beyond, and for several UAVs (MTSP), Google OR-Tools' routing
+solver (Apache-2.0): a dummy depot at zero cost opens the tours, each UAV is a vehicle,
+and a span cost on the longest tour balances them; each tour is then closed into a loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+BNB_MAX_NODES = 10
+BIG = 10**9
+
+
+def edge_costs(points_m: np.ndarray, climb_max_deg: float) -> np.ndarray:
+    d = points_m[:, None, :] - points_m[None, :, :]
+    horiz = np.hypot(d[..., 0], d[..., 1])
+    cost = np.linalg.norm(d, axis=-1)
+    steep = np.abs(d[..., 2]) > horiz * np.tan(np.radians(climb_max_deg)) + 1e-9
+    return np.where(steep, np.inf, cost)
+
+
+def tour_length(cost: np.ndarray, tour: list[int]) -> float:
+    if len(tour) < 2:
+        return 0.0
+    return float(sum(cost[tour[i], tour[(i + 1) % len(tour)]] for i in range(len(tour))))
+
+
+def branch_and_bound_tour(cost: np.ndarray) -> tuple[list[int], float]:
+    n = len(cost)
+    if n <= 2:
+        return list(range(n)), tour_length(cost, list(range(n)))
+    cheapest_out = np.where(np.isfinite(cost), cost, np.inf)
+    np.fill_diagonal(cheapest_out, np.inf)
+    out_min = cheapest_out.min(axis=1)
+    best = [np.inf, None]
+
+    def visit(path, visited, length):
+        if length + out_min[~visited].sum() >= best[0]:
+            return
+        if len(path) == n:
+            total = length + cost[path[-1], path[0]]
+            if total < best[0]:
+                best[0], best[1] = total, list(path)
+            return
+        last = path[-1]
+        for j in np.argsort(cost[last]):
+            if not visited[j] and np.isfinite(cost[last, j]):
+                visited[j] = True
+                path.append(int(j))
+                visit(path, visited, length + cost[last, j])
+                path.pop()
+                visited[j] = False
+
+    visited = np.zeros(n, bool)
+    visited[0] = True
+    visit([0], visited, 0.0)
+    if best[1] is None:
+        return [], np.inf
+    return best[1], float(best[0])
+
+
+def ortools_tours(cost: np.ndarray, vehicles: int, time_limit_s: float = 2.0) -> list[list[int]]:
+    """Open tours (depot removed) for ``vehicles`` UAVs, balanced by a span cost."""
+    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+
+    n = len(cost)
+    scale = 100.0  # OR-Tools wants integers: centimetres
+    c = np.where(np.isfinite(cost), np.round(cost * scale), BIG).astype(np.int64)
+    full = np.zeros((n + 1, n + 1), np.int64)
+    full[1:, 1:] = c
+    manager = pywrapcp.RoutingIndexManager(n + 1, vehicles, 0)
+    routing = pywrapcp.RoutingModel(manager)
+
+    def arc(i, j):
+        return int(full[manager.IndexToNode(i), manager.IndexToNode(j)])
+
+    cb = routing.RegisterTransitCallback(arc)
+    routing.SetArcCostEvaluatorOfAllVehicles(cb)
+    if vehicles > 1:
+        routing.AddDimension(cb, 0, int(min(full.sum(), 2**62)), True, "length")
+        routing.GetDimensionOrDie("length").SetGlobalSpanCostCoefficient(100)
+        for v in range(vehicles):  # every UAV flies: at least one vantage point each
+            routing.solver().Add(routing.NextVar(routing.Start(v)) != routing.End(v))
+    search = pywrapcp.DefaultRoutingSearchParameters()
+    search.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
+    search.local_search_metaheuristic = routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+    search.time_limit.FromMilliseconds(int(time_limit_s * 1000))
+    sol = routing.SolveWithParameters(search)
+    if sol is None:
+        return []
+    tours = []
+    for v in range(vehicles):
+        idx, tour = routing.Start(v), []
+        while not routing.IsEnd(idx):
+            node = manager.IndexToNode(idx)
+            if node:
+                tour.append(node - 1)
+            idx = sol.Value(routing.NextVar(idx))
+        tours.append(tour)
+    return tours
+
+
+def plan_tours(points_m: np.ndarray, vehicles: int, climb_max_deg: float) -> tuple[list[list[int]], str]:
+    cost = edge_costs(points_m, climb_max_deg)
+    if vehicles == 1 and len(points_m) <= BNB_MAX_NODES:
+        tour, _ = branch_and_bound_tour(cost)
+        if tour:
+            return [tour], "branch and bound (exact)"
+    tours = ortools_tours(cost, vehicles, time_limit_s=min(2.0, 0.2 + 0.02 * len(points_m)))
+    return tours, "OR-Tools routing (guided local search)"

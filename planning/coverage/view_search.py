@@ -1,0 +1,120 @@
+"""Stage I (sec. 2.5): the best view direction (alpha, beta) for a surface point.
+
+``pso_view`` is the thesis's particle swarm: particles are (alpha, beta) at one radius
+drawn per point; the update is eq. 2-4 applied to the two angles separately (the
+thesis's simplified rule), beta wrapping around, alpha clamped to [0, alpha_max]; it stops
+when the global best has not improved for ``stall_iterations`` or at ``iterations``. All
+particles of an iteration are scored in one vectorized call. ``brute_force_view`` is the
+baseline of sec. 2.5.4: rings 1/n rad apart in alpha, samples 1/n rad apart along each.
+
+Fitness is eq. 2-3: without hazards the number of points imaged (``score_points`` says
+which count, e.g. the still uncovered ones); with hazards the sum of distances to them.
+A configuration that does not image its own point scores -1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planning.coverage.camera import imaged, place
+from planning.coverage.horizon import Horizon
+from planning.coverage.params import CameraParams, PsoParams
+from planning.coverage.surface import SurfacePoints
+
+
+@dataclass(frozen=True)
+class View:
+    target: int
+    radius_m: float
+    alpha: float
+    beta: float
+    fitness: float
+    position_m: np.ndarray
+    axis: np.ndarray
+    evaluations: int
+
+
+class ViewFitness:
+    def __init__(
+        self, surface: SurfacePoints, horizon: Horizon, cam: CameraParams, hazards_m=None, score_points=None
+    ):
+        self.surface, self.horizon, self.cam = surface, horizon, cam
+        self.hazards = (
+            np.asarray(hazards_m, float).reshape(-1, 3) if hazards_m is not None and len(hazards_m) else None
+        )
+        self.score_points = score_points
+
+    def __call__(self, target: int, radius_m: float, alpha: np.ndarray, beta: np.ndarray):
+        pos, axis = place(self.surface.xyz_m[target], np.full(len(alpha), radius_m), alpha, beta, self.cam)
+        own = imaged(pos, axis, self.surface, self.horizon, self.cam, np.array([target]))[:, 0]
+        if self.hazards is not None:
+            f = np.linalg.norm(pos[:, None, :] - self.hazards[None], axis=-1).sum(axis=1)
+        else:
+            pts = self.score_points
+            f = imaged(pos, axis, self.surface, self.horizon, self.cam, pts).sum(axis=1).astype(float)
+        return np.where(own, f, -1.0), pos, axis
+
+
+def pso_view(
+    fitness: ViewFitness, target: int, radius_m: float, p: PsoParams, rng: np.random.Generator
+) -> View:
+    a_max = np.radians(fitness.cam.alpha_max_deg)
+    x = np.column_stack([rng.uniform(0, a_max, p.particles), rng.uniform(0, 2 * np.pi, p.particles)])
+    prev = x.copy()
+    f, pos, axis = fitness(target, radius_m, x[:, 0], x[:, 1])
+    pbest, pbest_f = x.copy(), f.copy()
+    g = int(np.argmax(f))
+    gbest, gbest_f, g_pos, g_axis = x[g].copy(), float(f[g]), pos[g], axis[g]
+    evaluations, stall = p.particles, 0
+    for _ in range(p.iterations - 1):
+        r1, r2 = rng.random((p.particles, 2)), rng.random((p.particles, 2))
+        d_pb, d_gb = pbest - x, gbest - x
+        for d in (d_pb, d_gb):  # beta turns the short way round
+            d[:, 1] = (d[:, 1] + np.pi) % (2 * np.pi) - np.pi
+        v = p.inertia * (x - prev) + p.c_personal * r1 * d_pb + p.c_global * r2 * d_gb
+        prev = x
+        x = x + v
+        x[:, 0] = np.clip(x[:, 0], 0, a_max)
+        x[:, 1] %= 2 * np.pi
+        f, pos, axis = fitness(target, radius_m, x[:, 0], x[:, 1])
+        evaluations += p.particles
+        better = f > pbest_f
+        pbest[better], pbest_f[better] = x[better], f[better]
+        g = int(np.argmax(pbest_f))
+        if pbest_f[g] > gbest_f + 1e-9:
+            gbest, gbest_f, stall = pbest[g].copy(), float(pbest_f[g]), 0
+            g_pos, g_axis = place(
+                fitness.surface.xyz_m[target], np.array(radius_m), gbest[0], gbest[1], fitness.cam
+            )
+        else:
+            stall += 1
+            if stall >= p.stall_iterations:
+                break
+    return View(
+        target,
+        radius_m,
+        float(gbest[0]),
+        float(gbest[1]),
+        gbest_f,
+        np.asarray(g_pos),
+        np.asarray(g_axis),
+        evaluations,
+    )
+
+
+def brute_force_samples(n: int, alpha_max: float) -> np.ndarray:
+    """(alpha, beta) rings 1/n rad apart, samples 1/n rad apart along each ring (sec. 2.5.4)."""
+    out = []
+    for a in np.arange(0.0, alpha_max + 1e-9, 1.0 / n):
+        k = max(1, round(2 * np.pi * np.sin(a) * n))
+        out.append(np.column_stack([np.full(k, a), np.arange(k) * 2 * np.pi / k]))
+    return np.concatenate(out)
+
+
+def brute_force_view(fitness: ViewFitness, target: int, radius_m: float, n: int) -> View:
+    s = brute_force_samples(n, np.radians(fitness.cam.alpha_max_deg))
+    f, pos, axis = fitness(target, radius_m, s[:, 0], s[:, 1])
+    g = int(np.argmax(f))
+    return View(target, radius_m, float(s[g, 0]), float(s[g, 1]), float(f[g]), pos[g], axis[g], len(s))
