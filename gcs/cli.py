@@ -14,7 +14,7 @@ from planning.errors import VantageError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from gcs.cmd import demo, land_check, map_info, mission, plan_perch
+    from gcs.cmd import demo, land_check, map_info, mission, plan_coverage, plan_perch
 
     parser = argparse.ArgumentParser(
         prog="vantage", description="Vantage ground station for urban surveillance UAVs"
@@ -23,7 +23,9 @@ def build_parser() -> argparse.ArgumentParser:
     map_parser = sub.add_parser("map", help="inspect map files")
     map_info.add_parser(map_parser.add_subparsers(dest="map_command", required=True, metavar="ACTION"))
     plan_parser = sub.add_parser("plan", help="plan perch-and-stare or coverage missions")
-    plan_perch.add_parser(plan_parser.add_subparsers(dest="plan_command", required=True, metavar="PLANNER"))
+    planners = plan_parser.add_subparsers(dest="plan_command", required=True, metavar="PLANNER")
+    plan_perch.add_parser(planners)
+    plan_coverage.add_parser(planners)
     mission_parser = sub.add_parser("mission", help="upload, download, clear and show missions")
     mission.add_parser(mission_parser.add_subparsers(dest="mission_command", required=True, metavar="ACTION"))
     land_check.add_parser(sub)

@@ -18,8 +18,11 @@ def floats(text: str, count: int, flag: str) -> tuple[float, ...]:
     return values
 
 
-def points(text: str, count: int, dims: int, flag: str) -> tuple[tuple[float, ...], ...]:
+def points(text: str, count: int | None, dims: int, flag: str) -> tuple[tuple[float, ...], ...]:
+    """``count`` points (or, with None, at least 3) of ``dims`` numbers, separated by ';'."""
     items = [s for s in text.split(";") if s.strip()]
-    if len(items) != count:
+    if count is None and len(items) < 3:
+        raise InputError(f"{flag} expects at least 3 points separated by ';', got {len(items)}")
+    if count is not None and len(items) != count:
         raise InputError(f"{flag} expects {count} points separated by ';', got {len(items)}")
     return tuple(floats(s, dims, flag) for s in items)

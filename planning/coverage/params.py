@@ -64,3 +64,5 @@ class CoverageParams:
     hazard_fitness: str = "min_distance"  # or "exposure" (eq. 2-6, both variants)
     selector: str = "setcover"  # or "ga"
     seed: int = 0
+    # the height greedy views fly at; None: clear of the tallest building by 2 x clearance
+    cruise_altitude_m: float | None = None

@@ -59,6 +59,49 @@ def _spline_samples(points: np.ndarray, smoothing_m: float) -> np.ndarray:
     return np.array(splev(np.linspace(0, 1, n, endpoint=False), tck)).T
 
 
+def _pursuit(points: np.ndarray, radius_m: float, accept_m: float, step_m: float = 0.5) -> np.ndarray | None:
+    """Fly the tour with a turn-rate limit (carrot chasing): head for the next point,
+    turning no tighter than ``radius_m``, take it when within ``accept_m``, and give up on
+    one the airframe would circle forever. Two laps are flown and one lap of the second,
+    between its passes of the first point, is kept - a closed, flyable loop by
+    construction that passes near every point. None if no lap closes."""
+    n = len(points)
+    heading = np.arctan2(*(points[1 % n, :2] - points[0, :2])[::-1])
+    pos = points[0].astype(float).copy()
+    out, marks, target = [], [], 1 % n
+    limit = int(4 * np.pi * radius_m / step_m) + int(4 * accept_m / step_m)
+    for _lap in range(2):
+        for k in range(n):
+            idx = (target + k) % n
+            goal = points[idx]
+            for _ in range(limit):
+                d = goal[:2] - pos[:2]
+                if np.hypot(*d) < accept_m:
+                    break
+                want = np.arctan2(d[1], d[0])
+                turn = (want - heading + np.pi) % (2 * np.pi) - np.pi
+                heading += np.clip(turn, -step_m / radius_m, step_m / radius_m)
+                pos[:2] += step_m * np.array([np.cos(heading), np.sin(heading)])
+                pos[2] += np.clip(goal[2] - pos[2], -step_m, step_m) * 0.2
+                out.append(pos.copy())
+            if idx == 0:
+                marks.append(len(out))
+    if len(marks) < 2 or marks[-1] - marks[-2] < 8:
+        return None
+    return np.array(out[marks[-2] : marks[-1]])
+
+
+def _thinned(points: np.ndarray, spacing_m: float) -> np.ndarray:
+    """The tour's points, in order, each at least ``spacing_m`` from the last one kept."""
+    kept = [points[0]]
+    for p in points[1:]:
+        if np.linalg.norm(p[:2] - kept[-1][:2]) >= spacing_m:
+            kept.append(p)
+    while len(kept) > 3 and np.linalg.norm(kept[-1][:2] - kept[0][:2]) < spacing_m:
+        kept.pop()
+    return np.array(kept)
+
+
 def check_loop(samples: np.ndarray, uav: UavParams, clearance_fn) -> LoopCheck:
     # curvature as the turn between consecutive steps per metre: unlike |r' x r''| / |r'|^3
     # it also sees a loop that folds back on itself along a line (a cusp)
@@ -83,13 +126,54 @@ def check_loop(samples: np.ndarray, uav: UavParams, clearance_fn) -> LoopCheck:
     )
 
 
-def fly_loop(points_m: np.ndarray, uav: UavParams, clearance_fn, tolerance_m: float = 8.0) -> Loop:
-    """The loop through ``points_m`` (tour order), repaired towards the limits."""
+def fly_loops(
+    points_m: np.ndarray, uav: UavParams, clearance_fn, tolerance_m: float = 8.0, wanted: int = 4
+) -> list[Loop]:
+    """Up to ``wanted`` loops through (or near) ``points_m`` (tour order) within every limit,
+    in the order tried - through the points, thinned, flown with the turn-rate limit,
+    widened, a loiter circle; the caller keeps the one whose photos cover most. If none is
+    within the limits, the one breaking fewest, alone."""
+    found: list[Loop] = []
     pts = np.array(points_m, float)
     pts[:, 2] = np.maximum(pts[:, 2], uav.altitude_min_m)
     centre = pts[:, :2].mean(axis=0)
     best = None
-    for widen in (1.0, 1.25, 1.5, 2.0, 2.5, 3.0):
+    # a long tour through close points: keep a waypoint only every few turn radii (photos
+    # for the ones skipped are taken from the loop where it passes nearest, re-aimed)
+    for spacing in (0.0, 2.0, 3.0, 4.0, 6.0):
+        kept = _thinned(pts, spacing * uav.turn_radius_min_m) if spacing else pts
+        if len(kept) < 4 or (spacing and len(kept) == len(pts)):
+            continue
+        gap = spacing * uav.turn_radius_min_m
+        for s in (0.0, tolerance_m / 2, tolerance_m, max(gap / 2, tolerance_m), max(gap, tolerance_m)):
+            samples = _spline_samples(kept, s)
+            chk = check_loop(samples, uav, clearance_fn)
+            length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
+            loop = Loop(samples, length, chk, 1.0, s)
+            if chk.ok:
+                found.append(loop)
+                if len(found) == wanted:
+                    return found
+                continue
+            if best is None or len(chk.violations) < len(best.check.violations):
+                best = loop
+    # a tour too tight to spline: fly it with the turn-rate limit, then smooth that
+    for factor, accept in ((1.3, 2.0), (1.6, 3.0), (2.0, 4.0)):
+        flown = _pursuit(pts, factor * uav.turn_radius_min_m, accept * uav.turn_radius_min_m)
+        if flown is None or len(flown) < 16:
+            continue
+        samples = _spline_samples(flown[:: max(int(2.0 / 0.5), 1)], 0.2)
+        chk = check_loop(samples, uav, clearance_fn)
+        length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
+        loop = Loop(samples, length, chk, 1.0, accept * uav.turn_radius_min_m)
+        if chk.ok:
+            found.append(loop)
+            if len(found) == wanted:
+                return found
+            continue
+        if best is None or len(chk.violations) < len(best.check.violations):
+            best = loop
+    for widen in (1.25, 1.5, 2.0, 2.5, 3.0):
         p = pts.copy()
         p[:, :2] = centre + (pts[:, :2] - centre) * widen
         if len(p) < 4:
@@ -108,7 +192,10 @@ def fly_loop(points_m: np.ndarray, uav: UavParams, clearance_fn, tolerance_m: fl
             length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
             loop = Loop(samples, length, chk, widen, s)
             if chk.ok:
-                return loop
+                found.append(loop)
+                if len(found) == wanted:
+                    return found
+                continue
             if best is None or len(chk.violations) < len(best.check.violations):
                 best = loop
     # a tour no spline through (or near) it can fly: loiter on a circle round its points
@@ -123,5 +210,8 @@ def fly_loop(points_m: np.ndarray, uav: UavParams, clearance_fn, tolerance_m: fl
         chk = check_loop(samples, uav, clearance_fn)
         loop = Loop(samples, float(2 * np.pi * radius), chk, radius / max(spread, 1e-9), 0.0)
         if chk.ok:
-            return loop
-    return best
+            found.append(loop)
+            if len(found) == wanted:
+                return found
+            continue
+    return found or [best]

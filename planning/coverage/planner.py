@@ -29,7 +29,7 @@ from planning.coverage.camera import aim, imaged, reachable
 from planning.coverage.hazard import closeness, exposure, path_hazard
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
-from planning.coverage.path import Loop, check_loop, fly_loop
+from planning.coverage.path import Loop, check_loop, fly_loops
 from planning.coverage.selection import ga_cover, set_cover
 from planning.coverage.sequence import edge_costs, plan_tours, tour_length
 from planning.coverage.surface import SurfacePoints, sample_surface
@@ -118,7 +118,27 @@ class CoveragePlan:
         }
 
 
-def _greedy_views(surface, horizon, reach, params, rng, hazards) -> list[View]:
+SCORE_SAMPLE = 1500  # uncovered points a particle is scored on, at most
+
+
+def cruise_altitude(city: City, area, params: CoverageParams) -> float:
+    """The height greedy views fly at: clear of the tallest building near the area by the
+    clearance and at least R_min above the ground, unless the parameters fix it."""
+    if params.cruise_altitude_m is not None:
+        return params.cruise_altitude_m
+    near = city.tree.query(area.buffer(params.camera.range_min_m), predicate="intersects")
+    top = float(city.top_m[near].max()) if len(near) else 0.0
+    ground = 0.0
+    if city.terrain is not None:
+        x0, y0, x1, y1 = area.bounds
+        g = np.stack(np.meshgrid(np.linspace(x0, x1, 20), np.linspace(y0, y1, 20)), axis=-1).reshape(-1, 2)
+        ground = float(city.terrain.height_at(g[:, 0], g[:, 1]).max())
+    return max(
+        top + 2 * params.uav.clearance_m, ground + params.camera.range_min_m, params.uav.altitude_min_m
+    )
+
+
+def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m) -> list[View]:
     cam, pso = params.camera, params.pso
     uncovered = reach.copy()
     # hardest first: the points with the fewest clear, facing directions within alpha_max
@@ -135,7 +155,11 @@ def _greedy_views(surface, horizon, reach, params, rng, hazards) -> list[View]:
         open_ = np.flatnonzero(uncovered & ~tried)
         target = int(open_[np.argmin(freedom[open_])])
         tried[target] = True
-        fit = ViewFitness(surface, horizon, cam, None, np.flatnonzero(uncovered))
+        score = np.flatnonzero(uncovered)
+        if len(score) > SCORE_SAMPLE:  # rank particles on a random sample of what is left
+            score = np.sort(rng.choice(score, SCORE_SAMPLE, replace=False))
+            score = np.union1d(score, [target])
+        fit = ViewFitness(surface, horizon, cam, None, score, altitude_m=cruise_m)
         radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
         v = pso_view(fit, target, radius, pso, rng)
         if v.fitness <= 0:
@@ -146,7 +170,7 @@ def _greedy_views(surface, horizon, reach, params, rng, hazards) -> list[View]:
     return views
 
 
-def _per_point_views(surface, horizon, reach, params, rng, hazards) -> list[View]:
+def _per_point_views(surface, horizon, reach, params, rng, hazards, cruise_m=None) -> list[View]:
     cam, pso = params.camera, params.pso
     fit = ViewFitness(surface, horizon, cam, hazards if len(hazards) else None)
     views = []
@@ -194,7 +218,8 @@ def plan_coverage(
     say("stage I (PSO)")
     with timer.stage("stage1_views"):
         make = _greedy_views if stage1 == "greedy" else _per_point_views
-        views = make(surface, horizon, reach, params, rng, hazards)
+        cruise = cruise_altitude(city, area, params)
+        views = make(surface, horizon, reach, params, rng, hazards, cruise)
     if not views:
         raise NoSolutionError("no camera configuration images any surface point")
     say("stage II (selection)")
@@ -222,7 +247,7 @@ def plan_coverage(
             how = "GA (thesis sec. 2.6.2)"
     notes["selection"] = how
     with timer.stage("stage2_altitude"):
-        leveled, cruise = level_views([views[j] for j in chosen], surface, horizon, cam)
+        leveled, cruise = level_views([views[j] for j in chosen], surface, horizon, cam, cruise)
         for j, v in zip(chosen, leveled, strict=True):
             views[j] = v
         chosen_pos = np.array([v.position_m for v in leveled])
@@ -256,7 +281,14 @@ def plan_coverage(
             )
             return np.minimum(d, samples[:, 2] - ground)
 
-        loops = [fly_loop(chosen_pos[t], params.uav, clearance) for t in tours]
+        loops = []
+        for t in tours:  # of the flyable loops, the one whose photos image most
+            options = fly_loops(chosen_pos[t], params.uav, clearance)
+            scored = [
+                (_photos(loop, t, views, chosen, surface, sight, cam)[1].sum(), -loop.length_m, k)
+                for k, loop in enumerate(options)
+            ]
+            loops.append(options[max(scored)[2]])
         # separation: each further UAV flies its whole loop a band above the one before
         for i in range(1, len(loops)):
             floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m
@@ -275,14 +307,8 @@ def plan_coverage(
     with timer.stage("verification"):
         plans, covered = [], np.zeros(len(surface), bool)
         for t, loop in zip(tours, loops, strict=True):
-            vps = []
-            for j in t:
-                view = views[chosen[j]]
-                near = loop.samples_m[np.argmin(np.linalg.norm(loop.samples_m - view.position_m, axis=1))]
-                axis = aim(near, surface.xyz_m[view.target], cam)
-                seen = verified_coverage(near[None], axis[None], surface, sight, cam)[0]
-                covered |= seen
-                vps.append(VantagePoint(near, axis, view.target, np.flatnonzero(seen)))
+            vps, seen = _photos(loop, t, views, chosen, surface, sight, cam)
+            covered |= seen
             plans.append(UavPlan(vps, loop))
         added = _repair_on_loops(plans, surface, sight, cam, reach, covered)
         if added:
@@ -339,6 +365,20 @@ def _repair_on_loops(
         plans[owner[c]].vantage_points.append(VantagePoint(pts[c], axes[best], t, np.flatnonzero(seen[best])))
         added += 1
     return added
+
+
+def _photos(loop, tour, views, chosen, surface, sight, cam):
+    """A photo per vantage point of the tour, from the loop sample nearest it, the gimbal
+    aimed at its target: (vantage points, what they image together, verified)."""
+    vps, seen_all = [], np.zeros(len(surface), bool)
+    for j in tour:
+        view = views[chosen[j]]
+        near = loop.samples_m[np.argmin(np.linalg.norm(loop.samples_m - view.position_m, axis=1))]
+        axis = aim(near, surface.xyz_m[view.target], cam)
+        seen = verified_coverage(near[None], axis[None], surface, sight, cam)[0]
+        seen_all |= seen
+        vps.append(VantagePoint(near, axis, view.target, np.flatnonzero(seen)))
+    return vps, seen_all
 
 
 def _raised(loop: Loop, dz_m: float, uav, clearance) -> Loop:

@@ -37,18 +37,37 @@ class View:
 
 
 class ViewFitness:
+    """Eq. 2-3 for configurations about one target. With ``altitude_m`` the camera flies at
+    that height: the radius follows from alpha, and a configuration whose radius falls
+    outside [R_min, R_max] is infeasible - level vantage points for a fixed-wing loop."""
+
     def __init__(
-        self, surface: SurfacePoints, horizon: Horizon, cam: CameraParams, hazards_m=None, score_points=None
+        self,
+        surface: SurfacePoints,
+        horizon: Horizon,
+        cam: CameraParams,
+        hazards_m=None,
+        score_points=None,
+        altitude_m: float | None = None,
     ):
         self.surface, self.horizon, self.cam = surface, horizon, cam
         self.hazards = (
             np.asarray(hazards_m, float).reshape(-1, 3) if hazards_m is not None and len(hazards_m) else None
         )
         self.score_points = score_points
+        self.altitude_m = altitude_m
+
+    def radii(self, target: int, radius_m: float, alpha) -> np.ndarray:
+        alpha = np.atleast_1d(np.asarray(alpha, float))
+        if self.altitude_m is None:
+            return np.full(len(alpha), radius_m)
+        return (self.altitude_m - self.surface.xyz_m[target, 2]) / np.maximum(np.cos(alpha), 1e-6)
 
     def __call__(self, target: int, radius_m: float, alpha: np.ndarray, beta: np.ndarray):
-        pos, axis = place(self.surface.xyz_m[target], np.full(len(alpha), radius_m), alpha, beta, self.cam)
+        r = self.radii(target, radius_m, alpha)
+        pos, axis = place(self.surface.xyz_m[target], r, alpha, beta, self.cam)
         own = imaged(pos, axis, self.surface, self.horizon, self.cam, np.array([target]))[:, 0]
+        own &= (r >= self.cam.range_min_m) & (r <= self.cam.range_max_m)
         if self.hazards is not None:
             f = np.linalg.norm(pos[:, None, :] - self.hazards[None], axis=-1).sum(axis=1)
         else:
@@ -85,8 +104,9 @@ def pso_view(
         g = int(np.argmax(pbest_f))
         if pbest_f[g] > gbest_f + 1e-9:
             gbest, gbest_f, stall = pbest[g].copy(), float(pbest_f[g]), 0
+            g_r = fitness.radii(target, radius_m, gbest[0])[0]
             g_pos, g_axis = place(
-                fitness.surface.xyz_m[target], np.array(radius_m), gbest[0], gbest[1], fitness.cam
+                fitness.surface.xyz_m[target], np.array(g_r), gbest[0], gbest[1], fitness.cam
             )
         else:
             stall += 1
@@ -94,7 +114,7 @@ def pso_view(
                 break
     return View(
         target,
-        radius_m,
+        float(fitness.radii(target, radius_m, gbest[0])[0]),
         float(gbest[0]),
         float(gbest[1]),
         gbest_f,
@@ -117,4 +137,5 @@ def brute_force_view(fitness: ViewFitness, target: int, radius_m: float, n: int)
     s = brute_force_samples(n, np.radians(fitness.cam.alpha_max_deg))
     f, pos, axis = fitness(target, radius_m, s[:, 0], s[:, 1])
     g = int(np.argmax(f))
-    return View(target, radius_m, float(s[g, 0]), float(s[g, 1]), float(f[g]), pos[g], axis[g], len(s))
+    r = float(fitness.radii(target, radius_m, s[g, 0])[0])
+    return View(target, r, float(s[g, 0]), float(s[g, 1]), float(f[g]), pos[g], axis[g], len(s))

@@ -1,0 +1,154 @@
+"""``vantage plan coverage``: continuous-coverage loops for fixed-wing UAVs (thesis ch. 2).
+
+The city is a scenario file (the thesis's synthetic cities, ``data/scenarios/``) or a map
+with an area polygon in WGS84. Hazards are local metres. Parameters come from a TOML file
+with [camera], [pso], [uav], [ga] and [coverage] tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from gcs.cmd.args import floats, points
+from gcs.cmd.output import dumps, print_json
+from gcs.cmd.progress import ProgressPrinter
+from planning.city import load_city
+from planning.city.model import Hazard
+from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, UavParams
+from planning.coverage.planner import plan_coverage
+from planning.coverage.scenario import load_scenario
+from planning.errors import InputError
+from planning.params import load_params
+
+STAGES = [
+    "sampling",
+    "visibility",
+    "stage I (PSO)",
+    "stage II (selection)",
+    "sequencing",
+    "paths",
+    "verification",
+]
+
+
+def coverage_params(path, selector: str | None) -> CoverageParams:
+    base = load_params(CoverageParams, None)
+    if path:
+        import tomllib
+
+        top = {
+            k: v for k, v in tomllib.loads(Path(path).read_text(encoding="utf-8")).get("coverage", {}).items()
+        }
+        base = replace(
+            base,
+            camera=load_params(CameraParams, path, "camera"),
+            pso=load_params(PsoParams, path, "pso"),
+            uav=load_params(UavParams, path, "uav"),
+            ga=load_params(GaParams, path, "ga"),
+            **{
+                k: v
+                for k, v in top.items()
+                if k in {"horizon_step_deg", "hazard_fitness", "seed", "cruise_altitude_m"}
+            },
+        )
+    return replace(base, selector=selector) if selector else base
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.scenario:
+        sc = load_scenario(args.scenario)
+        city, area, interval = sc.city, sc.area, sc.interval_m
+    else:
+        if not args.map or not args.area:
+            raise InputError('give --scenario FILE, or --map FILE with --area "LAT,LON;LAT,LON;..."')
+        city = load_city(args.map, crs=args.map_crs)
+        corners = points(args.area, None, 2, "--area")
+        local = np.array([city.frame.to_local(lat, lon)[:2] for lat, lon in corners])
+        area = shapely.Polygon(local)
+        if not area.is_valid or area.area <= 0:
+            raise InputError("--area must be a simple polygon of at least 3 corners")
+        interval = args.interval_m
+    if args.hazard:
+        city = replace(city, hazards=tuple(Hazard(tuple(floats(h, 3, "--hazard"))) for h in args.hazard))
+    params = coverage_params(args.params, args.selector)
+    city.tree  # noqa: B018 - indexes belong to loading
+    bar = ProgressPrinter(enabled=not args.json)
+    plan = plan_coverage(
+        city,
+        area,
+        interval,
+        args.uavs,
+        params,
+        progress=lambda s: bar("plan", STAGES.index(s) + 1, len(STAGES)),
+    )
+    out = plan.as_dict()
+    hazards = [h.position_m for h in city.hazards]
+    if args.missions:
+        from missions.builders import coverage_missions
+        from missions.formats.files import write_mission_file
+
+        folder = Path(args.missions)
+        folder.mkdir(parents=True, exist_ok=True)
+        written = []
+        for i, m in enumerate(
+            coverage_missions(plan, city.frame, area, hazards, params.uav.turn_radius_min_m, args.gimbal)
+        ):
+            written.append(
+                str(write_mission_file(folder / f"uav{i + 1}.{args.mission_format}", m, "px4", "plane"))
+            )
+        out["missions"] = written
+    if args.output:
+        Path(args.output).write_text(dumps(out) + "\n", encoding="utf-8")
+    if args.png:
+        from planning.coverage.picture import draw_coverage_plan
+
+        draw_coverage_plan(city, plan, args.png, hazards)
+    if args.json:
+        print_json(out)
+        return 0 if plan.feasible else 3
+    print(
+        f"coverage {plan.coverage_fraction:.2%} of {int(plan.reachable.sum())} reachable surface points "
+        f"({plan.unreachable_points} unreachable), {len(plan.uavs)} UAV(s)"
+    )
+    for i, u in enumerate(plan.uavs):
+        state = (
+            "within limits" if u.loop.check.ok else "LIMITS NOT MET: " + "; ".join(u.loop.check.violations)
+        )
+        print(f"  UAV {i + 1}: {len(u.vantage_points)} photos, loop {u.length_m:.0f} m, {state}")
+    if len(hazards):
+        print(
+            f"  hazard exposure {plan.exposure['exposure']:.3f}, "
+            f"closest approach 1/d {plan.exposure['min_distance']:.3f}"
+        )
+    for k, v in plan.notes.items():
+        print(f"  {k}: {v}")
+    print("  stages (s): " + ", ".join(f"{k} {v:.2f}" for k, v in plan.timing_s.items()))
+    for label, p in (("plan", args.output), ("picture", args.png)):
+        if p:
+            print(f"  {label}: {p}")
+    return 0 if plan.feasible else 3
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("coverage", help="continuous-coverage loops for fixed-wing UAVs")
+    p.add_argument("--scenario", help="TOML scenario (data/scenarios/)")
+    p.add_argument("--map", help="map file, with --area")
+    p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one")
+    p.add_argument("--area", metavar="LAT,LON;LAT,LON;...", help="the area to cover, WGS84")
+    p.add_argument("--interval-m", type=float, default=2.0, help="surface sampling with --map (default 2 m)")
+    p.add_argument("--uavs", type=int, default=1)
+    p.add_argument("--hazard", action="append", metavar="X,Y,Z", help="a hazard in local metres (repeat)")
+    p.add_argument("--params", help="TOML with [camera] [pso] [uav] [ga] [coverage] tables")
+    p.add_argument("--selector", choices=["setcover", "ga"], help="vantage-set selection (default setcover)")
+    p.add_argument("--missions", metavar="DIR", help="write one mission (+ fence) per UAV here")
+    p.add_argument("--mission-format", choices=["plan", "waypoints"], default="plan")
+    p.add_argument("--gimbal", choices=["v2", "v1"], default="v2", help="v1: DO_MOUNT_CONTROL")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--png", help="write a picture of the plan")
+    p.add_argument("-o", "--output", help="write the plan as JSON")
+    p.set_defaults(func=run)

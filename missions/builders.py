@@ -1,0 +1,97 @@
+"""Coverage plans as fixed-wing missions (one per UAV), with their geofence.
+
+Mission: takeoff to the loop's altitude; waypoints along the loop every
+``waypoint_spacing_m`` (at least the turn radius: an autopilot's path follower flies
+straight legs between them and turns at each) and at every photo position; at a photo
+position the gimbal command - DO_GIMBAL_MANAGER_PITCHYAW (gimbal protocol v2, PX4 and
+current ArduPilot) or DO_MOUNT_CONTROL for autopilots that need the v1 mount command -
+then IMAGE_START_CAPTURE of one frame; a DO_JUMP back to the loop's first waypoint for
+continuous surveillance (``laps``; -1 repeats until the operator ends it); RTL.
+Fence: the operating area (the coverage area grown by ``fence_margin_m``) as an inclusion
+polygon, and each hazard's keep-out radius as an exclusion circle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+
+from missions import items as mi
+from missions.items import Mission
+from missions.mavlink_enums import mavlink
+from planning.coverage.planner import CoveragePlan, UavPlan
+from planning.geo import LocalFrame
+
+YAW_LOCK = int(getattr(mavlink, "GIMBAL_MANAGER_FLAGS_YAW_LOCK", 16))  # yaw in the earth frame
+
+
+def gimbal_angles(view_dir: np.ndarray) -> tuple[float, float]:
+    """(pitch deg, negative down; yaw deg clockwise from north) of a unit ENU direction."""
+    e, n, u = (float(v) for v in view_dir)
+    pitch = float(np.degrees(np.arcsin(np.clip(u, -1, 1))))
+    yaw = float(np.degrees(np.arctan2(e, n)) % 360)
+    return pitch, yaw
+
+
+def uav_mission(
+    uav: UavPlan,
+    frame: LocalFrame,
+    waypoint_spacing_m: float,
+    gimbal: str = "v2",
+    laps: int = -1,
+    home_m: tuple[float, float] | None = None,
+) -> Mission:
+    samples = uav.loop.samples_m
+    step = np.linalg.norm(np.diff(samples, axis=0), axis=1)
+    along = np.concatenate([[0.0], np.cumsum(step)])
+    every = set(np.searchsorted(along, np.arange(0.0, along[-1], waypoint_spacing_m)).tolist())
+    photo_at: dict[int, list] = {}
+    for vp in uav.vantage_points:
+        k = int(np.argmin(np.linalg.norm(samples - vp.position_m, axis=1)))
+        photo_at.setdefault(k, []).append(vp)
+    order = sorted(every | set(photo_at))
+    geo = frame.to_geodetic(samples)  # lat, lon, alt
+    start = home_m if home_m is not None else samples[0, :2]
+    lat0, lon0, _ = frame.to_geodetic(np.array([[start[0], start[1], 0.0]]))[0]
+    items = [mi.takeoff(lat0, lon0, float(samples[order[0], 2]), pitch_deg=15.0)]
+    first_loop_item = len(items)
+    for k in order:
+        lat, lon, _ = geo[k]
+        items.append(mi.waypoint(lat, lon, float(samples[k, 2])))
+        for vp in photo_at.get(k, []):
+            pitch, yaw = gimbal_angles(vp.view_dir)
+            if gimbal == "v1":
+                items.append(mi.do_mount_control(pitch, 0.0, yaw))
+            else:
+                items.append(mi.gimbal_pitch_yaw(pitch, yaw, YAW_LOCK))
+            items.append(mi.image_start_capture(0.0, 1))
+    items.append(mi.do_jump(first_loop_item, laps))
+    items.append(mi.return_to_launch())
+    return Mission(tuple(items), home=(float(lat0), float(lon0), 0.0))
+
+
+def fence(area: shapely.Polygon, hazards_m, keep_out_m: float, frame: LocalFrame, margin_m: float) -> Mission:
+    ring = np.asarray(area.buffer(margin_m, join_style="mitre").exterior.coords)[:-1]
+    geo = frame.to_geodetic(np.column_stack([ring, np.zeros(len(ring))]))
+    out = [mi.fence_polygon_vertex(lat, lon, len(geo), inclusion=True) for lat, lon, _ in geo]
+    for h in np.asarray(hazards_m, float).reshape(-1, 3):
+        lat, lon, _ = frame.to_geodetic(h[None])[0]
+        out.append(mi.fence_circle(lat, lon, keep_out_m, inclusion=False))
+    return Mission(tuple(out), mission_type=mavlink.MAV_MISSION_TYPE_FENCE)
+
+
+def coverage_missions(
+    plan: CoveragePlan,
+    frame: LocalFrame,
+    area: shapely.Polygon,
+    hazards_m,
+    turn_radius_m: float,
+    gimbal: str = "v2",
+    keep_out_m: float = 15.0,
+    fence_margin_m: float = 60.0,
+    laps: int = -1,
+) -> list[dict[str, Mission]]:
+    """Per UAV, {"mission": ..., "fence": ...} ready for ``write_mission_file`` or upload."""
+    f = fence(area, hazards_m, keep_out_m, frame, fence_margin_m)
+    spacing = max(2.0 * turn_radius_m, 20.0)
+    return [{"mission": uav_mission(u, frame, spacing, gimbal, laps), "fence": f} for u in plan.uavs]
