@@ -4,8 +4,10 @@ Edge costs are 3D lengths, infinite where the climb or dive exceeds the UAV's li
 ``branch_and_bound_tour`` is the thesis's exact method (depth-first, bounded by the cost
 so far plus every unvisited node's cheapest way out); it is exponential, so it is used up
 to ``BNB_MAX_NODES``. Beyond, and for several UAVs (MTSP), Google OR-Tools' routing
-solver (Apache-2.0): a dummy depot at zero cost opens the tours, each UAV is a vehicle,
-and a span cost on the longest tour balances them; each tour is then closed into a loop.
+solver (Apache-2.0): for one UAV the depot is a copy of the first point, so the closing
+leg is part of the objective; for several, a dummy depot at zero cost opens the tours,
+each UAV is a vehicle, a span cost on the longest tour balances them, and each tour is
+closed into a loop afterwards (the closing legs are not optimized).
 """
 
 from __future__ import annotations
@@ -71,8 +73,16 @@ def ortools_tours(cost: np.ndarray, vehicles: int, time_limit_s: float = 2.0) ->
     n = len(cost)
     scale = 100.0  # OR-Tools wants integers: centimetres
     c = np.where(np.isfinite(cost), np.round(cost * scale), BIG).astype(np.int64)
-    full = np.zeros((n + 1, n + 1), np.int64)
-    full[1:, 1:] = c
+    if vehicles == 1:  # one closed tour: point 0 is its own depot, the closing leg counts
+        full = np.zeros((n + 1, n + 1), np.int64)
+        full[1:, 1:] = c
+        full[0, 1:] = BIG
+        full[0, 1] = 0
+        full[1:, 0] = c[:, 0]
+        full[1, 0] = BIG
+    else:  # several: a dummy depot at zero cost opens the tours; each is closed afterwards
+        full = np.zeros((n + 1, n + 1), np.int64)
+        full[1:, 1:] = c
     manager = pywrapcp.RoutingIndexManager(n + 1, vehicles, 0)
     routing = pywrapcp.RoutingModel(manager)
 

@@ -1,0 +1,47 @@
+"""``vantage plan coverage`` end to end: JSON, picture, and fixed-wing missions with fences."""
+
+from __future__ import annotations
+
+import json
+
+from gcs.cli import main
+from missions.formats.files import read_mission_file
+from missions.mavlink_enums import mavlink
+from tests.conftest import DATA
+
+
+def test_plan_coverage_writes_json_picture_and_missions(tmp_path, capsys):
+    png, out = tmp_path / "c.png", tmp_path / "plan.json"
+    code = main(
+        [
+            "plan",
+            "coverage",
+            "--scenario",
+            str(DATA / "scenarios" / "thesis_4m_hazard.toml"),
+            "--json",
+            "--png",
+            str(png),
+            "-o",
+            str(out),
+            "--missions",
+            str(tmp_path / "missions"),
+        ]
+    )
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["coverage_fraction"] == 1.0 and d["unreachable_points"] == 0
+    assert {"surface_points_m", "uavs", "exposure", "timing_s"} <= set(d)
+    assert len(d["surface_points_m"]) == 4 and d["uavs"][0]["length_m"] > 0
+    assert png.stat().st_size > 20_000 and json.loads(out.read_text())["uavs"]
+    files = read_mission_file(tmp_path / "missions" / "uav1.plan")
+    cmds = [i.command for i in files["mission"].items]
+    assert cmds[0] == mavlink.MAV_CMD_NAV_TAKEOFF and cmds[-1] == mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH
+    assert cmds[-2] == mavlink.MAV_CMD_DO_JUMP
+    assert mavlink.MAV_CMD_IMAGE_START_CAPTURE in cmds and mavlink.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW in cmds
+    fence = [i.command for i in files["fence"].items]
+    assert fence.count(mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION) == 1  # the hazard's keep-out circle
+    assert mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION in fence
+
+
+def test_plan_coverage_refuses_a_map_without_an_area(capsys):
+    code = main(["plan", "coverage", "--map", str(DATA / "osm" / "moscow_danilovsky.osm")])
+    assert code == 2 and "--area" in capsys.readouterr().err

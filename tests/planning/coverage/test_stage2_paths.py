@@ -1,0 +1,187 @@
+"""Stage II (sec. 2.6): vantage-set selection, sequencing, loops within limits, and the
+independent coverage check; the planner end to end on the thesis's 20 m city."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import shapely
+
+from planning.coverage.hazard import closeness, exposure
+from planning.coverage.horizon import scene_mesh
+from planning.coverage.params import CameraParams, UavParams
+from planning.coverage.path import check_loop, fly_loops
+from planning.coverage.planner import plan_coverage
+from planning.coverage.scenario import load_scenario
+from planning.coverage.selection import ga_cover, greedy_cover, set_cover
+from planning.coverage.sequence import branch_and_bound_tour, edge_costs, ortools_tours, tour_length
+from planning.coverage.surface import sample_surface
+from planning.coverage.verify import verified_coverage
+from planning.errors import InputError
+from planning.visibility import SightLines
+from tests.conftest import DATA
+from tests.planning.synthetic import box_building, city_of
+
+UAV = UavParams()
+
+
+def _random_cover(seed, points=40, views=25):
+    rng = np.random.default_rng(seed)
+    cover = rng.random((points, views)) < 0.15
+    cover[np.arange(points), rng.integers(views, size=points)] = True  # every point coverable
+    return cover
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_ilp_cover_is_a_cover_and_never_worse_than_greedy(seed):
+    cover = _random_cover(seed)
+    ilp, how = set_cover(cover)
+    greedy = greedy_cover(cover, np.ones(cover.shape[1]))
+    assert how == "ilp (optimal)"
+    for chosen in (ilp, greedy):
+        assert cover[:, chosen].any(axis=1).all()
+    assert len(ilp) <= len(greedy)
+    ga, history = ga_cover(cover, len, 200, 0.1, 20, np.random.default_rng(seed))
+    assert cover[:, ga].any(axis=1).all() and len(ga) >= len(ilp)
+    assert history[-1] <= history[0]
+
+
+def test_fig_2_16_one_camera_covers_the_small_case_and_the_hazard_picks_the_far_one():
+    """The 4 m case: each PSO camera sees all four points, so the vantage set is one camera;
+    with the hazard at (1, 1) the cheapest is the one farthest from it."""
+    rng = np.random.default_rng(0)
+    positions = np.column_stack([rng.uniform(-20, 24, 6), rng.uniform(-20, 24, 6), rng.uniform(15, 40, 6)])
+    cover = np.ones((4, 6), bool)
+    chosen, _ = set_cover(cover)
+    assert len(chosen) == 1
+    hazard = np.array([[1.0, 1.0, 0.0]])
+    cost = 1 + 10 * np.array([closeness(p[None], hazard) for p in positions])
+    chosen, _ = set_cover(cover, cost)
+    assert chosen == [int(np.argmax(np.linalg.norm(positions - hazard, axis=1)))]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_ortools_tour_agrees_with_branch_and_bound(seed):
+    pts = np.random.default_rng(seed).uniform(-50, 50, (8, 3)) * np.array([1, 1, 0.05]) + [0, 0, 40]
+    cost = edge_costs(pts, 30.0)
+    exact, best = branch_and_bound_tour(cost)
+    tour = ortools_tours(cost, 1, 1.0)[0]
+    closed = tour_length(cost, tour)
+    assert sorted(exact) == list(range(8)) and sorted(tour) == list(range(8))
+    assert closed <= best * 1.01 + 1e-6 and best <= closed + 1e-6
+
+
+def test_steep_edges_are_never_flown():
+    # point 1 sits 20 m above point 0, 4 m off: a 78-degree climb between them
+    pts = np.array([[0, 0, 40.0], [3, 3, 60.0], [60, 0, 45.0], [60, 60, 40.0], [0, 60, 42.0]])
+    cost = edge_costs(pts, 30.0)
+    assert np.isinf(cost[0, 1]) and np.isinf(cost[1, 0])
+    tour, length = branch_and_bound_tour(cost)
+    assert np.isfinite(length) and sorted(tour) == list(range(5))
+    legs = {(tour[i], tour[(i + 1) % len(tour)]) for i in range(len(tour))}
+    assert (0, 1) not in legs and (1, 0) not in legs
+
+
+def _no_obstacles(samples):
+    return samples[:, 2]
+
+
+def test_limits_fail_on_deliberately_infeasible_loops():
+    square = np.array([[0, 0, 40.0], [50, 0, 40.0], [50, 50, 40.0], [0, 50, 40.0]])
+    dense = np.concatenate(
+        [np.linspace(square[i], square[(i + 1) % 4], 50, endpoint=False) for i in range(4)]
+    )
+    assert any("turn radius" in v for v in check_loop(dense, UAV, _no_obstacles).violations)
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    circle = np.column_stack([40 * np.cos(t), 40 * np.sin(t), 40 + 30 * np.sin(3 * t)])
+    assert any("climb" in v for v in check_loop(circle, UAV, _no_obstacles).violations)
+    low = np.column_stack([40 * np.cos(t), 40 * np.sin(t), np.full(len(t), 3.0)])
+    chk = check_loop(low, UAV, _no_obstacles)
+    assert any("clearance" in v for v in chk.violations) and any("altitude" in v for v in chk.violations)
+    # through a building
+    city = city_of([box_building(0, 40, 0, 10, 10, 60.0)])
+    import open3d as o3d
+
+    scene = o3d.t.geometry.RaycastingScene()
+    mesh = scene_mesh(city)
+    scene.add_triangles(
+        o3d.core.Tensor(mesh.vertices.astype(np.float32)), o3d.core.Tensor(mesh.triangles.astype(np.uint32))
+    )
+    level = np.column_stack([40 * np.cos(t), 40 * np.sin(t), np.full(len(t), 40.0)])
+    chk = check_loop(
+        level, UAV, lambda s: scene.compute_distance(o3d.core.Tensor(s.astype(np.float32))).numpy()
+    )
+    assert any("clearance" in v for v in chk.violations)
+    # and the repair finds a flyable loop near the square's corners
+    loops = fly_loops(square, UAV, _no_obstacles)
+    assert loops and all(loop.check.ok for loop in loops)
+
+
+def test_exposure_grows_near_a_hazard():
+    t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    loop = np.column_stack([30 * np.cos(t), 30 * np.sin(t), np.full(len(t), 30.0)])
+    near, far = np.array([[30.0, 0, 30]]), np.array([[300.0, 0, 30]])
+    assert exposure(loop, near) > 100 * exposure(loop, far)
+    assert closeness(loop, near) > closeness(loop, far)
+
+
+def test_verification_is_exact_about_occlusion():
+    city = city_of([box_building(0, 0, 0, 10, 10, 8.0), box_building(1, 0, 14, 10, 6, 30.0)])
+    surface = sample_surface(city, shapely.box(-15, -15, 15, 25), 1.0)
+    sight = SightLines(scene_mesh(city))
+    cam = CameraParams()
+    # north of the tall block, looking south over it: the low roof is hidden behind it
+    seen = verified_coverage(
+        np.array([[0.0, 40.0, 40.0]]), np.array([[0.0, -0.6, -0.8]]), surface, sight, cam
+    )[0]
+    low_roof = (surface.kind == 1) & (surface.building == 0)
+    assert not seen[low_roof].all()
+    above = verified_coverage(
+        np.array([[0.0, 0.0, 30.0]]), np.array([[0.0, 0.0, -1.0]]), surface, sight, cam
+    )[0]
+    assert above[low_roof].all()
+
+
+@pytest.fixture(scope="module")
+def plan20():
+    sc = load_scenario(DATA / "scenarios" / "thesis_20m.toml")
+    return sc, plan_coverage(sc.city, sc.area, sc.interval_m, 2)
+
+
+def test_the_20m_city_is_covered_by_two_uavs_within_their_limits(plan20):
+    sc, plan = plan20
+    assert plan.coverage_fraction >= 0.99 and plan.unreachable_points == 0
+    assert plan.feasible and len(plan.uavs) == 2
+    lo_a, hi_a = plan.uavs[0].loop.samples_m[:, 2].min(), plan.uavs[0].loop.samples_m[:, 2].max()
+    lo_b = plan.uavs[1].loop.samples_m[:, 2].min()
+    assert lo_b >= hi_a + UavParams().separation_m - 1e-6 or lo_a >= plan.uavs[1].loop.samples_m[:, 2].max()
+    d = json.loads(json.dumps(plan.as_dict()))
+    assert {
+        "surface_points_m",
+        "uavs",
+        "coverage_fraction",
+        "unreachable_points",
+        "exposure",
+        "timing_s",
+    } <= set(d)
+    for u in d["uavs"]:
+        path = np.array(u["path_m"])
+        assert np.linalg.norm(np.diff(np.vstack([path, path[:1]]), axis=0), axis=1).max() <= 1.0 + 1e-6
+        assert all({"position_m", "view_dir", "covers"} <= set(v) for v in u["vantage_points"])
+    assert sum(len(v["covers"]) > 0 for u in d["uavs"] for v in u["vantage_points"]) >= 4
+    assert d["exposure"]["exposure"] > 0  # the scenario has two hazards
+
+
+def test_scenario_errors_name_the_field(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        '[[city.building]]\nshape = "pyramid"\ncenter_m = [0, 0]\nsize_m = [4]\nheight_m = 5\n'
+        "[area]\nbounds_m = [0, 0, 1, 1]\n"
+    )
+    with pytest.raises(InputError, match="pyramid"):
+        load_scenario(bad)
+    bad.write_text("[area]\nbounds_m = [1, 0, 0, 1]\n")
+    with pytest.raises(InputError, match="bounds_m"):
+        load_scenario(bad)
