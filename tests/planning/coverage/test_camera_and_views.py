@@ -46,7 +46,7 @@ def block():
 
 
 def test_surface_has_roof_facades_and_ground_with_outward_normals(block):
-    city, surface, _, _ = block
+    _city, surface, _, _ = block
     roof = surface.kind == ROOF
     assert roof.sum() == 100 and np.allclose(surface.normal[roof], [0, 0, 1])
     facade = surface.kind == FACADE

@@ -151,7 +151,7 @@ def plan20():
 
 
 def test_the_20m_city_is_covered_by_two_uavs_within_their_limits(plan20):
-    sc, plan = plan20
+    _sc, plan = plan20
     assert plan.coverage_fraction >= 0.99 and plan.unreachable_points == 0
     assert plan.feasible and len(plan.uavs) == 2
     lo_a, hi_a = plan.uavs[0].loop.samples_m[:, 2].min(), plan.uavs[0].loop.samples_m[:, 2].max()
