@@ -62,15 +62,15 @@ def _spline_samples(points: np.ndarray, smoothing_m: float) -> np.ndarray:
 def _pursuit(points: np.ndarray, radius_m: float, accept_m: float, step_m: float = 0.5) -> np.ndarray | None:
     """Fly the tour with a turn-rate limit (carrot chasing): head for the next point,
     turning no tighter than ``radius_m``, take it when within ``accept_m``, and give up on
-    one the airframe would circle forever. Two laps are flown and one lap of the second,
-    between its passes of the first point, is kept - a closed, flyable loop by
+    one the airframe would circle forever. Three laps are flown (the path settles into a
+    repeating orbit) and the last, between its passes of the first point, is kept - a closed, flyable loop by
     construction that passes near every point. None if no lap closes."""
     n = len(points)
     heading = np.arctan2(*(points[1 % n, :2] - points[0, :2])[::-1])
     pos = points[0].astype(float).copy()
     out, marks, target = [], [], 1 % n
     limit = int(4 * np.pi * radius_m / step_m) + int(4 * accept_m / step_m)
-    for _lap in range(2):
+    for _lap in range(3):
         for k in range(n):
             idx = (target + k) % n
             goal = points[idx]
@@ -88,7 +88,19 @@ def _pursuit(points: np.ndarray, radius_m: float, accept_m: float, step_m: float
                 marks.append(len(out))
     if len(marks) < 2 or marks[-1] - marks[-2] < 8:
         return None
-    return np.array(out[marks[-2] : marks[-1]])
+    lap = np.array(out[marks[-2] : marks[-1] + int(4 * accept_m / step_m)])
+    # close the lap where it comes back nearest its start, heading the same way
+    h0 = lap[1, :2] - lap[0, :2]
+    tail = np.arange(len(lap) // 2, len(lap) - 1)
+    dist = np.linalg.norm(lap[tail, :2] - lap[0, :2], axis=1)
+    heads = lap[tail + 1, :2] - lap[tail, :2]
+    aligned = np.einsum("ij,j->i", heads, h0) > 0.995 * np.linalg.norm(heads, axis=1) * np.linalg.norm(h0)
+    if not aligned.any():
+        return None
+    end = int(tail[aligned][np.argmin(dist[aligned])])
+    if dist[tail == end][0] > 2 * step_m:
+        return None
+    return lap[:end]
 
 
 def _thinned(points: np.ndarray, spacing_m: float) -> np.ndarray:
@@ -158,11 +170,13 @@ def fly_loops(
             if best is None or len(chk.violations) < len(best.check.violations):
                 best = loop
     # a tour too tight to spline: fly it with the turn-rate limit, then smooth that
-    for factor, accept in ((1.3, 2.0), (1.6, 3.0), (2.0, 4.0)):
+    # (the spline through a turn-rate-limited track overshoots its curvature where the
+    # turn reverses, by up to half at 1.3 R: the track flies twice the turn radius)
+    for factor, accept in ((2.0, 1.0), (2.0, 2.0), (2.0, 4.0)):
         flown = _pursuit(pts, factor * uav.turn_radius_min_m, accept * uav.turn_radius_min_m)
         if flown is None or len(flown) < 16:
             continue
-        samples = _spline_samples(flown[:: max(int(2.0 / 0.5), 1)], 0.2)
+        samples = _spline_samples(flown[:: max(int(2.0 / 0.5), 1)], 0.5)
         chk = check_loop(samples, uav, clearance_fn)
         length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
         loop = Loop(samples, length, chk, 1.0, accept * uav.turn_radius_min_m)

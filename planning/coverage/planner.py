@@ -325,7 +325,7 @@ def plan_coverage(
 
 
 def _repair_on_loops(
-    plans, surface, sight, cam, reach, covered, per_point: int = 12, rounds: int = 200
+    plans, surface, sight, cam, reach, covered, per_point: int = 32, rounds: int = 3000
 ) -> int:
     """Photos along the flown loops for reachable points still unimaged: for the point, the
     loop samples it can be imaged from (range, incidence, clear line), each aimed at it,
