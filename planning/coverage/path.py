@@ -51,12 +51,18 @@ def _circle(centre, radius, z, n):
 
 
 def _spline_samples(points: np.ndarray, smoothing_m: float) -> np.ndarray:
+    """The periodic cubic spline through (or, smoothed, near) ``points``, sampled at equal
+    arc length no more than 0.9 x SAMPLE_M apart."""
     closed = np.vstack([points, points[:1]])
     tck, _ = splprep(closed.T, s=len(points) * smoothing_m**2, per=1, k=3, quiet=2)
-    rough = np.array(splev(np.linspace(0, 1, 2000, endpoint=False), tck)).T
-    length = np.linalg.norm(np.diff(np.vstack([rough, rough[:1]]), axis=0), axis=1).sum()
-    n = max(int(np.ceil(length / (SAMPLE_M * 0.9))), 8)
-    return np.array(splev(np.linspace(0, 1, n, endpoint=False), tck)).T
+    u = np.linspace(0, 1, max(20 * len(points), 4000), endpoint=False)
+    dense = np.array(splev(u, tck)).T
+    arc = np.concatenate(
+        [[0.0], np.cumsum(np.linalg.norm(np.diff(np.vstack([dense, dense[:1]]), axis=0), axis=1))]
+    )
+    n = max(int(np.ceil(arc[-1] / (SAMPLE_M * 0.9))), 8)
+    u_even = np.interp(np.arange(n) * arc[-1] / n, arc, np.append(u, 1.0))
+    return np.array(splev(u_even, tck)).T
 
 
 def _pursuit(points: np.ndarray, radius_m: float, accept_m: float, step_m: float = 0.5) -> np.ndarray | None:

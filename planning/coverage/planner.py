@@ -159,7 +159,7 @@ def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m) -> li
         if len(score) > SCORE_SAMPLE:  # rank particles on a random sample of what is left
             score = np.sort(rng.choice(score, SCORE_SAMPLE, replace=False))
             score = np.union1d(score, [target])
-        fit = ViewFitness(surface, horizon, cam, None, score, altitude_m=cruise_m)
+        fit = ViewFitness(surface, horizon, cam, None, score, altitude_m=cruise_m, avoid_m=hazards)
         radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
         v = pso_view(fit, target, radius, pso, rng)
         if v.fitness <= 0:
@@ -284,11 +284,14 @@ def plan_coverage(
         loops = []
         for t in tours:  # of the flyable loops, the one whose photos image most
             options = fly_loops(chosen_pos[t], params.uav, clearance)
-            scored = [
-                (_photos(loop, t, views, chosen, surface, sight, cam)[1].sum(), -loop.length_m, k)
-                for k, loop in enumerate(options)
+            seen = [int(_photos(loop, t, views, chosen, surface, sight, cam)[1].sum()) for loop in options]
+            # within half a percent of the best coverage, the safest (or, without hazards, shortest)
+            good = [k for k, n in enumerate(seen) if n >= 0.995 * max(seen)]
+            risk = [
+                path_hazard(options[k].samples_m, hazards, params.hazard_fitness) if len(hazards) else 0.0
+                for k in good
             ]
-            loops.append(options[max(scored)[2]])
+            loops.append(options[min(zip(risk, [options[k].length_m for k in good], good, strict=True))[2]])
         # separation: each further UAV flies its whole loop a band above the one before
         for i in range(1, len(loops)):
             floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m

@@ -49,6 +49,8 @@ class ViewFitness:
         hazards_m=None,
         score_points=None,
         altitude_m: float | None = None,
+        avoid_m=None,
+        standoff_m: float = 50.0,
     ):
         self.surface, self.horizon, self.cam = surface, horizon, cam
         self.hazards = (
@@ -56,6 +58,12 @@ class ViewFitness:
         )
         self.score_points = score_points
         self.altitude_m = altitude_m
+        # greedy coverage with hazards: a view's count loses up to half its worth as the
+        # camera nears a hazard (exp(-d / standoff_m)), so coverage still comes first
+        self.avoid = (
+            np.asarray(avoid_m, float).reshape(-1, 3) if avoid_m is not None and len(avoid_m) else None
+        )
+        self.standoff_m = standoff_m
 
     def radii(self, target: int, radius_m: float, alpha) -> np.ndarray:
         alpha = np.atleast_1d(np.asarray(alpha, float))
@@ -73,6 +81,9 @@ class ViewFitness:
         else:
             pts = self.score_points
             f = imaged(pos, axis, self.surface, self.horizon, self.cam, pts).sum(axis=1).astype(float)
+            if self.avoid is not None:
+                d = np.linalg.norm(pos[:, None, :] - self.avoid[None], axis=-1).min(axis=1)
+                f = f * (1 - 0.5 * np.exp(-d / self.standoff_m))
         return np.where(own, f, -1.0), pos, axis
 
 

@@ -185,3 +185,16 @@ def test_scenario_errors_name_the_field(tmp_path):
     bad.write_text("[area]\nbounds_m = [1, 0, 0, 1]\n")
     with pytest.raises(InputError, match="bounds_m"):
         load_scenario(bad)
+
+
+def test_hazards_push_the_loop_away():
+    from dataclasses import replace
+
+    sc = load_scenario(DATA / "scenarios" / "thesis_20m.toml")
+    h = np.array([x.position_m for x in sc.city.hazards])
+    plain = plan_coverage(replace(sc.city, hazards=()), sc.area, sc.interval_m, 1)
+    wary = plan_coverage(sc.city, sc.area, sc.interval_m, 1)
+    s_plain = np.concatenate([u.loop.samples_m for u in plain.uavs])
+    s_wary = np.concatenate([u.loop.samples_m for u in wary.uavs])
+    assert wary.coverage_fraction >= 0.99
+    assert closeness(s_wary, h) < closeness(s_plain, h) and exposure(s_wary, h) < exposure(s_plain, h)
