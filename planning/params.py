@@ -61,17 +61,23 @@ def params_from_mapping(cls: type[P], values: dict[str, Any], where: str) -> P:
         raise InputError(f"{where}: {exc}") from None
 
 
+def read_toml(path: str | Path, what: str = "file") -> dict:
+    """A TOML file as a dict; a missing or malformed file is one clear error."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{path}: {what} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML ({exc})") from None
+
+
 def load_params(cls: type[P], path: str | Path | None, table: str | None = None) -> P:
     """Defaults of ``cls``, overridden by ``[table]`` (or the top level) of a TOML file."""
     if path is None:
         return cls()
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: parameter file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML ({exc})") from None
+    data = read_toml(path, "parameter file")
     if table is not None:
         data = data.get(table, {})
         if not isinstance(data, dict):

@@ -23,7 +23,7 @@ from planning.coverage.params import CameraParams, CoverageParams, GaParams, Pso
 from planning.coverage.planner import plan_coverage
 from planning.coverage.scenario import load_scenario
 from planning.errors import InputError
-from planning.params import load_params
+from planning.params import load_params, read_toml
 
 STAGES = [
     "sampling",
@@ -39,11 +39,7 @@ STAGES = [
 def coverage_params(path, selector: str | None) -> CoverageParams:
     base = load_params(CoverageParams, None)
     if path:
-        import tomllib
-
-        top = {
-            k: v for k, v in tomllib.loads(Path(path).read_text(encoding="utf-8")).get("coverage", {}).items()
-        }
+        top = read_toml(path, "parameter file").get("coverage", {})
         base = replace(
             base,
             camera=load_params(CameraParams, path, "camera"),

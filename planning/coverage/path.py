@@ -144,6 +144,40 @@ def check_loop(samples: np.ndarray, uav: UavParams, clearance_fn) -> LoopCheck:
     )
 
 
+def _candidates(pts: np.ndarray, uav: UavParams, tolerance_m: float):
+    """(samples, widened, smoothing) of every loop worth trying, in order of preference."""
+    r = uav.turn_radius_min_m
+    centre = pts[:, :2].mean(axis=0)
+    # through the points; then, for a long tour through close points, a waypoint kept only
+    # every few turn radii (photos for the skipped ones are taken where the loop passes)
+    for spacing in (0.0, 2.0, 3.0, 4.0, 6.0):
+        kept = _thinned(pts, spacing * r) if spacing else pts
+        if len(kept) < 4 or (spacing and len(kept) == len(pts)):
+            continue
+        gap = spacing * r
+        for s in (0.0, tolerance_m / 2, tolerance_m, max(gap / 2, tolerance_m), max(gap, tolerance_m)):
+            yield _spline_samples(kept, s), 1.0, s
+    # too tight to spline: fly it with the turn-rate limit, then smooth that (the spline
+    # through a turn-rate-limited track overshoots its curvature where the turn reverses,
+    # by up to half at 1.3 R, so the track flies twice the turn radius)
+    for factor, accept in ((2.0, 1.0), (2.0, 2.0), (2.0, 4.0)):
+        flown = _pursuit(pts, factor * r, accept * r)
+        if flown is not None and len(flown) >= 16:
+            yield _spline_samples(flown[::4], 0.5), 1.0, accept * r
+    # widened about the tour's centre
+    for widen in (1.25, 1.5, 2.0, 2.5, 3.0):
+        p = pts.copy()
+        p[:, :2] = centre + (pts[:, :2] - centre) * widen
+        if len(p) >= 4:
+            for s in (0.0, tolerance_m / 4, tolerance_m / 2, tolerance_m):
+                yield _spline_samples(p, s), widen, s
+    # no spline through or near the tour flies: loiter on a circle round its points
+    spread = float(np.max(np.linalg.norm(pts[:, :2] - centre, axis=1)))
+    for radius in (max(1.25 * r, spread), 1.5 * max(1.25 * r, spread)):
+        n = max(int(np.ceil(2 * np.pi * radius / (SAMPLE_M * 0.9))), 16)
+        yield _circle(centre, radius, float(pts[:, 2].mean()), n), radius / max(spread, 1e-9), 0.0
+
+
 def fly_loops(
     points_m: np.ndarray, uav: UavParams, clearance_fn, tolerance_m: float = 8.0, wanted: int = 4
 ) -> list[Loop]:
@@ -151,87 +185,17 @@ def fly_loops(
     in the order tried - through the points, thinned, flown with the turn-rate limit,
     widened, a loiter circle; the caller keeps the one whose photos cover most. If none is
     within the limits, the one breaking fewest, alone."""
-    found: list[Loop] = []
     pts = np.array(points_m, float)
     pts[:, 2] = np.maximum(pts[:, 2], uav.altitude_min_m)
-    centre = pts[:, :2].mean(axis=0)
-    best = None
-    # a long tour through close points: keep a waypoint only every few turn radii (photos
-    # for the ones skipped are taken from the loop where it passes nearest, re-aimed)
-    for spacing in (0.0, 2.0, 3.0, 4.0, 6.0):
-        kept = _thinned(pts, spacing * uav.turn_radius_min_m) if spacing else pts
-        if len(kept) < 4 or (spacing and len(kept) == len(pts)):
-            continue
-        gap = spacing * uav.turn_radius_min_m
-        for s in (0.0, tolerance_m / 2, tolerance_m, max(gap / 2, tolerance_m), max(gap, tolerance_m)):
-            samples = _spline_samples(kept, s)
-            chk = check_loop(samples, uav, clearance_fn)
-            length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
-            loop = Loop(samples, length, chk, 1.0, s)
-            if chk.ok:
-                found.append(loop)
-                if len(found) == wanted:
-                    return found
-                continue
-            if best is None or len(chk.violations) < len(best.check.violations):
-                best = loop
-    # a tour too tight to spline: fly it with the turn-rate limit, then smooth that
-    # (the spline through a turn-rate-limited track overshoots its curvature where the
-    # turn reverses, by up to half at 1.3 R: the track flies twice the turn radius)
-    for factor, accept in ((2.0, 1.0), (2.0, 2.0), (2.0, 4.0)):
-        flown = _pursuit(pts, factor * uav.turn_radius_min_m, accept * uav.turn_radius_min_m)
-        if flown is None or len(flown) < 16:
-            continue
-        samples = _spline_samples(flown[:: max(int(2.0 / 0.5), 1)], 0.5)
+    found, best = [], None
+    for samples, widen, smoothing in _candidates(pts, uav, tolerance_m):
         chk = check_loop(samples, uav, clearance_fn)
         length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
-        loop = Loop(samples, length, chk, 1.0, accept * uav.turn_radius_min_m)
+        loop = Loop(samples, length, chk, widen, smoothing)
         if chk.ok:
             found.append(loop)
             if len(found) == wanted:
-                return found
-            continue
-        if best is None or len(chk.violations) < len(best.check.violations):
+                break
+        elif best is None or len(chk.violations) < len(best.check.violations):
             best = loop
-    for widen in (1.25, 1.5, 2.0, 2.5, 3.0):
-        p = pts.copy()
-        p[:, :2] = centre + (pts[:, :2] - centre) * widen
-        if len(p) < 4:
-            radius = max(
-                1.25 * uav.turn_radius_min_m, float(np.max(np.linalg.norm(p[:, :2] - centre, axis=1)))
-            )
-            n = max(int(np.ceil(2 * np.pi * radius / (SAMPLE_M * 0.9))), 16)
-            samples = _circle(centre, radius, float(p[:, 2].mean()), n)
-            trials = [(samples, 0.0)]
-        else:
-            trials = [
-                (_spline_samples(p, s), s) for s in (0.0, tolerance_m / 4, tolerance_m / 2, tolerance_m)
-            ]
-        for samples, s in trials:
-            chk = check_loop(samples, uav, clearance_fn)
-            length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
-            loop = Loop(samples, length, chk, widen, s)
-            if chk.ok:
-                found.append(loop)
-                if len(found) == wanted:
-                    return found
-                continue
-            if best is None or len(chk.violations) < len(best.check.violations):
-                best = loop
-    # a tour no spline through (or near) it can fly: loiter on a circle round its points
-    z = float(pts[:, 2].mean())
-    spread = float(np.max(np.linalg.norm(pts[:, :2] - centre, axis=1)))
-    for radius in (
-        max(1.25 * uav.turn_radius_min_m, spread),
-        1.5 * max(1.25 * uav.turn_radius_min_m, spread),
-    ):
-        n = max(int(np.ceil(2 * np.pi * radius / (SAMPLE_M * 0.9))), 16)
-        samples = _circle(centre, radius, z, n)
-        chk = check_loop(samples, uav, clearance_fn)
-        loop = Loop(samples, float(2 * np.pi * radius), chk, radius / max(spread, 1e-9), 0.0)
-        if chk.ok:
-            found.append(loop)
-            if len(found) == wanted:
-                return found
-            continue
     return found or [best]

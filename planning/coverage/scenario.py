@@ -24,7 +24,6 @@ interval_m = 0.67
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -35,6 +34,7 @@ from planning.city.model import City, Hazard, LoadReport, Terrain
 from planning.coverage.shapes import shape_buildings
 from planning.errors import InputError
 from planning.geo import LocalFrame
+from planning.params import read_toml
 
 DEFAULT_ORIGIN = (1.2841, 103.8515)  # Raffles Place, as the bundled defaults
 
@@ -63,12 +63,7 @@ def _floats(value, n, where):
 
 def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{path}: scenario file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{path}: not valid TOML ({exc})") from None
+    data = read_toml(path, "scenario file")
     city_t = data.get("city", {})
     if city_t.get("crs", "local") != "local":
         raise InputError(f'{path}: [city] crs must be "local" (use --map for projected or OSM data)')

@@ -93,12 +93,17 @@ def test_filters_keep_flat_roofs_and_drop_steep_and_small():
     assert thesis[:3000].mean() > 0.97 and thesis[12030:].mean() < 0.05
 
 
+def dense_rectangle(w, h, yaw_deg, step_m=0.25):
+    """(the rectangle, grid points inside it every ``step_m``): a densely scanned flat roof."""
+    rect = shapely.affinity.rotate(shapely.box(0, 0, w, h), yaw_deg, origin=(0, 0))
+    minx, miny, maxx, maxy = rect.bounds
+    g = np.mgrid[minx:maxx:step_m, miny:maxy:step_m].reshape(2, -1).T
+    return rect, g[shapely.contains_xy(rect, g[:, 0], g[:, 1])]
+
+
 @given(st.floats(3, 30), st.floats(3, 30), st.floats(0, 90))
 def test_alpha_boundary_of_a_dense_rectangle_traces_its_outline(w, h, yaw):
-    rect = shapely.affinity.rotate(shapely.box(0, 0, w, h), yaw, origin=(0, 0))
-    minx, miny, maxx, maxy = rect.bounds
-    g = np.mgrid[minx:maxx:0.25, miny:maxy:0.25].reshape(2, -1).T
-    pts = g[shapely.contains_xy(rect, g[:, 0], g[:, 1])]
+    rect, pts = dense_rectangle(w, h, yaw)
     edges = alpha_boundary(pts, 2.0)
     length = np.linalg.norm(edges[:, 1] - edges[:, 0], axis=1).sum()
     # the grid sample lies up to one step inside the rectangle: compare with its own hull

@@ -15,15 +15,13 @@ from perception.filters import filter_roofs
 from perception.height_grid import HeightGrid
 from perception.params import FilterParams
 from perception.scan_geometry import ScanGeometry
+from tests.perception.test_foundations import dense_rectangle
 from tests.planning.synthetic import box_building, city_of
 
 
 @given(st.floats(4, 25), st.floats(4, 25), st.floats(0, 90))
 def test_alpha_outline_normals_point_out_of_the_roof(w, h, yaw):
-    rect = shapely.affinity.rotate(shapely.box(0, 0, w, h), yaw, origin=(0, 0))
-    minx, miny, maxx, maxy = rect.bounds
-    g = np.mgrid[minx:maxx:0.25, miny:maxy:0.25].reshape(2, -1).T
-    pts = g[shapely.contains_xy(rect, g[:, 0], g[:, 1])]
+    rect, pts = dense_rectangle(w, h, yaw)
     samples = from_segments(alpha_boundary(pts, 2.0), 0.1)
     outside = samples.xy_m + 0.3 * samples.normal
     inside = samples.xy_m - 0.3 * samples.normal
