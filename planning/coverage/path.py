@@ -159,8 +159,8 @@ def _candidates(pts: np.ndarray, uav: UavParams, tolerance_m: float):
             yield _spline_samples(kept, s), 1.0, s
     # too tight to spline: fly it with the turn-rate limit, then smooth that (the spline
     # through a turn-rate-limited track overshoots its curvature where the turn reverses,
-    # by up to half at 1.3 R, so the track flies twice the turn radius)
-    for factor, accept in ((2.0, 1.0), (2.0, 2.0), (2.0, 4.0)):
+    # by up to half at 1.3 R, so the track flies 2.3 turn radii and more)
+    for factor, accept in ((2.3, 1.0), (2.3, 2.0), (2.6, 4.0)):
         flown = _pursuit(pts, factor * r, accept * r)
         if flown is not None and len(flown) >= 16:
             yield _spline_samples(flown[::4], 0.5), 1.0, accept * r

@@ -282,16 +282,21 @@ def plan_coverage(
             return np.minimum(d, samples[:, 2] - ground)
 
         loops = []
-        for t in tours:  # of the flyable loops, the one whose photos image most
+        for t in tours:
+            # of the flyable loops, scored by what their photos (with repair photos along
+            # them) image: within half a percent of the best, the safest, else the shortest
             options = fly_loops(chosen_pos[t], params.uav, clearance)
-            seen = [int(_photos(loop, t, views, chosen, surface, sight, cam)[1].sum()) for loop in options]
-            # within half a percent of the best coverage, the safest (or, without hazards, shortest)
+            seen = []
+            for loop in options:
+                vps, got = _photos(loop, t, views, chosen, surface, sight, cam)
+                _repair_on_loops([UavPlan(vps, loop)], surface, sight, cam, reach, got)
+                seen.append(int((got & reach).sum()))
             good = [k for k, n in enumerate(seen) if n >= 0.995 * max(seen)]
-            risk = [
-                path_hazard(options[k].samples_m, hazards, params.hazard_fitness) if len(hazards) else 0.0
-                for k in good
-            ]
-            loops.append(options[min(zip(risk, [options[k].length_m for k in good], good, strict=True))[2]])
+            if len(hazards):
+                rank = [path_hazard(options[k].samples_m, hazards, params.hazard_fitness) for k in good]
+            else:
+                rank = [options[k].length_m for k in good]
+            loops.append(options[good[int(np.argmin(rank))]])
         # separation: each further UAV flies its whole loop a band above the one before
         for i in range(1, len(loops)):
             floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m
