@@ -73,7 +73,7 @@ class MatchParams:
     r_fspd_min: float = 0.20
     inlier_min: float = 0.30
     score_min: float = 0.28  # the outline's share on the map's times (1 - contradiction)
-    constraint_min: float = 0.06
+    constraint_min: float = 0.08
     scale_constraint_min: float = 0.06  # below it the outline cannot fix scale: fit rigidly
 
 
