@@ -102,3 +102,19 @@ def test_any_remote_name_stays_inside(remote):
     name = safe_local_name(remote)
     assert "/" not in name and "\\" not in name and not name.startswith(".") and name
     assert Path("/dl", name).resolve().parent == Path("/dl").resolve()
+
+
+def test_vantage_ftp_ls_and_get(ftp_vehicle, tmp_path, capsys):
+    import json
+
+    from gcs.cli import main
+
+    url = f"udpout:127.0.0.1:{ftp_vehicle.port}"
+    assert main(["ftp", "ls", "/", "--connect", url, "--json"]) == 0
+    listing = json.loads(capsys.readouterr().out)
+    assert {"name": "note.txt", "dir": False, "size": 11} in listing
+    assert main(["ftp", "get", "/note.txt", "--dir", str(tmp_path), "--connect", url, "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert (
+        Path(got["local"]) == tmp_path / "note.txt" and (tmp_path / "note.txt").read_bytes() == b"hello world"
+    )
