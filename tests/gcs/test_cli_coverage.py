@@ -49,30 +49,18 @@ def test_plan_coverage_refuses_a_map_without_an_area(capsys):
 
 def test_plan_coverage_reads_parameter_tables_and_names_a_bad_key(tmp_path, capsys):
     params = tmp_path / "p.toml"
+    small = [
+        "plan",
+        "coverage",
+        "--scenario",
+        str(DATA / "scenarios" / "thesis_4m.toml"),
+        "--params",
+        str(params),
+    ]
     params.write_text("[uav]\nturn_radius_min_m = 25.0\n[coverage]\nseed = 3\n")
-    code = main(
-        [
-            "plan",
-            "coverage",
-            "--scenario",
-            str(DATA / "scenarios" / "thesis_4m.toml"),
-            "--params",
-            str(params),
-            "--json",
-        ]
-    )
+    code = main([*small, "--json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 0
     assert all(u["limits"]["turn_radius_min_m"] >= 25.0 for u in d["uavs"])
     params.write_text("[uav]\nturn_radius_m = 25.0\n")
-    code = main(
-        [
-            "plan",
-            "coverage",
-            "--scenario",
-            str(DATA / "scenarios" / "thesis_4m.toml"),
-            "--params",
-            str(params),
-        ]
-    )
-    assert code == 2 and "turn_radius_m" in capsys.readouterr().err
+    assert main(small) == 2 and "turn_radius_m" in capsys.readouterr().err
