@@ -1,0 +1,163 @@
+"""MAVLink commands with acknowledgement (https://mavlink.io/en/services/command.html).
+
+``CommandClient.long`` sends COMMAND_LONG and waits for the COMMAND_ACK of that command
+from that vehicle; on a timeout it resends with the confirmation counter incremented (as
+the spec asks, so the vehicle can tell a retry from a new command). MAV_RESULT_IN_PROGRESS
+is not an answer: it resets the clock (progress is reported) until the final result or
+``in_progress_timeout_s``. ``CommandClient.int_`` sends COMMAND_INT, which carries a
+position as integers and has no confirmation field; it is retried the same way. Any
+result but ACCEPTED raises ``CommandError`` naming the command and the result in words.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from gcs.link import Link
+from gcs.mavlink import enum_name, mavlink
+from planning.errors import VantageError
+
+
+class CommandError(VantageError):
+    """The vehicle refused a command, or never acknowledged it."""
+
+    exit_code = 9
+
+    def __init__(self, message: str, result: int | None = None) -> None:
+        super().__init__(message)
+        self.result = result
+
+
+@dataclass(frozen=True)
+class CommandAck:
+    command: int
+    result: int
+    progress: int
+    result_param2: int
+    attempts: int
+
+    @property
+    def result_name(self) -> str:
+        return enum_name("MAV_RESULT", self.result)
+
+
+def command_name(command: int) -> str:
+    return enum_name("MAV_CMD", command)
+
+
+class CommandClient:
+    def __init__(
+        self,
+        link: Link,
+        target_system: int = 1,
+        target_component: int = 1,
+        timeout_s: float = 1.0,
+        retries: int = 4,
+        in_progress_timeout_s: float = 30.0,
+    ) -> None:
+        self.link, self.sysid, self.compid = link, target_system, target_component
+        self.timeout_s, self.retries, self.in_progress_timeout_s = timeout_s, retries, in_progress_timeout_s
+
+    def _wait(self, sub, command: int, send: Callable[[int], None], progress) -> CommandAck:
+        attempt = 0
+        send(attempt)
+        deadline = time.monotonic() + self.timeout_s
+        while True:
+            left = deadline - time.monotonic()
+            msg = sub.get(max(left, 0.0)) if left > 0 else None
+            if msg is None:
+                if time.monotonic() < deadline:
+                    continue
+                attempt += 1
+                if attempt > self.retries:
+                    raise CommandError(
+                        f"{command_name(command)}: no COMMAND_ACK from vehicle {self.sysid} after "
+                        f"{attempt} tries"
+                    )
+                send(attempt)
+                deadline = time.monotonic() + self.timeout_s
+                continue
+            if msg.get_srcSystem() != self.sysid or msg.command != command:
+                continue
+            if getattr(msg, "target_system", 0) not in (0, self.link.mav.srcSystem):
+                continue
+            ack = CommandAck(
+                command,
+                msg.result,
+                getattr(msg, "progress", 0),
+                getattr(msg, "result_param2", 0),
+                attempt + 1,
+            )
+            if msg.result == mavlink.MAV_RESULT_IN_PROGRESS:
+                if progress is not None:
+                    progress(ack.progress)
+                deadline = time.monotonic() + self.in_progress_timeout_s
+                continue
+            if msg.result != mavlink.MAV_RESULT_ACCEPTED:
+                raise CommandError(f"{command_name(command)}: {ack.result_name}", msg.result)
+            return ack
+
+    def long(self, command: int, *params: float, progress=None) -> CommandAck:
+        p = [float(v) for v in params] + [0.0] * (7 - len(params))
+        if len(p) != 7:
+            raise ValueError("COMMAND_LONG takes at most 7 parameters")
+        sub = self.link.subscribe({"COMMAND_ACK"})
+        try:
+
+            def send(confirmation: int) -> None:
+                self.link.send(
+                    self.link.mav.command_long_encode(
+                        self.sysid, self.compid, command, min(confirmation, 255), *p
+                    )
+                )
+
+            return self._wait(sub, command, send, progress)
+        finally:
+            self.link.unsubscribe(sub)
+
+    def int_(
+        self,
+        command: int,
+        frame: int,
+        p1: float = 0.0,
+        p2: float = 0.0,
+        p3: float = 0.0,
+        p4: float = 0.0,
+        x: int = 0,
+        y: int = 0,
+        z: float = 0.0,
+        progress=None,
+    ) -> CommandAck:
+        sub = self.link.subscribe({"COMMAND_ACK"})
+        try:
+
+            def send(_attempt: int) -> None:
+                self.link.send(
+                    self.link.mav.command_int_encode(
+                        self.sysid, self.compid, frame, command, 0, 0, p1, p2, p3, p4, x, y, z
+                    )
+                )
+
+            return self._wait(sub, command, send, progress)
+        finally:
+            self.link.unsubscribe(sub)
+
+    # -- the commands the procedures use --------------------------------------------------
+    def arm(self, force: bool = False) -> CommandAck:
+        return self.long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1.0, 21196.0 if force else 0.0)
+
+    def disarm(self, force: bool = False) -> CommandAck:
+        return self.long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0.0, 21196.0 if force else 0.0)
+
+    def takeoff(self, altitude_m: float) -> CommandAck:
+        nan = float("nan")
+        return self.long(mavlink.MAV_CMD_NAV_TAKEOFF, 0.0, 0.0, 0.0, nan, nan, nan, altitude_m)
+
+    def land(self) -> CommandAck:
+        nan = float("nan")
+        return self.long(mavlink.MAV_CMD_NAV_LAND, 0.0, 0.0, 0.0, nan, nan, nan, nan)
+
+    def mission_start(self, first: int = 0, last: int = 0) -> CommandAck:
+        return self.long(mavlink.MAV_CMD_MISSION_START, float(first), float(last))
