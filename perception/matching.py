@@ -64,6 +64,8 @@ class MatchParams:
     split_max_m: float = 1.0  # the halves of the outline, refitted apart, must agree this well
     split_max_deg: float = 2.0
     split_max_scale: float = 0.1
+    valley_step_m: float = 1.5  # refits this far either way along the weakest direction...
+    valley_ratio_max: float = 0.9  # ...must fit clearly worse, or the pose slides
     correlation_m: float = 1.0  # along an outline, residuals this far apart count as independent
     window_slack_m: float = 3.0  # how far refinement may carry the pose past the search radius
     height_probe_m: float = 0.6  # either side of a map edge, where the scan's heights are read
@@ -217,6 +219,24 @@ class _Refiner:
         (ya, ca, sa), (yb, cb, sb) = poses
         return float(np.hypot(*(ca - cb))), abs((ya - yb + 180) % 360 - 180), abs(sa - sb)
 
+    def valley_rival(self, yaw, centre, scale, score, grid) -> float:
+        """How well (as a share of ``score``) the best pose found by refitting from
+        ``valley_step_m`` either way along the weakest direction fits, if it settles more
+        than half that step away: a long straight outline fits as well slid along itself."""
+        self.quality(yaw, centre, scale)
+        weak = getattr(self, "weak_dir", None)
+        if weak is None or score <= 0:
+            return 1.0
+        best = 0.0
+        for sign in (1.0, -1.0):
+            start = centre + sign * self.p.valley_step_m * weak
+            y2, c2, s2 = self.refine(yaw, start, scale, gates=self.p.icp_gates_m[-4:])
+            if np.hypot(*(c2 - centre)) < self.p.valley_step_m / 2:
+                continue  # it came back: the pose is a single well
+            q2 = self.quality(y2, c2, s2)[0] * (1 - self.contradiction(y2, c2, s2, grid))
+            best = max(best, q2 / score)
+        return best
+
     def contradiction(self, yaw, centre, scale, grid: HeightGrid | None) -> float:
         """Share of the map's roof edges, where the scan saw both sides, at which the scan's
         heights show no step: evidence against the pose that the outline alone misses."""
@@ -251,6 +271,8 @@ class _Refiner:
             cols.append(np.einsum("ij,ij->i", n, arm))
         jac = np.column_stack(cols)
         info = (jac * w[ok, None]).T @ jac / w[ok].sum()
+        _, vecs = np.linalg.eigh(info[:2, :2])
+        self.weak_dir = vecs[:, 0]  # the horizontal direction the outline pins least
         # predicted 1-sigma of the reference point and heading: residuals of one wall are
         # correlated, so the outline counts as one observation per correlation_m of length
         var_r = float(np.sum(w[ok] * resid**2) / w[ok].sum())
@@ -406,13 +428,20 @@ def match_fast(
             "the refined pose left the search window",
         ),
     ]
-    if all(ok for ok, _ in checks):  # the dearer check only for a pose that passed the rest
+    if all(ok for ok, _ in checks):  # the dearer checks only for a pose that passed the rest
         judge = fine if scale_observed or not p.estimate_scale else rigid
         d_m, d_deg, d_scale = judge.split_disagreement(yaw, centre, scale)
         checks.append(
             (
                 d_m <= p.split_max_m and d_deg <= p.split_max_deg and d_scale <= p.split_max_scale,
                 f"the outline's two halves disagree by {d_m:.2f} m, {d_deg:.2f} deg, scale {d_scale:.3f}",
+            )
+        )
+        rival = judge.valley_rival(yaw, centre, scale, score, scan_heights)
+        checks.append(
+            (
+                rival < p.valley_ratio_max,
+                f"a pose {p.valley_step_m:g} m along the outline's weakest direction fits {rival:.0%} as well",
             )
         )
     failed = [why for ok, why in checks if not ok]
