@@ -441,7 +441,7 @@ def match_fast(
         checks.append(
             (
                 rival < p.valley_ratio_max,
-                f"a pose {p.valley_step_m:g} m along the outline's weakest direction fits {rival:.0%} as well",
+                f"a pose {p.valley_step_m:g} m along the weakest direction fits {rival:.0%} as well",
             )
         )
     failed = [why for ok, why in checks if not ok]
