@@ -14,7 +14,7 @@ from planning.errors import VantageError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from gcs.cmd import demo, ftp, land_check, map_info, mission, plan_coverage, plan_perch
+    from gcs.cmd import demo, ftp, keygen, land_check, map_info, mission, plan_coverage, plan_perch
 
     parser = argparse.ArgumentParser(
         prog="vantage", description="Vantage ground station for urban surveillance UAVs"
@@ -30,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     mission.add_parser(mission_parser.add_subparsers(dest="mission_command", required=True, metavar="ACTION"))
     land_check.add_parser(sub)
     ftp.add_parser(sub)
+    keygen.add_parser(sub)
     demo.add_parser(sub)
     return parser
 

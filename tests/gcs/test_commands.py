@@ -57,3 +57,18 @@ def test_no_vehicle_means_a_clear_timeout():
         cmd = CommandClient(link, timeout_s=0.1, retries=2)
         with pytest.raises(CommandError, match="no COMMAND_ACK"):
             cmd.takeoff(20.0)
+
+
+def test_keygen_writes_a_private_key_and_never_overwrites(tmp_path, capsys):
+    import stat
+
+    from gcs.cli import main
+    from gcs.signing import read_signing_key
+
+    key_file = tmp_path / "vehicle.key"
+    assert main(["keygen", str(key_file)]) == 0
+    assert stat.S_IMODE(key_file.stat().st_mode) == 0o600 and len(read_signing_key(key_file)) == 32
+    out = capsys.readouterr().out
+    assert key_file.read_text().strip() not in out  # the key itself is never printed
+    before = key_file.read_bytes()
+    assert main(["keygen", str(key_file)]) == 2 and key_file.read_bytes() == before
