@@ -69,7 +69,7 @@ class Telemetry:
         self._lock = threading.Lock()
         self._last_seq: dict[int, int] = {}
         self._received = self._lost = 0
-        self._last_heartbeat = math.nan
+        self._last_heartbeat = -math.inf
         self._texts: deque[str] = deque(maxlen=texts_kept)
         self._reached: deque[int] = deque(maxlen=200)
         self._sub = link.subscribe(None)
@@ -90,9 +90,9 @@ class Telemetry:
 
     def snapshot(self) -> VehicleState:
         with self._lock:
-            age = (
-                time.monotonic() - self._last_heartbeat if not math.isnan(self._last_heartbeat) else math.inf
-            )
+            # the link notes every vehicle heartbeat, also the ones before we subscribed
+            last = max(self._last_heartbeat, self.link.last_heartbeat_s.get(self.sysid, -math.inf))
+            age = time.monotonic() - last if math.isfinite(last) else math.inf
             health = replace(
                 self._state.link,
                 heartbeat_age_s=age,
