@@ -21,9 +21,11 @@ def test_local_geodetic_round_trip(lat0, lon0, x, y):
 def test_distance_and_bearing_from_origin_are_geodesic(lat0, lon0, az_deg, dist_m):
     lon, lat, _ = Geod(ellps="WGS84").fwd(lon0, lat0, az_deg, dist_m)
     x, y, _ = LocalFrame(lat0, lon0).to_local(lat, lon)
-    assert np.hypot(x, y) == pytest.approx(dist_m, rel=1e-7, abs=1e-6)
+    # PROJ's aeqd is exact to well under a millimetre; near the origin that floor (its
+    # EPS10 snapping, ~0.6 mm) is what limits distance and bearing, not the projection
+    assert np.hypot(x, y) == pytest.approx(dist_m, rel=1e-7, abs=1e-3)
     bearing_error = (np.degrees(np.arctan2(x, y)) - az_deg + 180) % 360 - 180
-    assert abs(bearing_error) < 1e-5
+    assert abs(bearing_error) < max(1e-5, np.degrees(1e-3 / dist_m))
 
 
 def test_projected_crs_maps_rd_new_into_true_north_frame():
