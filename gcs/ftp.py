@@ -241,8 +241,8 @@ class FtpClient:
         have = bytearray(size)
         got = bytearray(b"\0" * ((size + DATA_MAX - 1) // DATA_MAX))  # per-chunk flags
         if resume and part.exists():
-            prefix = part.read_bytes()[: size - size % DATA_MAX if size % DATA_MAX else size]
-            n = len(prefix) // DATA_MAX
+            prefix = part.read_bytes()[:size]
+            n = len(prefix) // DATA_MAX  # whole chunks only: a short last one is read again
             have[: n * DATA_MAX] = prefix[: n * DATA_MAX]
             got[:n] = b"\1" * n
         try:
@@ -267,7 +267,6 @@ class FtpClient:
         return target
 
     def _fetch(self, session, size, have, got, progress, cancel) -> None:
-        self._size = size
         chunks = len(got)
         if chunks == 0:
             return
@@ -289,9 +288,9 @@ class FtpClient:
                 nxt = got.find(b"\1", first)
                 run = (chunks if nxt < 0 else nxt) - first  # missing chunks from the first gap on
                 if run > 4 * self.in_flight and self.burst:  # a long stretch: burst it
-                    self._burst(sub, session, first * DATA_MAX, store, size, got)
+                    self._burst(sub, session, first * DATA_MAX, store, got)
                 else:
-                    self._read_gaps(sub, session, store, got)
+                    self._read_gaps(sub, session, store, got, size)
                 if progress is not None:
                     progress(min(got.count(1) * DATA_MAX, size), size)
                 stalled = stalled + 1 if got.count(1) == before else 0
@@ -300,7 +299,7 @@ class FtpClient:
         finally:
             self.link.unsubscribe(sub)
 
-    def _burst(self, sub, session, offset, store, size, got) -> None:
+    def _burst(self, sub, session, offset, store, got) -> None:
         seq = self._next_seq()
         self._send(seq, session, OP_BURST, offset, size=DATA_MAX)
         last = time.monotonic()
@@ -318,11 +317,10 @@ class FtpClient:
             if r.opcode == OP_NAK or r.burst_complete or got.find(b"\0") < 0:
                 break
 
-    def _read_gaps(self, sub, session, store, got) -> None:
+    def _read_gaps(self, sub, session, store, got, size) -> None:
         """ReadFile for every missing chunk through a sliding window: ``in_flight``
         requests outstanding, each resent on its own timeout (from measured round trips,
         Karn's rule), so one lost packet costs one timeout, not a stalled batch."""
-        size = self._size
         todo = [k for k in range(len(got)) if not got[k]]
         pending: dict[int, tuple[int, float, bool]] = {}  # reply seq -> (chunk, sent at, first try)
         tries: dict[int, int] = {}

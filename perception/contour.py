@@ -74,11 +74,11 @@ def real_edges(
     (the drop went out of range), and an edge whose outside no beam reached is not.
     Without a field of regard, an edge near the maximum range is not.
     """
+    if grid is None:
+        return np.ones(len(edges), bool)
     mid = edges.mean(axis=1)
     d = edges[:, 1] - edges[:, 0]
     normal = np.column_stack([d[:, 1], -d[:, 0]]) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)[:, None]
-    if grid is None:
-        return np.ones(len(edges), bool)
     reach = np.full(len(edges), p.probe_m)
     if geometry is not None:
         above = max(float(geometry.sensor_xyz[2]) - roof_z_m, 1.0)

@@ -1,7 +1,7 @@
 """Vetting a landing zone in the scan (thesis sec. 4.6): locate it, fit a plane, judge it.
 
-The zone's corners come from the map through the match (the inverse of eq. 4-8/4-9:
-p_cloud = R(yaw)^T (p_map - t)). A plane is fitted by SVD to the scan points inside the
+The zone's corners come from the map through the match (``MatchResult.to_cloud``, the
+inverse of eq. 4-8/4-9). A plane is fitted by SVD to the scan points inside the
 zone, refitted without the points that stand off it (roof furniture must not tilt the
 plane), and the zone is feasible when its inclination (from the z component of the
 normal, as eq. 4-10 has it) and roughness (RMS distance to the plane) are under their
@@ -14,8 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-
-from planning.geo import rotate_deg
 
 
 @dataclass(frozen=True)
@@ -48,11 +46,6 @@ class ZoneVerdict:
             "feasible": self.feasible,
             "reason": self.reason,
         }
-
-
-def map_to_cloud(xy_map: np.ndarray, x_m: float, y_m: float, yaw_deg: float) -> np.ndarray:
-    """Invert p_map = R(yaw) p_cloud + t for (N, 2) map points."""
-    return rotate_deg(np.asarray(xy_map, float)[:, :2] - [x_m, y_m], -yaw_deg)
 
 
 def fit_plane(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

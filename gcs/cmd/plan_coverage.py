@@ -23,7 +23,7 @@ from planning.coverage.params import CameraParams, CoverageParams, GaParams, Pso
 from planning.coverage.planner import plan_coverage
 from planning.coverage.scenario import load_scenario
 from planning.errors import InputError
-from planning.params import load_params, read_toml
+from planning.params import params_from_mapping, read_toml
 
 STAGES = [
     "sampling",
@@ -36,23 +36,30 @@ STAGES = [
 ]
 
 
+TABLES = {"camera": CameraParams, "pso": PsoParams, "uav": UavParams, "ga": GaParams}
+
+
 def coverage_params(path, selector: str | None) -> CoverageParams:
-    base = load_params(CoverageParams, None)
+    """Defaults, overridden by the [camera] [pso] [uav] [ga] and [coverage] tables of one
+    TOML file (read once); an unknown table or key is named."""
+    values: dict = {}
     if path:
-        top = read_toml(path, "parameter file").get("coverage", {})
-        base = replace(
-            base,
-            camera=load_params(CameraParams, path, "camera"),
-            pso=load_params(PsoParams, path, "pso"),
-            uav=load_params(UavParams, path, "uav"),
-            ga=load_params(GaParams, path, "ga"),
-            **{
-                k: v
-                for k, v in top.items()
-                if k in {"horizon_step_deg", "hazard_fitness", "seed", "cruise_altitude_m"}
-            },
-        )
-    return replace(base, selector=selector) if selector else base
+        data = read_toml(path, "parameter file")
+        unknown = sorted(set(data) - set(TABLES) - {"coverage"})
+        if unknown:
+            raise InputError(
+                f"{path}: unknown table [{unknown[0]}]; expected {', '.join([*TABLES, 'coverage'])}"
+            )
+        top = data.get("coverage", {})
+        nested = sorted(set(top) & set(TABLES))
+        if nested:
+            raise InputError(f"{path}: [{nested[0]}] is a table of its own, not a key of [coverage]")
+        values = dict(top)
+        for name, cls in TABLES.items():
+            values[name] = params_from_mapping(cls, data.get(name, {}), f"{path} [{name}]")
+    if selector:
+        values["selector"] = selector
+    return params_from_mapping(CoverageParams, values, f"{path} [coverage]" if path else "parameters")
 
 
 def run(args: argparse.Namespace) -> int:

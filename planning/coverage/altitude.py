@@ -39,13 +39,13 @@ def level_views(
         target = surface.xyz_m[v.target]
         radii = np.linspace(cam.range_min_m, cam.range_max_m, STEPS * 4)
         heights = target[2] + radii * np.cos(v.alpha)
-        order = np.argsort(np.abs(heights - z_star))[:STEPS]
-        best = v
-        for r in radii[order]:
-            p, a = place(target, np.array(r), v.alpha, v.beta, cam)
-            keep = imaged(p[None], a[None], surface, horizon, cam, np.append(effective, v.target))[0]
-            if keep.all():
-                best = View(v.target, float(r), v.alpha, v.beta, v.fitness, p, a, v.evaluations)
-                break
-        out.append(best)
+        r = radii[np.argsort(np.abs(heights - z_star))[:STEPS]]  # nearest the cruise height first
+        p, a = place(target, r, np.full(len(r), v.alpha), np.full(len(r), v.beta), cam)
+        keeps = imaged(p, a, surface, horizon, cam, np.append(effective, v.target)).all(axis=1)
+        k = int(np.argmax(keeps))
+        out.append(
+            View(v.target, float(r[k]), v.alpha, v.beta, v.fitness, p[k], a[k], v.evaluations)
+            if keeps[k]
+            else v
+        )
     return out, z_star

@@ -66,15 +66,19 @@ def imaged(
     return ok
 
 
-def reachable(surface: SurfacePoints, horizon: Horizon, cam: CameraParams) -> np.ndarray:
-    """True for points some admissible camera could image: a direction within alpha_max of
-    the zenith, facing the surface, clear for at least R_min."""
+def view_freedom(surface: SurfacePoints, horizon: Horizon, cam: CameraParams) -> np.ndarray:
+    """(N,) how many of each point's sky directions an admissible camera could image it
+    from: within alpha_max of the zenith, facing the surface, clear for at least R_min."""
     zen = horizon.zeniths[:, None]
     az = horizon.azimuths[None, :]
     dirs = np.stack(
         np.broadcast_arrays(np.sin(zen) * np.cos(az), np.sin(zen) * np.sin(az), np.cos(zen)), axis=-1
     )
-    within = np.broadcast_to(zen <= np.radians(cam.alpha_max_deg), dirs.shape[:2])
-    facing = np.einsum("zaj,nj->nza", dirs, surface.normal) >= np.cos(np.radians(cam.incidence_max_deg))
-    clear = horizon.t_hit >= cam.range_min_m
-    return (clear & facing & within[None]).any(axis=(1, 2))
+    ok = (horizon.t_hit >= cam.range_min_m) & (zen <= np.radians(cam.alpha_max_deg))[None]
+    ok &= np.einsum("zaj,nj->nza", dirs, surface.normal) >= np.cos(np.radians(cam.incidence_max_deg))
+    return ok.sum(axis=(1, 2))
+
+
+def reachable(surface: SurfacePoints, horizon: Horizon, cam: CameraParams) -> np.ndarray:
+    """True for points some admissible camera could image (``view_freedom`` > 0)."""
+    return view_freedom(surface, horizon, cam) > 0

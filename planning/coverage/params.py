@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from planning.errors import InputError
+
 
 @dataclass(frozen=True)
 class CameraParams:
@@ -66,3 +68,11 @@ class CoverageParams:
     seed: int = 0
     # the height greedy views fly at; None: clear of the tallest building by 2 x clearance
     cruise_altitude_m: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.selector not in ("setcover", "ga"):
+            raise InputError(f"selector {self.selector!r} is not setcover or ga")
+        if self.hazard_fitness not in ("min_distance", "exposure"):
+            raise InputError(f"hazard_fitness {self.hazard_fitness!r} is not min_distance or exposure")
+        if not self.horizon_step_deg > 0:
+            raise InputError(f"horizon_step_deg must be positive, got {self.horizon_step_deg}")

@@ -25,7 +25,7 @@ import shapely
 
 from planning.city.model import City
 from planning.coverage.altitude import level_views
-from planning.coverage.camera import aim, imaged, reachable
+from planning.coverage.camera import aim, imaged, reachable, view_freedom
 from planning.coverage.hazard import closeness, exposure, path_hazard
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
@@ -141,15 +141,7 @@ def cruise_altitude(city: City, area, params: CoverageParams) -> float:
 def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m) -> list[View]:
     cam, pso = params.camera, params.pso
     uncovered = reach.copy()
-    # hardest first: the points with the fewest clear, facing directions within alpha_max
-    zen = horizon.zeniths[:, None]
-    az = horizon.azimuths[None, :]
-    dirs = np.stack(
-        np.broadcast_arrays(np.sin(zen) * np.cos(az), np.sin(zen) * np.sin(az), np.cos(zen)), axis=-1
-    )
-    ok = (horizon.t_hit >= cam.range_min_m) & (zen <= np.radians(cam.alpha_max_deg))[None]
-    ok &= np.einsum("zaj,nj->nza", dirs, surface.normal) >= np.cos(np.radians(cam.incidence_max_deg))
-    freedom = ok.sum(axis=(1, 2))
+    freedom = view_freedom(surface, horizon, cam)  # hardest first: the fewest admissible directions
     views, tried = [], np.zeros(len(surface), bool)
     while (uncovered & ~tried).any():
         open_ = np.flatnonzero(uncovered & ~tried)
@@ -195,9 +187,7 @@ def plan_coverage(
         raise InputError("--uavs must be at least 1")
     if stage1 not in ("greedy", "per_point"):
         raise InputError(f"stage I mode {stage1!r} is not greedy or per_point")
-    params = params or CoverageParams()
-    if params.selector not in ("setcover", "ga"):
-        raise InputError(f"--selector {params.selector!r} is not ga or setcover")
+    params = params or CoverageParams()  # validated where it is made
     rng = np.random.default_rng(params.seed)
     timer = StageTimer()
     hazards = np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)
@@ -281,27 +271,32 @@ def plan_coverage(
             )
             return np.minimum(d, samples[:, 2] - ground)
 
-        loops = []
+        loops, photos = [], []  # per UAV: its loop, and (photos, what they image) on it
         for t in tours:
             # of the flyable loops, scored by what their photos (with repair photos along
             # them) image: within half a percent of the best, the safest, else the shortest
             options = fly_loops(chosen_pos[t], params.uav, clearance)
-            seen = []
+            results = []
             for loop in options:
                 vps, got = _photos(loop, t, views, chosen, surface, sight, cam)
                 _repair_on_loops([UavPlan(vps, loop)], surface, sight, cam, reach, got)
-                seen.append(int((got & reach).sum()))
+                results.append((vps, got))
+            seen = [int((got & reach).sum()) for _, got in results]
             good = [k for k, n in enumerate(seen) if n >= 0.995 * max(seen)]
             if len(hazards):
                 rank = [path_hazard(options[k].samples_m, hazards, params.hazard_fitness) for k in good]
             else:
                 rank = [options[k].length_m for k in good]
-            loops.append(options[good[int(np.argmin(rank))]])
+            pick = good[int(np.argmin(rank))]
+            loops.append(options[pick])
+            photos.append(results[pick])
         # separation: each further UAV flies its whole loop a band above the one before
         for i in range(1, len(loops)):
             floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m
             dz = max(floor - float(loops[i].samples_m[:, 2].min()), 0.0)
-            loops[i] = _raised(loops[i], dz, params.uav, clearance)
+            if dz > 0:  # a raised loop takes its photos afresh
+                loops[i] = _raised(loops[i], dz, params.uav, clearance)
+                photos[i] = None
     if len(loops) > 1:
         gap = min(
             float(np.min(np.linalg.norm(a.samples_m[:, None, :] - b.samples_m[None], axis=-1)))
@@ -314,11 +309,12 @@ def plan_coverage(
     say("verification")
     with timer.stage("verification"):
         plans, covered = [], np.zeros(len(surface), bool)
-        for t, loop in zip(tours, loops, strict=True):
-            vps, seen = _photos(loop, t, views, chosen, surface, sight, cam)
+        for t, loop, taken in zip(tours, loops, photos, strict=True):
+            vps, seen = taken if taken is not None else _photos(loop, t, views, chosen, surface, sight, cam)
             covered |= seen
             plans.append(UavPlan(vps, loop))
-        added = _repair_on_loops(plans, surface, sight, cam, reach, covered)
+        _repair_on_loops(plans, surface, sight, cam, reach, covered)  # what no single loop saw
+        added = sum(len(u.vantage_points) - len(t) for u, t in zip(plans, tours, strict=True))
         if added:
             notes["repair"] = f"{added} photos added along the loops for points the vantage set missed"
     all_samples = np.concatenate([u.loop.samples_m for u in plans])

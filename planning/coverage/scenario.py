@@ -87,15 +87,20 @@ def load_scenario(path: str | Path) -> Scenario:
             raise InputError(f"{where} needs shape, center_m, size_m and height_m")
         size = b["size_m"] if isinstance(b["size_m"], list) else [b["size_m"]]
         centre = _floats(b["center_m"], 2, f"{where} center_m")
+        (height,) = _floats([b["height_m"]], 1, f"{where} height_m")
+        base, yaw = _floats([b.get("base_m", 0.0), b.get("yaw_deg", 0.0)], 2, f"{where} base_m/yaw_deg")
+        sides = b.get("sides")
+        if sides is not None and (isinstance(sides, bool) or not isinstance(sides, int)):
+            raise InputError(f"{where} sides must be a whole number, got {sides!r}")
         solids = shape_buildings(
             str(b.get("id", f"b{i}")),
             str(b["shape"]),
             centre,
-            [float(v) for v in size],
-            float(b["height_m"]),
-            float(b.get("base_m", 0.0)),
-            float(b.get("yaw_deg", 0.0)),
-            b.get("sides"),
+            _floats(size, len(size), f"{where} size_m"),
+            height,
+            base,
+            yaw,
+            sides,
         )
         if terrain is not None:  # the solid stands on the lowest ground under its footprint
             ring = np.asarray(solids[0].footprint.exterior.coords)

@@ -64,3 +64,29 @@ def test_plan_coverage_reads_parameter_tables_and_names_a_bad_key(tmp_path, caps
     assert all(u["limits"]["turn_radius_min_m"] >= 25.0 for u in d["uavs"])
     params.write_text("[uav]\nturn_radius_m = 25.0\n")
     assert main(small) == 2 and "turn_radius_m" in capsys.readouterr().err
+
+
+def test_plan_coverage_names_a_bad_table_or_value(tmp_path, capsys):
+    params = tmp_path / "p.toml"
+    small = [
+        "plan",
+        "coverage",
+        "--scenario",
+        str(DATA / "scenarios" / "thesis_4m.toml"),
+        "--params",
+        str(params),
+    ]
+    for text, named in (
+        ("[camra]\naov_deg = 40\n", "camra"),
+        ('[coverage]\nhazard_fitness = "worst"\n', "worst"),
+        ("[coverage]\nuav = 3\n", "uav"),
+        ('[pso]\nparticles = "many"\n', "particles"),
+    ):
+        params.write_text(text)
+        assert main(small) == 2 and named in capsys.readouterr().err
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        '[[city.building]]\nshape = "prism"\ncenter_m = [0, 0]\nsize_m = [3]\nsides = "six"\n'
+        "height_m = 5\n[area]\nbounds_m = [0, 0, 4, 4]\n"
+    )
+    assert main(["plan", "coverage", "--scenario", str(bad)]) == 2 and "sides" in capsys.readouterr().err

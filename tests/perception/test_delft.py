@@ -12,7 +12,7 @@ import pytest
 
 from gcs.sim.lidar import Drift
 from perception.cloud import read_cloud
-from perception.landing import LandingParams, map_to_cloud, vet_zone
+from perception.landing import LandingParams, vet_zone
 from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
 from planning.city import load_city
@@ -58,7 +58,9 @@ def test_delft_patches_are_localized_and_pitched_roofs_refused(delft):
         found += 1
         # the verdict is the one the true transform gives
         truth = vet_zone(
-            drift.to_vehicle(patch), map_to_cloud(zone, drift.x_m, drift.y_m, drift.yaw_deg), LandingParams()
+            drift.to_vehicle(patch),
+            drift.to_vehicle(np.column_stack([zone, np.zeros(4)]))[:, :2],
+            LandingParams(),
         )
         assert report.land == truth.feasible, f"seed {seed}: {report.reason} / truth {truth.reason}"
         if report.zones[0].inclination_deg > 20:
