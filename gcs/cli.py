@@ -14,7 +14,7 @@ from planning.errors import VantageError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from gcs.cmd import demo, ftp, keygen, land_check, map_info, mission, plan_coverage, plan_perch
+    from gcs.cmd import demo, ftp, keygen, land_check, map_info, mission, plan_coverage, plan_perch, sim
 
     parser = argparse.ArgumentParser(
         prog="vantage", description="Vantage ground station for urban surveillance UAVs"
@@ -31,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     land_check.add_parser(sub)
     ftp.add_parser(sub)
     keygen.add_parser(sub)
+    sim.add_parser(sub)
     demo.add_parser(sub)
     return parser
 

@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from gcs.flight_modes import FlightMode
 from gcs.link import Link
 from gcs.mavlink import enum_name, mavlink
 from planning.errors import VantageError
@@ -99,7 +100,9 @@ class CommandClient:
                 raise CommandError(f"{command_name(command)}: {ack.result_name}", msg.result)
             return ack
 
-    def long(self, command: int, *params: float, progress=None) -> CommandAck:
+    def long(self, command: int, *params: float, progress=None, component: int | None = None) -> CommandAck:
+        """COMMAND_LONG to the vehicle's autopilot, or to another of its ``component``s."""
+        compid = self.compid if component is None else component
         p = [float(v) for v in params] + [0.0] * (7 - len(params))
         if len(p) != 7:
             raise ValueError("COMMAND_LONG takes at most 7 parameters")
@@ -108,9 +111,7 @@ class CommandClient:
 
             def send(confirmation: int) -> None:
                 self.link.send(
-                    self.link.mav.command_long_encode(
-                        self.sysid, self.compid, command, min(confirmation, 255), *p
-                    )
+                    self.link.mav.command_long_encode(self.sysid, compid, command, min(confirmation, 255), *p)
                 )
 
             return self._wait(sub, command, send, progress)
@@ -161,3 +162,55 @@ class CommandClient:
 
     def mission_start(self, first: int = 0, last: int = 0) -> CommandAck:
         return self.long(mavlink.MAV_CMD_MISSION_START, float(first), float(last))
+
+    def set_mode(self, mode: FlightMode) -> CommandAck:
+        """DO_SET_MODE with the custom-mode flag: ArduPilot reads param 2, PX4 params 2 and 3."""
+        return self.long(
+            mavlink.MAV_CMD_DO_SET_MODE,
+            float(mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED),
+            float(mode.main_mode),
+            float(mode.sub_mode),
+        )
+
+    def return_to_launch(self) -> CommandAck:
+        return self.long(mavlink.MAV_CMD_NAV_RETURN_TO_LAUNCH)
+
+    def reposition(
+        self, lat_deg: float, lon_deg: float, alt_rel_m: float, speed_m_s: float = -1.0
+    ) -> CommandAck:
+        """DO_REPOSITION as COMMAND_INT (altitude above home), switching to the guided mode."""
+        return self.int_(
+            mavlink.MAV_CMD_DO_REPOSITION,
+            mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            speed_m_s,
+            float(mavlink.MAV_DO_REPOSITION_FLAGS_CHANGE_MODE),
+            0.0,
+            float("nan"),
+            round(lat_deg * 1e7),
+            round(lon_deg * 1e7),
+            alt_rel_m,
+        )
+
+    def land_local(self, north_m: float, east_m: float) -> CommandAck:
+        """NAV_LAND_LOCAL: land at a point of the vehicle's local frame (param 6 x north, param 5 y east)."""
+        nan = float("nan")
+        return self.long(mavlink.MAV_CMD_NAV_LAND_LOCAL, 0.0, 0.0, 0.0, nan, east_m, north_m, 0.0)
+
+    def set_roi(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> CommandAck:
+        return self.int_(
+            mavlink.MAV_CMD_DO_SET_ROI_LOCATION,
+            mavlink.MAV_FRAME_GLOBAL_INT,
+            x=round(lat_deg * 1e7),
+            y=round(lon_deg * 1e7),
+            z=alt_amsl_m,
+        )
+
+    def gimbal_pitch_yaw(self, pitch_deg: float, yaw_deg: float) -> CommandAck:
+        nan = float("nan")
+        return self.long(mavlink.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW, pitch_deg, yaw_deg, nan, nan, 0.0)
+
+    def image_start_capture(self, component: int, interval_s: float = 0.0, count: int = 1) -> CommandAck:
+        """IMAGE_START_CAPTURE addressed to a camera component (e.g. the LiDAR's)."""
+        return self.long(
+            mavlink.MAV_CMD_IMAGE_START_CAPTURE, 0.0, interval_s, float(count), component=component
+        )

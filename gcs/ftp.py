@@ -117,6 +117,19 @@ def ftp_crc32(data: bytes) -> int:
 
 
 SAFE = re.compile(r"[^A-Za-z0-9._-]")
+MFTP_URL = re.compile(r"^mftp://(?:\[;comp=(\d{1,3})\])?(/?[^\0]*)$")
+
+
+def parse_mftp_url(url: str) -> tuple[int | None, str]:
+    """``mftp://[;comp=1]/scans/a.ply`` -> (1, "/scans/a.ply"): the component that serves
+    the file (None: the one that announced it) and its path on that component."""
+    m = MFTP_URL.match(url.strip())
+    if m is None or not m.group(2):
+        raise FtpError(f"not a MAVLink FTP URL: {url!r}")
+    comp = int(m.group(1)) if m.group(1) else None
+    if comp is not None and not 1 <= comp <= 255:
+        raise FtpError(f"MAVLink FTP URL names component {comp}, outside 1..255")
+    return comp, m.group(2)
 
 
 def safe_local_name(remote: str) -> str:

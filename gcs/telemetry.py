@@ -17,6 +17,7 @@ import time
 from collections import deque
 from dataclasses import dataclass, field, replace
 
+from gcs.flight_modes import mode_of
 from gcs.link import Link
 from gcs.mavlink import enum_name, mavlink
 
@@ -127,12 +128,17 @@ class Telemetry:
 
     def _fold(self, msg) -> None:
         s, kind = self._state, msg.get_type()
-        if kind == "HEARTBEAT" and msg.type != mavlink.MAV_TYPE_GCS:
+        if kind == "HEARTBEAT" and msg.autopilot == mavlink.MAV_AUTOPILOT_INVALID:
+            pass  # a camera, gimbal or GCS on the same system: not the autopilot's state
+        elif kind == "HEARTBEAT" and msg.type != mavlink.MAV_TYPE_GCS:
             self._last_heartbeat = time.monotonic()
+            autopilot = "px4" if msg.autopilot == mavlink.MAV_AUTOPILOT_PX4 else "ardupilot"
+            mode = mode_of(autopilot, msg.type, msg.custom_mode)
             s = replace(
                 s,
                 armed=bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED),
                 custom_mode=msg.custom_mode,
+                mode=mode.name if mode is not None else f"mode {msg.custom_mode}",
                 autopilot=enum_name("MAV_AUTOPILOT", msg.autopilot),
                 mav_type=enum_name("MAV_TYPE", msg.type),
             )

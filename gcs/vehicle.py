@@ -9,14 +9,36 @@ the link. The protocol clients stay reachable (``vehicle.commands``, ``vehicle.m
 
 from __future__ import annotations
 
+import json
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
-from gcs.commands import CommandAck, CommandClient
-from gcs.ftp import FtpClient
+from gcs import flight_modes
+from gcs.commands import CommandAck, CommandClient, CommandError
+from gcs.ftp import FtpClient, parse_mftp_url
 from gcs.link import Link, VehicleInfo
+from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient
 from gcs.telemetry import Telemetry, VehicleState
 from missions.items import Mission
+from planning.errors import VantageError
+
+LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2  # the simulator's LiDAR; a real one names its own
+
+
+class CaptureTimeout(VantageError):
+    exit_code = 5
+
+
+@dataclass(frozen=True)
+class ScanFiles:
+    """A downloaded LiDAR scan: the cloud, and the sidecar saying where the sensor was."""
+
+    cloud: Path
+    meta: dict
+    url: str
+    index: int
 
 
 class Vehicle:
@@ -72,6 +94,86 @@ class Vehicle:
 
     def land(self) -> CommandAck:
         return self.commands.land()
+
+    def set_mode(self, name: str) -> CommandAck:
+        """Switch to a flight mode by its name on this vehicle's autopilot (GUIDED, LOITER, ...)."""
+        mode = flight_modes.mode_named(self.info.autopilot_name, self.info.mav_type, name)
+        return self.commands.set_mode(mode)
+
+    def set_behaviour(self, behaviour: str) -> CommandAck:
+        """Switch to the mode this autopilot uses to hold, guide, return, land (``flight_modes``)."""
+        name = flight_modes.standard_mode_name(self.info.autopilot_name, self.info.mav_type, behaviour)
+        return self.set_mode(name)
+
+    def hold(self) -> CommandAck:
+        return self.set_behaviour(flight_modes.HOLD)
+
+    def return_to_launch(self) -> CommandAck:
+        return self.commands.return_to_launch()
+
+    def mission_start(self) -> CommandAck:
+        return self.commands.mission_start()
+
+    def goto_local(self, north_m: float, east_m: float, down_m: float) -> None:
+        """A guided position target in the vehicle's own local frame (LOCAL_NED; no ACK exists)."""
+        ignore = 0b0000_1111_1111_1000  # use position only (ignore velocity, acceleration, yaw, yaw rate)
+        self.link.send(
+            self.link.mav.set_position_target_local_ned_encode(
+                0,
+                self.info.system_id,
+                self.info.component_id,
+                mavlink.MAV_FRAME_LOCAL_NED,
+                ignore,
+                north_m,
+                east_m,
+                down_m,
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+            )
+        )
+
+    def set_origin(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> None:
+        """Tell a GPS-denied vehicle where its local frame's origin is (SET_GPS_GLOBAL_ORIGIN)."""
+        self.link.send(
+            self.link.mav.set_gps_global_origin_encode(
+                self.info.system_id, round(lat_deg * 1e7), round(lon_deg * 1e7), round(alt_amsl_m * 1000)
+            )
+        )
+
+    def capture_scan(
+        self, local_dir: str | Path, timeout_s: float = 60.0, component: int = LIDAR_COMPONENT, progress=None
+    ) -> ScanFiles:
+        """Trigger a LiDAR scan, wait for its CAMERA_IMAGE_CAPTURED, download it and its sidecar."""
+        sub = self.link.subscribe({"CAMERA_IMAGE_CAPTURED"})
+        try:
+            self.commands.image_start_capture(component)
+            deadline = time.monotonic() + timeout_s
+            while True:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise CaptureTimeout(f"no scan announced by component {component} within {timeout_s:g} s")
+                msg = sub.get(left)
+                if msg is None or msg.get_srcSystem() != self.info.system_id:
+                    continue
+                if msg.get_srcComponent() != component:
+                    continue
+                if msg.capture_result != 1:
+                    raise CommandError(f"component {component} reports the scan failed")
+                url = msg.file_url.rstrip("\0") if isinstance(msg.file_url, str) else msg.file_url.decode()
+                break
+        finally:
+            self.link.unsubscribe(sub)
+        comp, remote = parse_mftp_url(url)
+        ftp = self.ftp if comp in (None, self.ftp.compid) else FtpClient(self.link, self.info.system_id, comp)
+        cloud = ftp.download(remote, local_dir, progress=progress)
+        meta_path = ftp.download(remote.rsplit(".", 1)[0] + ".json", local_dir)
+        return ScanFiles(cloud, json.loads(meta_path.read_text()), url, int(msg.image_index))
 
     def upload(self, mission: Mission, progress=None):
         return self.missions.upload(mission, progress=progress)

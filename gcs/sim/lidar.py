@@ -184,7 +184,10 @@ def simulate_scan(
     seed: int = 0,
     mesh: TriangleMesh | None = None,
     clutter: bool = True,
+    heading_deg: float | None = None,
 ) -> Scan:
+    """One scan from ``hover_map_m``; ``heading_deg`` is the vehicle's compass heading
+    (drawn at random when None, as for a vehicle whose heading the test does not fix)."""
     import open3d as o3d
 
     rng = np.random.default_rng(seed)
@@ -224,7 +227,8 @@ def simulate_scan(
     phi = np.radians(np.arange(-params.fan_deg / 2, params.fan_deg / 2 + 1e-9, params.angular_step_deg))
     th, ph = np.meshgrid(tilt, phi, indexing="ij")
     body = np.stack([-np.cos(ph) * np.sin(th), np.sin(ph), -np.cos(ph) * np.cos(th)], axis=-1).reshape(-1, 3)
-    heading = rng.uniform(0, 2 * np.pi)  # the vehicle's true heading while hovering
+    # the scanner's along-track axis, counter-clockwise from east
+    heading = rng.uniform(0, 2 * np.pi) if heading_deg is None else np.radians(90.0 - heading_deg)
     c, s = np.cos(heading), np.sin(heading)
     world = body @ np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]])
     rays = np.concatenate([np.broadcast_to(hover, world.shape), world], axis=1).astype(np.float32)

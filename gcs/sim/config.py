@@ -1,0 +1,44 @@
+"""Everything that makes one simulated vehicle: airframe, autopilot, place, sensors, link."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from gcs.sim.copter import CopterParams
+from gcs.sim.estimate import DriftParams
+from gcs.sim.lidar import LidarParams
+from gcs.sim.plane import PlaneParams
+from planning.errors import InputError
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    vehicle: str = "copter"  # copter | plane
+    autopilot: str = "ardupilot"  # ardupilot | px4
+    home_map_m: tuple[float, float] | None = None  # None: a free spot near the map centre
+    speedup: float = 1.0
+    gps_denied: bool = False
+    drift: DriftParams = field(default_factory=DriftParams)
+    copter: CopterParams = field(default_factory=CopterParams)
+    plane: PlaneParams = field(default_factory=PlaneParams)
+    lidar: LidarParams = field(default_factory=LidarParams)
+    lidar_clutter: bool = True
+    files_dir: Path | None = None  # what FTP serves; None: a temporary directory
+    ftp_bytes_per_s: float = 400_000.0
+    rtl_altitude_m: float = 30.0
+    auto_disarm_s: float = 2.0
+    battery_minutes: float = 25.0
+    gcs_failsafe_s: float | None = None  # None: off (ArduPilot's FS_GCS_ENABLE=0)
+    physics_step_s: float = 0.05
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.vehicle not in ("copter", "plane"):
+            raise InputError(f"simulated vehicle must be copter or plane, got {self.vehicle!r}")
+        if self.autopilot not in ("ardupilot", "px4"):
+            raise InputError(f"simulated autopilot must be ardupilot or px4, got {self.autopilot!r}")
+        if not 0.1 <= self.speedup <= 100:
+            raise InputError(f"speed-up must be within 0.1..100, got {self.speedup}")
+        if self.battery_minutes <= 0 or self.rtl_altitude_m <= 0:
+            raise InputError("battery_minutes and rtl_altitude_m must be positive")

@@ -1,0 +1,71 @@
+"""A GPS-denied copter hovers over a roof, takes a LiDAR scan on IMAGE_START_CAPTURE,
+announces it with CAMERA_IMAGE_CAPTURED, and the GCS downloads it over MAVLink FTP
+through a lossy link and reads it back as a cloud in the vehicle's drifted frame."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from gcs.mock_links import FaultModel
+from gcs.sim.config import SimConfig
+from gcs.sim.estimate import DriftParams
+from gcs.sim.in_process import start_simulated
+from perception.cloud import read_cloud
+from tests.gcs.sim.conftest import wait_until
+
+
+def test_gps_denied_scan_announced_downloaded_and_in_the_drifted_frame(singapore, tmp_path):
+    cfg = SimConfig(speedup=20, gps_denied=True, drift=DriftParams(6.0, 8.0, seed=4))
+    with start_simulated(singapore, cfg, FaultModel(drop=0.05, seed=8)) as s:
+        v, sim = s.vehicle, s.sim
+        wait_until(lambda: all(math.isfinite(c) for c in v.state.local_ned_m), 5, "a local position")
+        assert math.isnan(v.state.lat_deg)  # GPS-denied, no origin yet: no global position
+        # the nearest building to home with a roof of some size
+        home = sim.estimate.home_m
+        near = singapore.tree.query(shapely.Point(*home[:2]).buffer(80), predicate="intersects")
+        near = [i for i in near if singapore.footprints[i].area > 300]
+        target = min(near, key=lambda i: singapore.footprints[i].distance(shapely.Point(*home[:2])))
+        roof = singapore.footprints[target]
+        top = float(singapore.top_m[target])
+        centre_map = np.array([roof.centroid.x, roof.centroid.y, top + 20.0])
+        # the GCS aims in the vehicle's own frame; with the true drift (known only to the
+        # test) the aim lands over the roof
+        aim = sim.estimate.local_from_map(centre_map)
+        v.set_mode("GUIDED")
+        v.arm()
+        v.takeoff(float(top + 20.0 - home[2]))
+        wait_until(lambda: -v.state.local_ned_m[2] > top + 19.0 - home[2], 30, "the climb")
+        v.goto_local(aim[1], aim[0], -aim[2])
+        wait_until(
+            lambda: np.linalg.norm(sim.true_position_m - centre_map) < 0.5 and sim.kin.ground_speed_m_s < 0.2,
+            40,
+            "the hover over the roof",
+        )
+        scan = v.capture_scan(tmp_path, timeout_s=30)
+        cloud = read_cloud(scan.cloud)
+        assert 5_000 < len(cloud) < 200_000
+        assert scan.meta["points"] == len(cloud)
+        assert scan.url.startswith("mftp://") and scan.index == 0
+        # the sidecar's sensor position is what LOCAL_POSITION_NED says, in ENU
+        n, e, d = v.state.local_ned_m
+        assert np.allclose(scan.meta["sensor_local_m"], [e, n, -d], atol=0.3)
+        # in the vehicle's frame the roof is not where the map has it; with the true drift it is
+        on_map = sim.estimate.map_from_local(cloud.xyz)
+        inside = shapely.contains_xy(roof, on_map[:, 0], on_map[:, 1])
+        on_roof = inside & (np.abs(on_map[:, 2] - top) < 0.3)
+        assert on_roof.mean() > 0.15
+        as_if_map = cloud.xyz + home
+        inside_naive = shapely.contains_xy(roof, as_if_map[:, 0], as_if_map[:, 1])
+        assert (inside_naive & (np.abs(as_if_map[:, 2] - top) < 0.3)).sum() < on_roof.sum()
+        # once the GCS sets the origin a global position appears, carrying the drift
+        lat0, lon0, alt0 = singapore.frame.to_geodetic(home)
+        v.set_origin(float(lat0), float(lon0), float(alt0))
+        wait_until(lambda: math.isfinite(v.state.lat_deg), 5, "a global position")
+        st = v.state
+        believed = singapore.frame.to_local(st.lat_deg, st.lon_deg)
+        error = np.hypot(*(believed[:2] - sim.true_position_m[:2]))
+        assert error > 2.0  # the estimate is not the truth
+        assert sim.kin.crashed is None
