@@ -7,7 +7,7 @@ request repeated with the same sequence number gets the same reply again, as the
 asks, so a lost reply costs one retry and no side effect. Bursts are paced at
 ``bytes_per_s`` as a radio would pace them; with PX4 conventions a burst stops after
 about 35 KB and the requested packet size is ignored, as PX4 does; ArduPilot honours
-the size and bursts to the end of the file.
+the size, bursts to the end of the file and ends with a NAK end-of-file.
 """
 
 from __future__ import annotations
@@ -107,6 +107,10 @@ class FtpServer:
             b.offset += len(piece)
             if last or not piece:
                 self._burst = None
+                if self.conventions == "ardupilot" and b.end >= len(content):
+                    # ArduPilot reads on past the last byte and says so with a NAK end-of-file
+                    b.seq += 1
+                    self._send(b.target, self._nak(b.seq, b.session, OP_BURST, NAK_EOF, b.offset))
                 return
 
     # --- replies ---------------------------------------------------------------------------
@@ -146,7 +150,7 @@ class FtpServer:
             if content is None:
                 return self._nak(rseq, session, opcode, NAK_INVALID_SESSION)
             if offset >= len(content):
-                return self._nak(rseq, session, opcode, NAK_EOF)
+                return self._nak(rseq, session, opcode, NAK_EOF, offset)
             chunk = DATA_MAX if self.conventions == "px4" else max(1, min(size or DATA_MAX, DATA_MAX))
             if opcode == OP_READ:
                 return self._packet(rseq, session, OP_ACK, opcode, offset, content[offset : offset + chunk])
@@ -191,8 +195,9 @@ class FtpServer:
             + data
         )
 
-    def _nak(self, seq, session, req_opcode, code) -> bytes:
-        return self._packet(seq, session, OP_NAK, req_opcode, 0, bytes([code]))
+    def _nak(self, seq, session, req_opcode, code, offset=0) -> bytes:
+        """A NAK keeps the request's offset, as ArduPilot's replies (built on the request) do."""
+        return self._packet(seq, session, OP_NAK, req_opcode, offset, bytes([code]))
 
     def _send(self, target: tuple[int, int], payload: bytes) -> None:
         self.conn.mav.file_transfer_protocol_send(0, target[0], target[1], payload.ljust(251, b"\0"))
