@@ -95,6 +95,19 @@ class Vehicle:
     def land(self) -> CommandAck:
         return self.commands.land()
 
+    @property
+    def autopilot(self) -> str:
+        """Whose conventions it follows: "ardupilot", "px4" or "other" (from its heartbeat)."""
+        return self.missions.conventions
+
+    def land_local(self, north_m: float, east_m: float) -> CommandAck:
+        """Land at a point of the vehicle's own local frame (NAV_LAND_LOCAL)."""
+        return self.commands.land_local(north_m, east_m)
+
+    def set_roi(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> CommandAck:
+        """Point the camera at a location (DO_SET_ROI_LOCATION), in the vehicle's own lat/lon."""
+        return self.commands.set_roi(lat_deg, lon_deg, alt_amsl_m)
+
     def set_mode(self, name: str) -> CommandAck:
         """Switch to a flight mode by its name on this vehicle's autopilot (GUIDED, LOITER, ...)."""
         mode = flight_modes.mode_named(self.info.autopilot_name, self.info.mav_type, name)

@@ -173,6 +173,8 @@ class Lidar:
                 "frame": "vehicle local ENU (x east, y north, z up), the origin of LOCAL_POSITION_NED",
                 "sensor_local_m": [round(float(v), 3) for v in sensor],
                 "heading_local_deg": round(self.estimate.local_heading_deg(heading_deg), 2),
+                # perception.ScanGeometry's yaw: the along-track axis, counter-clockwise from local x
+                "scanner_yaw_deg": round((90.0 - self.estimate.local_heading_deg(heading_deg)) % 360, 2),
                 "tilt_max_deg": self.params.tilt_range_deg,
                 "range_max_m": self.params.range_max_m,
                 "points": len(local),

@@ -1,0 +1,43 @@
+"""What a perch-and-stare procedure may be tuned by: heights, margins, tolerances, timeouts."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from planning.errors import InputError
+
+
+@dataclass(frozen=True)
+class ProcedureParams:
+    scan_height_m: float = 15.0  # above the perch roof; the LiDAR reaches 30 m
+    transit_margin_m: float = 10.0  # above the tallest roof near the route
+    corridor_m: float = 30.0  # half-width of the route searched for tall roofs
+    max_altitude_m: float = 400.0  # above home
+    zone_side_m: float = 1.5
+    max_perches: int = 3  # ranked perches tried before giving up
+    recheck_heights_m: tuple[float, ...] = (9.0,)  # above the roof, scanned again on the way down
+    zone_tolerance_m: float = 0.5  # a re-check may move the zone this far and still go on
+    final_height_m: float = 3.0  # guided target above the zone before the landing command
+    arrive_tolerance_m: float = 1.0
+    link_timeout_s: float = 3.0
+    on_abort: str = "hold"  # hold | rtl
+    takeoff_timeout_s: float = 60.0
+    approach_timeout_s: float = 600.0
+    scan_timeout_s: float = 60.0
+    descent_timeout_s: float = 180.0
+    approval_timeout_s: float = 600.0
+
+    def __post_init__(self) -> None:
+        if self.on_abort not in ("hold", "rtl"):
+            raise InputError(f"procedure on_abort must be hold or rtl, got {self.on_abort!r}")
+        if not 3.0 <= self.scan_height_m <= 28.0:
+            raise InputError(
+                f"procedure scan_height_m {self.scan_height_m} must be within 3..28 m: the LiDAR reaches 30 m"
+            )
+        if self.max_perches < 1:
+            raise InputError("procedure max_perches must be at least 1")
+        for h in self.recheck_heights_m:
+            if not self.final_height_m < h < self.scan_height_m:
+                raise InputError(
+                    f"procedure recheck height {h} m must lie between final_height_m and scan_height_m"
+                )

@@ -1,0 +1,430 @@
+"""Perch-and-stare, end to end (thesis ch. 3 + 4): plan a perch, fly over it, scan, find the
+landing zone in the scan by matching roof contours to the offline map, ask the operator,
+descend onto the zone in the vehicle's own frame (checking again on the way down), land,
+and point the camera at the target.
+
+States, in order: planning, origin, uploading, arming, takeoff, approach, scanning,
+checking, approval, descending, rechecking, landing, pointing, perching. Every wait has
+a timeout and a failure transition. A rejected match, an infeasible zone or a verdict
+that flips on the way down moves on to the next ranked perch (flown to in guided mode,
+on the frame the last accepted match gave). A re-check that moves the zone beyond
+tolerance stops in a hold and asks again. Link loss (no heartbeat for
+``link_timeout_s``), an abort or a refusal puts the vehicle in a hold (or RTL, as
+configured) and ends the run: never an unconfirmed descent. Each transition is logged
+with its reason and time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from missions.procedures.frame_estimate import FrameEstimate
+from missions.procedures.landing_zone import zone_for_perch
+from missions.procedures.params import ProcedureParams
+from missions.procedures.perch_mission import perch_leg
+from missions.procedures.vehicle_protocol import VehicleLike
+from perception.cloud import read_cloud
+from perception.pipeline import LandingCheckParams, LandingReport, check_landing
+from perception.scan_geometry import ScanGeometry
+from planning.city.model import City
+from planning.errors import VantageError
+from planning.geo import LocalFrame
+from planning.perch.params import PerchParams
+from planning.perch.planner import plan_perch
+from planning.perch.result import Perch
+
+PERCHING, ABORTED, FAILED, LINK_LOST = "perching", "aborted", "failed", "link_lost"
+ARRIVED_SPEED_M_S = 0.3
+SETPOINT_RESEND_S = 1.0
+
+
+class LinkLost(VantageError):
+    exit_code = 4
+
+
+class Cancelled(VantageError):
+    exit_code = 130
+
+
+class StateTimeout(VantageError):
+    exit_code = 5
+
+
+class NextPerch(Exception):
+    """This perch will not do (reason in args); try the next one."""
+
+
+@dataclass(frozen=True)
+class Transition:
+    t_s: float
+    state: str
+    reason: str
+
+    def as_dict(self) -> dict:
+        return {"t_s": round(self.t_s, 2), "state": self.state, "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class ApprovalRequest:
+    """What the operator decides on: the perch, the match and the zone's verdict."""
+
+    perch_rank: int
+    perch: Perch
+    report: LandingReport
+    zone_centre_local_m: tuple[float, float, float]
+    again: bool = False  # asked again after a re-check moved the zone
+    moved_m: float = 0.0
+
+
+@dataclass
+class ProcedureResult:
+    outcome: str = FAILED
+    reason: str = ""
+    log: list[Transition] = field(default_factory=list)
+    perch_rank: int | None = None
+    perch: dict | None = None
+    zone_map: list[list[float]] | None = None
+    match: dict | None = None
+    zone: dict | None = None
+    checks: list[dict] = field(default_factory=list)
+    landed_local_m: list[float] | None = None
+    landed_map_m: list[float] | None = None  # the GCS's estimate, through the match
+    zone_centre_map_m: list[float] | None = None
+    state_s: dict[str, float] = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {
+            "outcome": self.outcome,
+            "reason": self.reason,
+            "perch_rank": self.perch_rank,
+            "perch": self.perch,
+            "zone_map": self.zone_map,
+            "zone_centre_map_m": self.zone_centre_map_m,
+            "match": self.match,
+            "zone": self.zone,
+            "checks": self.checks,
+            "landed_local_m": self.landed_local_m,
+            "landed_map_m": self.landed_map_m,
+            "state_s": {k: round(v, 2) for k, v in self.state_s.items()},
+            "log": [t.as_dict() for t in self.log],
+        }
+
+
+def local_enu(state) -> np.ndarray:
+    n, e, d = state.local_ned_m
+    return np.array([e, n, -d], float)
+
+
+class PerchAndStare:
+    def __init__(
+        self,
+        vehicle: VehicleLike,
+        city: City,
+        target,
+        home_map_m,
+        work_dir: str | Path,
+        approve: Callable[[ApprovalRequest], bool],
+        *,
+        perch_params: PerchParams | None = None,
+        check_params: LandingCheckParams | None = None,
+        params: ProcedureParams | None = None,
+        on_transition: Callable[[Transition], None] | None = None,
+    ) -> None:
+        self.vehicle, self.city, self.target = vehicle, city, target
+        self.home_m = np.asarray(home_map_m, float)
+        self.work_dir = Path(work_dir)
+        self.approve = approve
+        self.perch_params = perch_params or PerchParams()
+        self.check_params = check_params or LandingCheckParams()
+        self.params = params or ProcedureParams()
+        self.on_transition = on_transition
+        self.frame = FrameEstimate.nominal(self.home_m)
+        self.result = ProcedureResult()
+        self._cancel = threading.Event()
+        self._t0 = time.monotonic()
+        self._state = ""
+        self._state_started = self._t0
+        self._origin: LocalFrame | None = None
+        self._scans = 0
+
+    # --- control ---------------------------------------------------------------------------
+    def cancel(self) -> None:
+        """Abort from another thread (the TUI's Abort): the run ends in a hold or RTL."""
+        self._cancel.set()
+
+    def _go(self, state: str, reason: str) -> None:
+        now = time.monotonic()
+        if self._state:
+            self.result.state_s[self._state] = (
+                self.result.state_s.get(self._state, 0.0) + now - self._state_started
+            )
+        self._state, self._state_started = state, now
+        t = Transition(now - self._t0, state, reason)
+        self.result.log.append(t)
+        if self.on_transition is not None:
+            self.on_transition(t)
+
+    def _wait(self, what: str, predicate, timeout_s: float, tick=None):
+        deadline = time.monotonic() + timeout_s
+        while True:
+            if self._cancel.is_set():
+                raise Cancelled(f"cancelled while {what}")
+            st = self.vehicle.state
+            if st.link.heartbeat_age_s > self.params.link_timeout_s:
+                raise LinkLost(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s while {what}")
+            if predicate(st):
+                return st
+            if time.monotonic() > deadline:
+                raise StateTimeout(f"{what}: not done within {timeout_s:.0f} s")
+            if tick is not None:
+                tick()
+            time.sleep(0.05)
+
+    # --- the run ---------------------------------------------------------------------------
+    def run(self) -> ProcedureResult:
+        try:
+            self._run()
+        except LinkLost as exc:
+            self._safe_stop(LINK_LOST, str(exc))
+        except Cancelled as exc:
+            self._safe_stop(ABORTED, str(exc))
+        except (VantageError, OSError) as exc:
+            self._safe_stop(FAILED, str(exc))
+        finally:
+            self._go("done", self.result.reason)
+        return self.result
+
+    def _safe_stop(self, outcome: str, reason: str) -> None:
+        """Hold (or RTL); a refusal or a dead link is reported, never raised over the cause."""
+        self.result.outcome, self.result.reason = outcome, reason
+        action = "rtl" if self.params.on_abort == "rtl" else "hold"
+        st = self.vehicle.state
+        if not st.armed and st.landed_state in ("ON_GROUND", "UNDEFINED"):
+            return
+        try:
+            self.vehicle.return_to_launch() if action == "rtl" else self.vehicle.hold()
+            self._go(action, f"{outcome}: {reason}")
+        except (VantageError, OSError) as exc:
+            self._go(action, f"{outcome}: {reason}; could not command {action}: {exc}")
+
+    def _run(self) -> None:
+        p = self.params
+        self._go("planning", f"{self.target.kind} target")
+        plan = plan_perch(self.city, self.target, self.perch_params)
+        perches = plan.perches[: p.max_perches]
+        self._go("planning", f"{len(plan.perches)} perches, trying up to {len(perches)}")
+        self._set_origin_if_needed()
+        reasons = []
+        for rank, perch in enumerate(perches, 1):
+            try:
+                self._try_perch(rank, perch)
+                return
+            except NextPerch as exc:
+                reasons.append(f"perch {rank}: {exc}")
+                self._go("next_perch", str(exc))
+        raise _NoPerch("; ".join(reasons) or "no perch")
+
+    def _set_origin_if_needed(self) -> None:
+        st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)
+        lat, lon, alt = (float(v) for v in self.city.frame.to_geodetic(self.home_m))
+        if not math.isfinite(st.lat_deg):
+            self._go("origin", "no global position (GPS-denied): setting the EKF origin at home")
+            self.vehicle.set_origin(lat, lon, alt)
+            self._origin = LocalFrame(lat, lon, alt)
+            self._wait("waiting for the origin", lambda s: math.isfinite(s.lat_deg), 10)
+
+    def _try_perch(self, rank: int, perch: Perch) -> None:
+        p = self.params
+        roof_z = float(self.city.top_m[perch.building_index])
+        zone = zone_for_perch(self.city, perch.building_index, perch.position_m[:2], p.zone_side_m)
+        leg = perch_leg(
+            self.city, self.home_m, perch.position_m, roof_z, p.scan_height_m, p.corridor_m,
+            p.transit_margin_m, p.max_altitude_m,
+        )  # fmt: skip
+        r = self.result
+        r.perch_rank, r.perch = rank, perch.as_dict(self.city.frame)
+        r.zone_map = np.round(zone, 3).tolist()
+        centre_map = np.append(zone.mean(axis=0), roof_z)
+        r.zone_centre_map_m = np.round(centre_map, 3).tolist()
+        if rank == 1 and not self._flying():
+            self._fly_mission(leg)
+        else:
+            self._fly_guided(leg)
+        report, centre_local = self._scan_and_check(perch, zone, roof_z, "scanning")
+        if not report.land:
+            raise NextPerch(report.reason)
+        self._go("approval", f"zone {report.reason}; waiting for the operator")
+        if not self._ask(ApprovalRequest(rank, perch, report, tuple(centre_local))):
+            raise Cancelled("the operator did not approve the descent")
+        self._descend(rank, perch, zone, roof_z, centre_local)
+
+    def _flying(self) -> bool:
+        st = self.vehicle.state
+        return st.armed and st.landed_state not in ("ON_GROUND", "UNDEFINED")
+
+    # --- flying ----------------------------------------------------------------------------
+    def _fly_mission(self, leg) -> None:
+        p = self.params
+        self._go("uploading", f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
+        result = self.vehicle.upload(leg.mission)
+        if not getattr(result, "ok", True):
+            raise _Refused(f"mission upload failed: {getattr(result, 'error', '')}")
+        self._go("arming", "mission verified on the vehicle")
+        if self.vehicle.autopilot == "ardupilot":
+            self.vehicle.set_behaviour("guided")  # ArduCopter does not arm in AUTO
+        self.vehicle.arm()
+        self.vehicle.mission_start()
+        self._go("takeoff", "armed, mission started")
+        self._wait("taking off", lambda s: s.armed and -s.local_ned_m[2] > 1.0, p.takeoff_timeout_s)
+        target = self.frame.to_local(leg.scan_point_m)
+        self._go("approach", f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
+        self._wait_at(target, "approaching the scan point", p.approach_timeout_s)
+
+    def _fly_guided(self, leg) -> None:
+        """To the next perch on the best frame known: up to transit, across, down to scan."""
+        p = self.params
+        self.vehicle.set_behaviour("guided")
+        here = local_enu(self.vehicle.state)
+        scan_local = self.frame.to_local(leg.scan_point_m)
+        transit_z = leg.transit_z_m - self.frame.home_z_m
+        self._go("approach", f"guided to the next perch via {transit_z:.0f} m")
+        for point in (
+            np.array([here[0], here[1], transit_z]),
+            np.array([scan_local[0], scan_local[1], transit_z]),
+            scan_local,
+        ):
+            self._goto(point, "approaching the next perch", p.approach_timeout_s)
+
+    def _goto(self, target_local: np.ndarray, what: str, timeout_s: float) -> None:
+        last = [0.0]
+
+        def resend() -> None:  # a setpoint may be lost; PX4 offboard also wants a stream
+            if time.monotonic() - last[0] > SETPOINT_RESEND_S:
+                self.vehicle.goto_local(target_local[1], target_local[0], -target_local[2])
+                last[0] = time.monotonic()
+
+        resend()
+        self._wait_at(target_local, what, timeout_s, resend)
+
+    def _wait_at(self, target_local: np.ndarray, what: str, timeout_s: float, tick=None) -> None:
+        tol = self.params.arrive_tolerance_m
+
+        def there(s) -> bool:
+            speed = (
+                float(np.linalg.norm(s.velocity_ned_m_s))
+                if all(map(math.isfinite, s.velocity_ned_m_s))
+                else 9
+            )
+            return float(np.linalg.norm(local_enu(s) - target_local)) < tol and speed < ARRIVED_SPEED_M_S
+
+        self._wait(what, there, timeout_s, tick)
+
+    # --- sensing ---------------------------------------------------------------------------
+    def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: str):
+        self._go(state, "LiDAR scan requested")
+        self._scans += 1
+        files = self.vehicle.capture_scan(
+            self.work_dir / f"scan_{self._scans:02d}", self.params.scan_timeout_s
+        )
+        cloud = read_cloud(files.cloud)
+        meta = files.meta
+        sensor = ScanGeometry(
+            tuple(float(v) for v in meta["sensor_local_m"]),
+            meta.get("scanner_yaw_deg"),
+            float(meta.get("tilt_max_deg", 40.0)),
+            float(meta.get("range_max_m", 30.0)),
+        )
+        self._go("checking", f"{len(cloud)} points downloaded ({files.cloud.name})")
+        roof_local = roof_z - self.frame.home_z_m
+        # every roof below the LiDAR can be in the outline: the perch's and its neighbours'
+        top = max(roof_local + 5.0, sensor.sensor_xyz[2] - 1.0)
+        filters = replace(self.check_params.filters, altitude_min_m=3.0, altitude_max_m=top)
+        params = replace(self.check_params, filters=filters)
+        prior = self.frame.to_map(np.asarray(sensor.sensor_xyz))[:2]
+        report = check_landing(cloud.xyz, self.city, [zone], prior, sensor, params)
+        check = report.as_dict()
+        check["scan"] = {
+            "file": str(files.cloud),
+            "points": len(cloud),
+            "sensor_local_m": meta["sensor_local_m"],
+        }
+        self.result.checks.append(check)
+        self.result.match = report.match.as_dict() if report.match is not None else None
+        self.result.zone = report.zones[0].as_dict() if report.zones else None
+        if report.match is None or not report.match.accepted:
+            return report, None
+        self.frame = FrameEstimate.from_match(report.match, self.frame.home_z_m)
+        corners = report.zones[0].corners_cloud
+        inside = shapely.contains_xy(shapely.Polygon(corners), cloud.xyz[:, 0], cloud.xyz[:, 1])
+        z = float(np.median(cloud.xyz[inside, 2])) if inside.any() else roof_local
+        centre = np.array([*corners.mean(axis=0), z])
+        return report, centre
+
+    def _ask(self, request: ApprovalRequest) -> bool:
+        box: list[bool] = []
+        worker = threading.Thread(target=lambda: box.append(bool(self.approve(request))), daemon=True)
+        worker.start()
+        self._wait("waiting for approval", lambda s: not worker.is_alive(), self.params.approval_timeout_s)
+        return bool(box and box[0])
+
+    # --- down ------------------------------------------------------------------------------
+    def _descend(self, rank: int, perch: Perch, zone: np.ndarray, roof_z: float, centre: np.ndarray) -> None:
+        p = self.params
+        self.vehicle.set_behaviour("guided")
+        for h in p.recheck_heights_m:
+            self._go("descending", f"to {h:.0f} m over the zone for a re-check")
+            self._goto(centre + [0, 0, h], "descending to the re-check height", p.descent_timeout_s)
+            report, again = self._scan_and_check(perch, zone, roof_z, "rechecking")
+            if not report.land or again is None:
+                self.vehicle.hold()
+                self._go("hold", f"the verdict flipped on the re-check: {report.reason}")
+                raise NextPerch(f"re-check at {h:.0f} m: {report.reason}")
+            moved = float(np.hypot(*(again[:2] - centre[:2])))
+            if moved > p.zone_tolerance_m:
+                self.vehicle.hold()
+                self._go("hold", f"the zone moved {moved:.2f} m on the re-check; asking again")
+                if not self._ask(ApprovalRequest(rank, perch, report, tuple(again), True, moved)):
+                    raise Cancelled(f"the operator did not approve after the zone moved {moved:.2f} m")
+                self.vehicle.set_behaviour("guided")
+            centre = again
+        self._go("landing", "final approach, then landing on the zone")
+        self._goto(centre + [0, 0, p.final_height_m], "descending to the final height", p.descent_timeout_s)
+        self.vehicle.land_local(centre[1], centre[0])
+        st = self._wait(
+            "landing", lambda s: s.landed_state == "ON_GROUND" and not s.armed, p.descent_timeout_s
+        )
+        landed = local_enu(st)
+        self.result.landed_local_m = np.round(landed, 3).tolist()
+        self.result.landed_map_m = np.round(self.frame.to_map(landed), 3).tolist()
+        self._point_camera()
+        self.result.outcome = PERCHING
+        self.result.reason = f"perched on perch {rank} ({perch.building_id})"
+        self._go("perching", self.result.reason)
+
+    def _point_camera(self) -> None:
+        target_map = np.asarray(self.target.centre_m, float)
+        if self._origin is not None:
+            # GPS-denied: the ROI must be in the vehicle's own (drifted) belief of lat/lon
+            lat, lon, alt = self._origin.to_geodetic(self.frame.to_local(target_map))
+        else:
+            lat, lon, alt = self.city.frame.to_geodetic(target_map)
+        self._go("pointing", "camera to the target (ROI)")
+        with contextlib.suppress(VantageError):
+            self.vehicle.set_roi(float(lat), float(lon), float(alt))
+
+
+class _NoPerch(VantageError):
+    exit_code = 3
+
+
+class _Refused(VantageError):
+    exit_code = 6

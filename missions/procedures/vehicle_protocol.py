@@ -1,0 +1,47 @@
+"""The vehicle a procedure drives: what ``gcs.vehicle.Vehicle`` offers, as a Protocol.
+
+``missions`` sits below ``gcs``, so it names what it needs instead of importing it. The
+state is the GCS's last view of the vehicle (position in its own local frame, armed,
+landed state, link health); commands raise on refusal; ``goto_local`` has no answer
+(MAVLink gives none for a setpoint), so procedures watch the state instead.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Protocol
+
+
+class ScanFilesLike(Protocol):
+    cloud: Path
+    meta: dict
+
+
+class VehicleLike(Protocol):
+    @property
+    def state(self) -> Any: ...  # local_ned_m, velocity_ned_m_s, armed, landed_state, mode, link
+
+    @property
+    def autopilot(self) -> str: ...  # "ardupilot" | "px4" | "other"
+
+    def upload(self, mission, progress=None) -> Any: ...  # raises on failure; ok, verified
+
+    def set_behaviour(self, behaviour: str) -> Any: ...  # hold, guided, rtl, land, auto
+
+    def arm(self, force: bool = False) -> Any: ...
+
+    def mission_start(self) -> Any: ...
+
+    def set_origin(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> None: ...
+
+    def goto_local(self, north_m: float, east_m: float, down_m: float) -> None: ...
+
+    def land_local(self, north_m: float, east_m: float) -> Any: ...
+
+    def set_roi(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> Any: ...
+
+    def capture_scan(self, local_dir: str | Path, timeout_s: float = 60.0) -> ScanFilesLike: ...
+
+    def hold(self) -> Any: ...
+
+    def return_to_launch(self) -> Any: ...
