@@ -3,6 +3,8 @@ aligned with the nearest roof edge (so its sides run along the parapet it stares
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import shapely
 
@@ -14,7 +16,7 @@ def zone_for_perch(city: City, building_index: int, spot_xy, side_m: float) -> n
     ring = np.asarray(city.footprints[building_index].exterior.coords)[:, :2]
     p = shapely.Point(*spot_xy)
     best, angle = np.inf, 0.0
-    for a, b in zip(ring[:-1], ring[1:], strict=True):
+    for a, b in itertools.pairwise(ring):
         d = shapely.LineString([a, b]).distance(p)
         if d < best and np.hypot(*(b - a)) > 1e-6:
             best, angle = d, float(np.arctan2(b[1] - a[1], b[0] - a[0]))

@@ -382,7 +382,7 @@ class PerchAndStare:
         self.vehicle.set_behaviour("guided")
         for h in p.recheck_heights_m:
             self._go("descending", f"to {h:.0f} m over the zone for a re-check")
-            self._goto(centre + [0, 0, h], "descending to the re-check height", p.descent_timeout_s)
+            self._goto(centre + np.array([0, 0, h]), "descending to the re-check height", p.descent_timeout_s)
             report, again = self._scan_and_check(perch, zone, roof_z, "rechecking")
             if not report.land or again is None:
                 self.vehicle.hold()
@@ -397,7 +397,9 @@ class PerchAndStare:
                 self.vehicle.set_behaviour("guided")
             centre = again
         self._go("landing", "final approach, then landing on the zone")
-        self._goto(centre + [0, 0, p.final_height_m], "descending to the final height", p.descent_timeout_s)
+        self._goto(
+            centre + np.array([0, 0, p.final_height_m]), "descending to the final height", p.descent_timeout_s
+        )
         self.vehicle.land_local(centre[1], centre[0])
         st = self._wait(
             "landing", lambda s: s.landed_state == "ON_GROUND" and not s.armed, p.descent_timeout_s
