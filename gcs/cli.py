@@ -14,7 +14,7 @@ from planning.errors import VantageError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from gcs.cmd import demo, ftp, keygen, land_check, map_info, mission, plan_coverage, plan_perch, sim
+    from gcs.cmd import demo, ftp, keygen, land_check, map_info, mission, plan_coverage, plan_perch, run, sim
 
     parser = argparse.ArgumentParser(
         prog="vantage", description="Vantage ground station for urban surveillance UAVs"
@@ -32,6 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
     ftp.add_parser(sub)
     keygen.add_parser(sub)
     sim.add_parser(sub)
+    run.add_parser(sub)
     demo.add_parser(sub)
     return parser
 

@@ -28,6 +28,7 @@ class ProcedureParams:
     approval_timeout_s: float = 600.0
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "recheck_heights_m", tuple(float(h) for h in self.recheck_heights_m))
         if self.on_abort not in ("hold", "rtl"):
             raise InputError(f"procedure on_abort must be hold or rtl, got {self.on_abort!r}")
         if not 3.0 <= self.scan_height_m <= 28.0:

@@ -155,6 +155,7 @@ class PerchAndStare:
         self._state_started = self._t0
         self._origin: LocalFrame | None = None
         self._scans = 0
+        self.last_check: tuple[np.ndarray, LandingReport] | None = None
 
     # --- control ---------------------------------------------------------------------------
     def cancel(self) -> None:
@@ -351,6 +352,7 @@ class PerchAndStare:
         params = replace(self.check_params, filters=filters)
         prior = self.frame.to_map(np.asarray(sensor.sensor_xyz))[:2]
         report = check_landing(cloud.xyz, self.city, [zone], prior, sensor, params)
+        self.last_check = (cloud.xyz, report)  # for pictures; the result keeps plain data
         check = report.as_dict()
         check["scan"] = {
             "file": str(files.cloud),

@@ -1,0 +1,101 @@
+"""``vantage run PROCEDURE.toml --connect URL``: fly perch-and-stare, headless.
+
+Transitions print as they happen. Before the descent it asks on the terminal (``--yes``
+approves in advance; without a terminal and without ``--yes`` nothing descends).
+``--json`` prints the state log and the result, with the landed position in the map
+frame, as one object at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from gcs.cmd.output import dumps, print_json
+from missions.procedures.perch_and_stare import PERCHING, ApprovalRequest, PerchAndStare, ProcedureResult
+
+
+def terminal_approval(request: ApprovalRequest) -> bool:
+    """Ask the operator; anything but y/yes is a no, and so is having no terminal."""
+    m, z = request.report.match, request.report.zones[0]
+    lines = [
+        f"perch {request.perch_rank} on {request.perch.building_id}: zone {z.reason}",
+        f"  match r_pa {m.r_pa:.0%}, r_fspd {m.r_fspd:.0%}, yaw {m.yaw_deg:.1f} deg; "
+        f"zone inclination {z.inclination_deg:.1f} deg, roughness {z.roughness_mm:.0f} mm",
+    ]
+    if request.again:
+        lines.append(f"  the re-check moved the zone {request.moved_m:.2f} m")
+    print("\n".join(lines), file=sys.stderr)
+    if not sys.stdin.isatty():
+        print("  no terminal to ask on and no --yes: not descending", file=sys.stderr)
+        return False
+    answer = input("  descend onto the zone? [y/N] ").strip().lower()
+    return answer in ("y", "yes")
+
+
+def print_transition(t) -> None:
+    print(f"  {t.t_s:7.1f} s  {t.state:<11} {t.reason}", flush=True)
+
+
+def write_outputs(out_dir: Path, proc: PerchAndStare, result: ProcedureResult, city) -> dict[str, str]:
+    """The result as JSON and a picture of the last landing check, in ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    files = {"result": str(out_dir / "procedure.json")}
+    (out_dir / "procedure.json").write_text(dumps(result.as_dict()) + "\n", encoding="utf-8")
+    if proc.last_check is not None:
+        from perception.picture import draw_landing_report
+
+        xyz, report = proc.last_check
+        files["landing_png"] = str(draw_landing_report(xyz, report, city, out_dir / "landing.png"))
+    return files
+
+
+def run(args: argparse.Namespace) -> int:
+    from gcs.signing import read_signing_key
+    from gcs.vehicle import Vehicle
+    from missions.procedures.procedure_file import load_procedure
+    from planning.city.load import load_city
+
+    spec = load_procedure(args.procedure)
+    city = load_city(spec.map_path, crs=spec.map_crs)
+    target = spec.target(city)
+    home = spec.home_map_m(city)
+    key = read_signing_key(args.signing_key) if args.signing_key else None
+    out_dir = Path(args.out)
+    with Vehicle.connect(args.connect, signing_key=key, wait_s=args.wait_s) as vehicle:
+        proc = PerchAndStare(
+            vehicle,
+            city,
+            target,
+            home,
+            out_dir / "scans",
+            (lambda _r: True) if args.yes else terminal_approval,
+            perch_params=spec.perch,
+            check_params=spec.check,
+            params=spec.procedure,
+            on_transition=None if args.json else print_transition,
+        )
+        result = proc.run()
+    files = write_outputs(out_dir, proc, result, city)
+    if args.json:
+        print_json({**result.as_dict(), "files": files})
+    else:
+        print(f"{result.outcome.upper()}: {result.reason}")
+        if result.landed_map_m is not None:
+            x, y, z = result.landed_map_m
+            print(f"  landed at ({x:.2f}, {y:.2f}, {z:.2f}) m in the map frame (through the match)")
+        print("  files: " + ", ".join(files.values()))
+    return 0 if result.outcome == PERCHING else 3
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="fly a perch-and-stare procedure file (headless)")
+    p.add_argument("procedure", help="procedure TOML (see data/procedures/)")
+    p.add_argument("--connect", default="udp:127.0.0.1:14550", help="the vehicle (default: SITL's port)")
+    p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+    p.add_argument("--yes", action="store_true", help="approve the descent in advance")
+    p.add_argument("--json", action="store_true", help="print the log and the result as JSON")
+    p.add_argument("--out", default="out/run", help="scans, pictures and the result JSON")
+    p.add_argument("--wait-s", type=float, default=15.0, help="how long to wait for the vehicle")
+    p.set_defaults(func=run)

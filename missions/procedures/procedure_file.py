@@ -1,0 +1,127 @@
+"""A perch-and-stare procedure file (TOML): the map, the target, where the vehicle stands,
+and the parameters of each stage. Paths are relative to the file.
+
+    map = "../osm/singapore_cbd_buildings.geojson"
+    [target]
+    poi = [1.28410, 103.85150, 0.0]          # lat, lon, alt (m); or poi_local = [x, y, z]
+                                             # or foi_local = [[x, y, z], ... 4 corners]
+    [vehicle]
+    home = [1.28405, 103.85148]              # lat, lon where it stands (its local origin)
+    [procedure]   # missions.procedures.params.ProcedureParams
+    [perch]       # planning.perch.params.PerchParams (thesis table 3.1)
+    [filters]     # perception.params.FilterParams
+    [landing]     # perception.landing.LandingParams (slope and roughness limits)
+    [match]       # perception.matching.MatchParams (acceptance thresholds)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from missions.procedures.params import ProcedureParams
+from perception.landing import LandingParams
+from perception.matching import MatchParams
+from perception.params import FilterParams
+from perception.pipeline import LandingCheckParams
+from planning.city.model import City
+from planning.errors import InputError
+from planning.params import params_from_mapping, read_toml
+from planning.perch.params import PerchParams
+from planning.perch.target import Foi, Poi
+
+KNOWN = {"map", "map_crs", "target", "vehicle", "procedure", "perch", "filters", "landing", "match"}
+
+
+@dataclass(frozen=True)
+class ProcedureSpec:
+    source: Path
+    map_path: Path
+    map_crs: str | None
+    target_table: dict
+    home_lat_lon: tuple[float, float] | None
+    procedure: ProcedureParams
+    perch: PerchParams
+    check: LandingCheckParams
+
+    def target(self, city: City):
+        t, where = self.target_table, f"{self.source} [target]"
+        given = [k for k in ("poi", "poi_local", "foi_local") if k in t]
+        if len(given) != 1:
+            raise InputError(f"{where}: give exactly one of poi, poi_local, foi_local")
+        value = np.asarray(t[given[0]], float)
+        if given[0] == "poi":
+            if value.shape != (3,):
+                raise InputError(f"{where}: poi is [lat, lon, alt_m]")
+            return Poi(tuple(float(v) for v in city.frame.to_local(*value)))
+        if given[0] == "poi_local":
+            if value.shape != (3,):
+                raise InputError(f"{where}: poi_local is [x, y, z] in metres")
+            return Poi(tuple(float(v) for v in value))
+        if value.shape != (4, 3):
+            raise InputError(f"{where}: foi_local is four [x, y, z] corners")
+        return Foi(tuple(tuple(float(v) for v in c) for c in value))
+
+    def home_map_m(self, city: City, default_xy=None) -> np.ndarray:
+        """Home in the map frame, standing on whatever is there (ground or roof)."""
+        import shapely
+
+        if self.home_lat_lon is not None:
+            x, y, _ = city.frame.to_local(*self.home_lat_lon)
+        elif default_xy is not None:
+            x, y = default_xy
+        else:
+            raise InputError(f"{self.source} [vehicle]: give home = [lat, lon]")
+        hits = city.tree.query(shapely.Point(x, y), predicate="intersects") if len(city) else []
+        z = float(city.top_m[hits].max()) if len(hits) else 0.0
+        return np.array([float(x), float(y), z])
+
+
+def _table(data: dict, name: str, source: Path) -> dict:
+    t = data.get(name, {})
+    if not isinstance(t, dict):
+        raise InputError(f"{source}: [{name}] must be a table")
+    return t
+
+
+def load_procedure(path: str | Path) -> ProcedureSpec:
+    source = Path(path)
+    data = read_toml(source, "procedure file")
+    unknown = sorted(set(data) - KNOWN)
+    if unknown:
+        raise InputError(
+            f"{source}: unknown key or table {unknown[0]!r}; expected {', '.join(sorted(KNOWN))}"
+        )
+    if "map" not in data or not isinstance(data["map"], str):
+        raise InputError(f'{source}: map = "FILE" is required')
+    map_path = (source.parent / data["map"]).resolve()
+    if not map_path.exists():
+        raise InputError(f"{source}: map {map_path} not found")
+    vehicle = _table(data, "vehicle", source)
+    home = vehicle.get("home")
+    if home is not None and (not isinstance(home, list) or len(home) != 2):
+        raise InputError(f"{source} [vehicle]: home is [lat, lon]")
+    extra = sorted(set(vehicle) - {"home"})
+    if extra:
+        raise InputError(f"{source} [vehicle]: unknown key {extra[0]!r}")
+
+    def params(cls, name):
+        return params_from_mapping(cls, _table(data, name, source), f"{source} [{name}]")
+
+    check = LandingCheckParams(
+        filters=params(FilterParams, "filters"),
+        landing=params(LandingParams, "landing"),
+        match=params(MatchParams, "match"),
+    )
+    return ProcedureSpec(
+        source,
+        map_path,
+        data.get("map_crs"),
+        _table(data, "target", source),
+        (float(home[0]), float(home[1])) if home is not None else None,
+        params(ProcedureParams, "procedure"),
+        params(PerchParams, "perch"),
+        check,
+    )
