@@ -9,6 +9,7 @@ the link. The protocol clients stay reachable (``vehicle.commands``, ``vehicle.m
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from dataclasses import dataclass
@@ -160,21 +161,45 @@ class Vehicle:
         )
 
     def capture_scan(
-        self, local_dir: str | Path, timeout_s: float = 60.0, component: int = LIDAR_COMPONENT, progress=None
+        self,
+        local_dir: str | Path,
+        timeout_s: float = 60.0,
+        component: int = LIDAR_COMPONENT,
+        progress=None,
+        rerequest_s: float = 3.0,
     ) -> ScanFiles:
-        """Trigger a LiDAR scan, wait for its CAMERA_IMAGE_CAPTURED, download it and its sidecar."""
-        sub = self.link.subscribe({"CAMERA_IMAGE_CAPTURED"})
+        """Trigger a LiDAR scan, wait for its CAMERA_IMAGE_CAPTURED, download it and its sidecar.
+
+        The scan's index is learnt first (CAMERA_CAPTURE_STATUS.image_count); if the
+        announcement does not come, it is asked for again by that index every
+        ``rerequest_s`` (REQUEST_MESSAGE), as the camera protocol allows, so one lost
+        message costs seconds, not the scan.
+        """
+        sub = self.link.subscribe({"CAMERA_IMAGE_CAPTURED", "CAMERA_CAPTURE_STATUS"})
         try:
+            index = self._capture_count(sub, component)
             self.commands.image_start_capture(component)
-            deadline = time.monotonic() + timeout_s
+            started = time.monotonic()
+            deadline, next_ask = started + timeout_s, started + rerequest_s
             while True:
-                left = deadline - time.monotonic()
-                if left <= 0:
+                now = time.monotonic()
+                if now >= deadline:
                     raise CaptureTimeout(f"no scan announced by component {component} within {timeout_s:g} s")
-                msg = sub.get(left)
-                if msg is None or msg.get_srcSystem() != self.info.system_id:
+                if index is not None and now >= next_ask:
+                    next_ask = now + rerequest_s
+                    with contextlib.suppress(CommandError):
+                        self.commands.long(
+                            mavlink.MAV_CMD_REQUEST_MESSAGE,
+                            float(mavlink.MAVLINK_MSG_ID_CAMERA_IMAGE_CAPTURED),
+                            float(index),
+                            component=component,
+                        )
+                msg = sub.get(min(deadline, next_ask) - time.monotonic())
+                if msg is None or msg.get_type() != "CAMERA_IMAGE_CAPTURED":
                     continue
-                if msg.get_srcComponent() != component:
+                if msg.get_srcSystem() != self.info.system_id or msg.get_srcComponent() != component:
+                    continue
+                if index is not None and msg.image_index != index:
                     continue
                 if msg.capture_result != 1:
                     raise CommandError(f"component {component} reports the scan failed")
@@ -187,6 +212,29 @@ class Vehicle:
         cloud = ftp.download(remote, local_dir, progress=progress)
         meta_path = ftp.download(remote.rsplit(".", 1)[0] + ".json", local_dir)
         return ScanFiles(cloud, json.loads(meta_path.read_text()), url, int(msg.image_index))
+
+    def _capture_count(self, sub, component: int) -> int | None:
+        """The index the next capture will have, or None if the component does not say."""
+        for _ in range(3):
+            try:
+                self.commands.long(
+                    mavlink.MAV_CMD_REQUEST_MESSAGE,
+                    float(mavlink.MAVLINK_MSG_ID_CAMERA_CAPTURE_STATUS),
+                    component=component,
+                )
+            except CommandError:
+                return None
+            deadline = time.monotonic() + 1.0
+            while (left := deadline - time.monotonic()) > 0:
+                msg = sub.get(left)
+                if (
+                    msg is not None
+                    and msg.get_type() == "CAMERA_CAPTURE_STATUS"
+                    and msg.get_srcSystem() == self.info.system_id
+                    and msg.get_srcComponent() == component
+                ):
+                    return int(msg.image_count)
+        return None
 
     def upload(self, mission: Mission, progress=None):
         return self.missions.upload(mission, progress=progress)

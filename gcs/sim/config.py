@@ -22,7 +22,9 @@ class SimConfig:
     drift: DriftParams = field(default_factory=DriftParams)
     copter: CopterParams = field(default_factory=CopterParams)
     plane: PlaneParams = field(default_factory=PlaneParams)
-    lidar: LidarParams = field(default_factory=LidarParams)
+    # as quiet a LiDAR as the thesis's: its flat roof measured 3.9 mm RMS (fig. 4.22), so its
+    # 20 mm roughness limit judges roofs, not range noise (the accuracy benchmark uses 20 mm)
+    lidar: LidarParams = field(default_factory=lambda: LidarParams(range_noise_m=0.005))
     lidar_clutter: bool = True
     files_dir: Path | None = None  # what FTP serves; None: a temporary directory
     ftp_bytes_per_s: float = 400_000.0

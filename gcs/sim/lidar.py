@@ -61,6 +61,11 @@ class Scan:
     geometry: ScanGeometry  # where and how it was taken, in the vehicle's frame
 
 
+def box_mesh(cx, cy, z0, sx, sy, sz, yaw=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """A box of sx x sy x sz metres standing at (cx, cy, z0), turned ``yaw`` radians."""
+    return _box(cx, cy, z0, sx, sy, sz, yaw)
+
+
 def _box(cx, cy, z0, sx, sy, sz, yaw=0.0) -> tuple[np.ndarray, np.ndarray]:
     c, s = np.cos(yaw), np.sin(yaw)
     corners = np.array([[x, y, z] for z in (0, sz) for y in (-sy / 2, sy / 2) for x in (-sx / 2, sx / 2)])
@@ -185,9 +190,11 @@ def simulate_scan(
     mesh: TriangleMesh | None = None,
     clutter: bool = True,
     heading_deg: float | None = None,
+    extra: tuple[tuple[np.ndarray, np.ndarray], ...] = (),
 ) -> Scan:
     """One scan from ``hover_map_m``; ``heading_deg`` is the vehicle's compass heading
-    (drawn at random when None, as for a vehicle whose heading the test does not fix)."""
+    (drawn at random when None, as for a vehicle whose heading the test does not fix);
+    ``extra`` are more (vertices, faces) meshes in the scene, labelled clutter."""
     import open3d as o3d
 
     rng = np.random.default_rng(seed)
@@ -212,6 +219,10 @@ def simulate_scan(
             parts_f.append(cf + sum(len(v) for v in parts_v))
             parts_v.append(cv)
             labels.append(np.full(len(cf), 2))
+    for ev, ef in extra:
+        parts_f.append(np.asarray(ef) + sum(len(v) for v in parts_v))
+        parts_v.append(np.asarray(ev, float))
+        labels.append(np.full(len(ef), 2))
     scene = o3d.t.geometry.RaycastingScene()
     scene.add_triangles(
         o3d.core.Tensor(np.concatenate(parts_v).astype(np.float32)),

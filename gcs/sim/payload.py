@@ -131,6 +131,8 @@ class Lidar:
         self.clutter, self.seed = clutter, seed
         self.count = 0
         self.busy = False
+        # things put in the scene after the map was made (a test's parked van on the zone)
+        self.obstacles: list[tuple[np.ndarray, np.ndarray]] = []
         self._done: list[ScanDone] = []
         self._errors: list[str] = []
         self._lock = threading.Lock()
@@ -164,6 +166,7 @@ class Lidar:
                 mesh=self.world.mesh,
                 clutter=self.clutter,
                 heading_deg=heading_deg,
+                extra=tuple(self.obstacles),
             )
             local = self.estimate.local_from_map(scan.xyz_map)
             sensor = self.estimate.local_from_map(hover_map)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from gcs import flight_modes as fm
 from gcs.mavlink import mavlink
+from gcs.sim.components import LIDAR_COMPONENT
 from gcs.sim.payload import euler_quaternion
 
 if TYPE_CHECKING:
@@ -42,6 +43,7 @@ class Streams:
         self.rates_hz = dict(DEFAULT_RATES_HZ)
         self._next: dict[int, float] = {}
         self._boot = time.monotonic()
+        self._captured: dict[tuple[int, int], object] = {}  # what a GCS may ask for again
         self._builders = {
             M.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeats,
             M.MAVLINK_MSG_ID_SYS_STATUS: self._sys_status,
@@ -320,6 +322,24 @@ class Streams:
             v.conn.mav.autopilot_version_encode(caps, 0, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, v.sysid)
         )
 
+    def payload_message(self, component: int, msg_id: int, index: int) -> bool:
+        """REQUEST_MESSAGE to the camera or the LiDAR: its capture status, or an image's
+        CAMERA_IMAGE_CAPTURED again (the way a GCS recovers one lost on the link)."""
+        v = self.v
+        if msg_id == M.MAVLINK_MSG_ID_CAMERA_CAPTURE_STATUS:
+            count = v.lidar.count if component == LIDAR_COMPONENT else v.photos.taken
+            msg = v.encoders[component].camera_capture_status_encode(
+                self.boot_ms, 0, 0, 0.0, 0, float("nan"), count
+            )
+            v.send(msg, component)
+            return True
+        if msg_id == M.MAVLINK_MSG_ID_CAMERA_IMAGE_CAPTURED:
+            msg = self._captured.get((component, index))
+            if msg is not None:
+                v.send(msg, component)
+            return msg is not None
+        return False
+
     def image_captured(self, component: int, index: int, url: str, ok: bool) -> None:
         v = self.v
         g = v.estimate.global_from_map(v.kin.position_m)
@@ -339,4 +359,5 @@ class Streams:
             1 if ok else 0,
             url.encode()[:205],
         )
+        self._captured[(component, index)] = msg
         v.send(msg, component)

@@ -29,6 +29,7 @@ import numpy as np
 
 from gcs import flight_modes as fm
 from gcs.mavlink import mavlink
+from gcs.sim.components import CAMERA_COMPONENT, LIDAR_COMPONENT
 from gcs.sim.config import SimConfig
 from gcs.sim.copter import CopterModel
 from gcs.sim.estimate import Estimate
@@ -45,8 +46,6 @@ from missions.items import MissionItem
 from planning.city.model import City
 
 M = mavlink
-CAMERA_COMPONENT = M.MAV_COMP_ID_CAMERA  # 100
-LIDAR_COMPONENT = M.MAV_COMP_ID_CAMERA2  # 101
 FORCE_MAGIC = 21196
 ARDUCOPTER_UNARMABLE = {"AUTO", "RTL", "SMART_RTL", "AUTO_RTL", "LAND", "BRAKE", "THROW", "AVOID_ADSB"}
 LOCAL_FRAMES = {M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_OFFSET_NED}
@@ -112,6 +111,7 @@ class SimVehicle:
         self.texts: list[tuple[int, str]] = []
         self.reached_log: list[int] = []
         self.rejected_by_signing = 0
+        self._recent_results: dict[tuple[int, int, int, int], tuple[int, float]] = {}
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
@@ -461,12 +461,20 @@ class SimVehicle:
 
     def _command(self, msg, command: int, params: list[float], frame: int) -> None:
         component = msg.target_component
+        key = (msg.get_srcSystem(), msg.get_srcComponent(), component, command)
+        cached = self._recent_results.get(key)
+        if getattr(msg, "confirmation", 0) > 0 and cached and time.monotonic() - cached[1] < 3.0:
+            # a retry of a command just carried out (its ACK was lost): answer, do not redo
+            ack = self.conn.mav.command_ack_encode(command, cached[0], 0, 0, key[0], key[1])
+            self.send(ack, component if component in self.encoders else 1)
+            return
         if component in (CAMERA_COMPONENT, LIDAR_COMPONENT):
             result, text = self._payload_command(component, command, params)
         elif component in (0, 1):
             result, text = self._do_command(command, params, frame)
         else:
             return  # not ours: another component of this system would answer
+        self._recent_results[key] = (result, time.monotonic())
         if text:
             self.say(M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED else M.MAV_SEVERITY_INFO, text)
         ack = self.conn.mav.command_ack_encode(
@@ -475,6 +483,9 @@ class SimVehicle:
         self.send(ack, component if component in self.encoders else 1)
 
     def _payload_command(self, component: int, command: int, params: list[float]) -> tuple[int, str]:
+        if command == M.MAV_CMD_REQUEST_MESSAGE:
+            ok = self.streams.payload_message(component, int(params[0]), int(params[1]))
+            return (M.MAV_RESULT_ACCEPTED, "") if ok else (M.MAV_RESULT_DENIED, "")
         if command != M.MAV_CMD_IMAGE_START_CAPTURE:
             return M.MAV_RESULT_UNSUPPORTED, ""
         if component == LIDAR_COMPONENT:

@@ -69,3 +69,27 @@ def test_gps_denied_scan_announced_downloaded_and_in_the_drifted_frame(singapore
         error = np.hypot(*(believed[:2] - sim.true_position_m[:2]))
         assert error > 2.0  # the estimate is not the truth
         assert sim.kin.crashed is None
+
+
+def test_a_lost_announcement_is_asked_for_again(singapore, tmp_path):
+    """The first CAMERA_IMAGE_CAPTURED never arrives; the GCS asks for it by its index."""
+    with start_simulated(singapore, SimConfig(speedup=20)) as s:
+        v, sim = s.vehicle, s.sim
+        wait_until(lambda: all(math.isfinite(c) for c in v.state.local_ned_m), 5, "a local position")
+        streams = sim.streams
+        real_send, dropped = sim.send, []
+
+        def lossy_send(msg, component=1):
+            if msg.get_type() == "CAMERA_IMAGE_CAPTURED" and not dropped:
+                dropped.append(msg)  # kept for a re-request, never sent
+                return
+            real_send(msg, component)
+
+        sim.send = lossy_send
+        v.set_mode("GUIDED")
+        v.arm()
+        v.takeoff(25)
+        wait_until(lambda: -v.state.local_ned_m[2] > 24, 30, "the climb")
+        scan = v.capture_scan(tmp_path, timeout_s=20, rerequest_s=1.0)
+        assert dropped and scan.index == 0 and scan.cloud.exists()
+        assert streams._captured[(101, 0)] is dropped[0]
