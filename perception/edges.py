@@ -40,6 +40,10 @@ class OrientedEdges:
     def subset(self, mask: np.ndarray) -> OrientedEdges:
         return OrientedEdges(self.xy_m[mask], self.normal[mask], self.length_m[mask])
 
+    def pushed_out(self, distance_m: float) -> OrientedEdges:
+        """The samples moved ``distance_m`` along their outward normals."""
+        return OrientedEdges(self.xy_m + self.normal * distance_m, self.normal, self.length_m)
+
     def transformed(self, yaw_deg: float, t_m=(0.0, 0.0), scale: float = 1.0) -> OrientedEdges:
         c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
         rot = np.array([[c, -s], [s, c]])

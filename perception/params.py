@@ -56,3 +56,8 @@ class ContourParams:
     probe_step_m: float = 0.4
     probe_cell_m: float = 0.5
     shadow_max_m: float = 8.0
+    # the outline runs through the outermost (thinned) roof points, which lie inside the
+    # true edge by half their spacing on average (the edge falls anywhere in the gap to
+    # the next sample); it is pushed out by this fraction of that spacing, the larger of
+    # thin_cell_m and the measured point spacing, before matching (0: as extracted)
+    edge_offset_spacing_fraction: float = 0.5

@@ -80,6 +80,18 @@ class Localization:
     reason: str
 
 
+def point_spacing_m(xyz: np.ndarray, sample: int = 20_000) -> float:
+    """Median distance from a roof point to its nearest neighbour, in plan (scipy k-d tree)."""
+    from scipy.spatial import cKDTree
+
+    if len(xyz) < 2:
+        return 0.0
+    xy = np.asarray(xyz, float)[:, :2]
+    probe = xy[:: max(1, len(xy) // sample)]
+    d, _ = cKDTree(xy).query(probe, k=2)
+    return float(np.median(d[:, 1]))
+
+
 def localize(
     xyz: np.ndarray,
     city: City,
@@ -118,6 +130,10 @@ def localize(
     elif params.matcher == "fast":
         with timer.stage("rasterization"):
             scan_edges = from_segments(edges, res)
+            spacing = point_spacing_m(xyz[f.keep])
+            counts["point_spacing_mm"] = round(spacing * 1000)
+            gap = max(params.contour.thin_cell_m, spacing)
+            scan_edges = scan_edges.pushed_out(params.contour.edge_offset_spacing_fraction * gap)
             band = (params.filters.altitude_min_m, params.filters.altitude_max_m)
             map_edges = from_map(city, window, res, band)
         counts["map_edge_samples"] = len(map_edges)

@@ -1,13 +1,13 @@
 """``vantage demo``: the main job on the bundled defaults, with nothing but this checkout.
 
-1. Perch and stare over Raffles Place (``data/procedures/raffles_place.toml``): a
+1. Perch and stare by Parliament House (``data/procedures/parliament_house.toml``): a
    simulated GPS-denied copter with a LiDAR, whose own frame drifts from the map by
    metres and degrees, is started in-process on a lossy memory link; the procedure
    plans the perch, flies over it, scans, localizes the zone by matching roof contours
    to the map, approves (``--yes`` is implied), descends in the vehicle's frame and
    lands. The landed error is measured against the zone centre with the simulator's
    truth, which the GCS never sees.
-2. A two-UAV coverage plan of a district around the green, uploaded (mission and fence,
+2. A two-UAV coverage plan of a district (Raffles Place), uploaded (mission and fence,
    verified) to two simulated planes.
 
 Prints a summary (``--json``: one object) and writes pictures and JSON to ``--out``.
@@ -25,8 +25,8 @@ import shapely
 from gcs.cmd.output import dumps, print_json
 from gcs.defaults import DATA_DIR
 
-PROCEDURE = DATA_DIR / "procedures" / "raffles_place.toml"
-# the district the planes cover: about 110 x 110 m around the green (lat, lon corners)
+PROCEDURE = DATA_DIR / "procedures" / "parliament_house.toml"
+# the district the planes cover: about 110 x 110 m around Raffles Place (lat, lon corners)
 DISTRICT = ((1.2836, 103.8510), (1.2836, 103.8520), (1.2846, 103.8520), (1.2846, 103.8510))
 DEMO_DRIFT_SEED = 1
 

@@ -10,6 +10,7 @@ and the parameters of each stage. Paths are relative to the file.
     [procedure]   # missions.procedures.params.ProcedureParams
     [perch]       # planning.perch.params.PerchParams (thesis table 3.1)
     [filters]     # perception.params.FilterParams
+    [contour]     # perception.params.ContourParams (alpha-shape, outline offset)
     [landing]     # perception.landing.LandingParams (slope and roughness limits)
     [match]       # perception.matching.MatchParams (acceptance thresholds)
 """
@@ -24,7 +25,7 @@ import numpy as np
 from missions.procedures.params import ProcedureParams
 from perception.landing import LandingParams
 from perception.matching import MatchParams
-from perception.params import FilterParams
+from perception.params import ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams
 from planning.city.model import City
 from planning.errors import InputError
@@ -32,7 +33,18 @@ from planning.params import params_from_mapping, read_toml
 from planning.perch.params import PerchParams
 from planning.perch.target import Foi, Poi
 
-KNOWN = {"map", "map_crs", "target", "vehicle", "procedure", "perch", "filters", "landing", "match"}
+KNOWN = {
+    "map",
+    "map_crs",
+    "target",
+    "vehicle",
+    "procedure",
+    "perch",
+    "filters",
+    "contour",
+    "landing",
+    "match",
+}
 
 
 @dataclass(frozen=True)
@@ -112,6 +124,7 @@ def load_procedure(path: str | Path) -> ProcedureSpec:
 
     check = LandingCheckParams(
         filters=params(FilterParams, "filters"),
+        contour=params(ContourParams, "contour"),
         landing=params(LandingParams, "landing"),
         match=params(MatchParams, "match"),
     )
