@@ -180,13 +180,19 @@ class Vehicle:
             index = self._capture_count(sub, component)
             self.commands.image_start_capture(component)
             started = time.monotonic()
-            deadline, next_ask = started + timeout_s, started + rerequest_s
+            deadline, next_ask, asks = started + timeout_s, started + rerequest_s, 0
             while True:
                 now = time.monotonic()
                 if now >= deadline:
-                    raise CaptureTimeout(f"no scan announced by component {component} within {timeout_s:g} s")
+                    asked = (
+                        f"image {index}, asked again {asks} times" if index is not None else "index unknown"
+                    )
+                    raise CaptureTimeout(
+                        f"no scan announced by component {component} within {timeout_s:g} s ({asked})"
+                    )
                 if index is not None and now >= next_ask:
                     next_ask = now + rerequest_s
+                    asks += 1
                     with contextlib.suppress(CommandError):
                         self.commands.long(
                             mavlink.MAV_CMD_REQUEST_MESSAGE,

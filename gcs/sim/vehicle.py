@@ -163,11 +163,24 @@ class SimVehicle:
             now = time.monotonic()
             wall_dt, last = now - last, now
             self._advance(min(wall_dt, 0.5) * self.config.speedup)
+            self._gcs_failsafe(now)
             self.missions.tick()
             self.ftp.tick()
             self._scans()
             self.streams.tick(now)
             self.conn.select(0.01)
+
+    def _gcs_failsafe(self, now: float) -> None:
+        """Without GCS heartbeats for ``gcs_failsafe_s``, an airborne vehicle flying for the
+        GCS (auto or guided) holds where it is, as ArduPilot's FS_GCS and PX4's data-link
+        loss action can be set to."""
+        limit = self.config.gcs_failsafe_s
+        if limit is None or self.failsafe or not self.armed or self.kin.on_ground:
+            return
+        if now - self.last_gcs_heartbeat_s > limit and self.mode.behaviour in (fm.AUTO, fm.GUIDED, fm.LAND):
+            self.failsafe = True
+            self._set_mode(fm.standard_mode_name(self.autopilot, self.mav_type, fm.HOLD), "GCS lost")
+            self.say(M.MAV_SEVERITY_CRITICAL, f"GCS failsafe: no heartbeat for {limit:g} s, holding")
 
     def _read_all(self) -> None:
         for _ in range(500):

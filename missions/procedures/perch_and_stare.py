@@ -8,7 +8,8 @@ checking, approval, descending, rechecking, landing, pointing, perching. Every w
 a timeout and a failure transition. A rejected match, an infeasible zone or a verdict
 that flips on the way down moves on to the next ranked perch (flown to in guided mode,
 on the frame the last accepted match gave). A re-check that moves the zone beyond
-tolerance stops in a hold and asks again. Link loss (no heartbeat for
+tolerance, or one that cannot localize from lower down, stops in a hold and asks again
+(with the first verdict). Link loss (no heartbeat for
 ``link_timeout_s``), an abort or a refusal puts the vehicle in a hold (or RTL, as
 configured) and ends the run: never an unconfirmed descent. Each transition is logged
 with its reason and time.
@@ -199,7 +200,9 @@ class PerchAndStare:
         except Cancelled as exc:
             self._safe_stop(ABORTED, str(exc))
         except (VantageError, OSError) as exc:
-            self._safe_stop(FAILED, str(exc))
+            # a command that found no answer because the link died is link loss, not a refusal
+            lost = self.vehicle.state.link.heartbeat_age_s > self.params.link_timeout_s
+            self._safe_stop(LINK_LOST if lost else FAILED, str(exc))
         finally:
             self._go("done", self.result.reason)
         return self.result
@@ -266,7 +269,7 @@ class PerchAndStare:
         self._go("approval", f"zone {report.reason}; waiting for the operator")
         if not self._ask(ApprovalRequest(rank, perch, report, tuple(centre_local))):
             raise Cancelled("the operator did not approve the descent")
-        self._descend(rank, perch, zone, roof_z, centre_local)
+        self._descend(rank, perch, zone, roof_z, centre_local, report)
 
     def _flying(self) -> bool:
         st = self.vehicle.state
@@ -379,14 +382,25 @@ class PerchAndStare:
         return bool(box and box[0])
 
     # --- down ------------------------------------------------------------------------------
-    def _descend(self, rank: int, perch: Perch, zone: np.ndarray, roof_z: float, centre: np.ndarray) -> None:
+    def _descend(
+        self, rank: int, perch: Perch, zone: np.ndarray, roof_z: float, centre: np.ndarray, first_report
+    ) -> None:
         p = self.params
         self.vehicle.set_behaviour("guided")
         for h in p.recheck_heights_m:
             self._go("descending", f"to {h:.0f} m over the zone for a re-check")
             self._goto(centre + np.array([0, 0, h]), "descending to the re-check height", p.descent_timeout_s)
             report, again = self._scan_and_check(perch, zone, roof_z, "rechecking")
-            if not report.land or again is None:
+            if again is None:  # lower down the scan may not pin the pose: no new verdict
+                self.vehicle.hold()
+                self._go(
+                    "hold", f"the re-check at {h:.0f} m could not localize ({report.reason}); asking again"
+                )
+                if not self._ask(ApprovalRequest(rank, perch, first_report, tuple(centre), True, 0.0)):
+                    raise Cancelled("the operator did not approve after an inconclusive re-check")
+                self.vehicle.set_behaviour("guided")
+                continue
+            if not report.land:
                 self.vehicle.hold()
                 self._go("hold", f"the verdict flipped on the re-check: {report.reason}")
                 raise NextPerch(f"re-check at {h:.0f} m: {report.reason}")

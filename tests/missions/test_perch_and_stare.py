@@ -1,0 +1,205 @@
+"""The perch-and-stare procedure against the simulator over lossy memory links: the happy
+path to perching, a rejected match, an infeasible zone falling over to the next perch, a
+verdict that flips on the re-check, link loss on the approach, and an abort at approval.
+The simulated copter is GPS-denied: its own frame drifts from the map by metres and
+degrees, and only the simulator's truth (which the GCS never reads) can say where it is."""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from gcs import flight_modes
+from gcs.mock_links import FaultModel
+from gcs.sim.config import SimConfig
+from gcs.sim.copter import CopterParams
+from gcs.sim.estimate import DriftParams
+from gcs.sim.in_process import start_simulated
+from gcs.sim.lidar import box_mesh
+from missions.procedures.perch_and_stare import ABORTED, FAILED, LINK_LOST, PERCHING, PerchAndStare
+from missions.procedures.procedure_file import load_procedure
+from tests.conftest import DATA
+from tests.gcs.sim.conftest import wait_until
+
+SPEC = load_procedure(DATA / "procedures" / "parliament_house.toml")
+LOSSY = FaultModel(drop=0.03, delay_s=0.002, jitter_s=0.002, seed=9)
+
+
+def flight(city, *, failsafe_s=None, seed=5):
+    home = SPEC.home_map_m(city)
+    config = SimConfig(
+        speedup=30.0,
+        gps_denied=True,
+        drift=DriftParams(6.0, 8.0, seed=seed),
+        home_map_m=(float(home[0]), float(home[1])),
+        copter=CopterParams(max_climb_m_s=5.0, max_descent_m_s=3.0),
+        gcs_failsafe_s=failsafe_s,
+    )
+    return start_simulated(city, config, LOSSY), home
+
+
+def procedure(session, city, home, tmp_path, approve=lambda _r: True, check=None, params=None, **kw):
+    return PerchAndStare(
+        session.vehicle,
+        city,
+        SPEC.target(city),
+        home,
+        tmp_path,
+        approve,
+        perch_params=SPEC.perch,
+        check_params=check or SPEC.check,
+        params=params or replace(SPEC.procedure, max_perches=2),
+        **kw,
+    )
+
+
+def states(result) -> list[str]:
+    return [t.state for t in result.log]
+
+
+def in_order(seq: list[str], wanted: list[str]) -> bool:
+    it = iter(seq)
+    return all(any(s == w for s in it) for w in wanted)
+
+
+def held(sim) -> bool:
+    return sim.mode.behaviour == flight_modes.HOLD and not sim.kin.on_ground
+
+
+def zone_box(city, result_or_zone, height_m=1.0):
+    zone = np.asarray(result_or_zone)
+    c = zone.mean(axis=0)
+    top = float(city.top_m[city.tree.query(__import__("shapely").Point(*c), predicate="intersects")].max())
+    return box_mesh(c[0], c[1], top, 1.2, 0.8, height_m)
+
+
+def test_happy_path_to_perching_within_30_cm_of_the_zone(singapore, tmp_path):
+    session, home = flight(singapore)
+    with session as s:
+        r = procedure(s, singapore, home, tmp_path).run()
+        assert r.outcome == PERCHING, r.reason
+        wanted = ["planning", "origin", "uploading", "arming", "takeoff", "approach", "scanning", "checking",
+                  "approval", "descending", "rechecking", "landing", "pointing", "perching"]  # fmt: skip
+        assert in_order(states(r), wanted)
+        truth = s.sim.true_position_m
+        centre = np.asarray(r.zone_centre_map_m)
+        assert np.hypot(*(truth[:2] - centre[:2])) < 0.3
+        assert abs(truth[2] - centre[2]) < 0.05 and s.sim.kin.on_ground and not s.sim.armed
+        drift = s.sim.estimate.drift
+        assert np.hypot(drift.x_m - home[0], drift.y_m - home[1]) > 2 or abs(drift.yaw_deg) > 2
+        # the GCS's own estimate of where it landed, through the match, agrees with the truth
+        assert np.hypot(*(np.asarray(r.landed_map_m[:2]) - truth[:2])) < 0.3
+        # the camera stares at the target: the ROI the vehicle resolved is on it
+        target = np.asarray(SPEC.target(singapore).centre_m)
+        assert np.hypot(*(s.sim.gimbal.roi_map_m[:2] - target[:2])) < 1.0
+        assert len(r.checks) == 2 and r.state_s["checking"] > 0
+
+
+def test_a_rejected_match_never_descends(singapore, tmp_path):
+    strict = replace(SPEC.check, match=replace(SPEC.check.match, constraint_min=2.0))
+    session, home = flight(singapore)
+    with session as s:
+        r = procedure(s, singapore, home, tmp_path, check=strict).run()
+        assert r.outcome == FAILED
+        assert r.reason.count("match rejected") == 2  # both perches tried
+        assert "descending" not in states(r) and "approval" not in states(r)
+        assert states(r)[-2] == "hold"
+        wait_until(lambda: held(s.sim), 5, "the hold")
+        assert s.sim.kin.position_m[2] > home[2] + 10  # it stayed up
+
+
+def test_an_infeasible_zone_falls_over_to_the_next_perch(singapore, tmp_path):
+    session, home = flight(singapore)
+    with session as s:
+        proc = procedure(s, singapore, home, tmp_path)
+        plan_zone = None
+
+        def on_transition(t):  # a van parked on the first perch's zone before it is scanned
+            nonlocal plan_zone
+            if t.state == "uploading" and plan_zone is None:
+                plan_zone = proc.result.zone_map
+                s.sim.lidar.obstacles.append(zone_box(singapore, plan_zone))
+
+        proc.on_transition = on_transition
+        r = proc.run()
+        assert r.outcome == PERCHING, r.reason
+        assert r.perch_rank == 2
+        first = r.checks[0]
+        assert first["match"]["accepted"] and not first["land"] and "above the plane" in first["reason"]
+        assert any(t.state == "next_perch" and "no feasible zone" in t.reason for t in r.log)
+        assert in_order(states(r), ["scanning", "next_perch", "approach", "scanning", "approval", "perching"])
+        centre = np.asarray(r.zone_centre_map_m)
+        assert np.hypot(*(s.sim.true_position_m[:2] - centre[:2])) < 0.3
+
+
+def test_a_verdict_that_flips_on_the_recheck_stops_the_descent(singapore, tmp_path):
+    session, home = flight(singapore)
+    with session as s:
+        asked = []
+
+        def approve(request):  # approve, and then something lands on the zone
+            asked.append(request)
+            if len(asked) == 1:
+                corners = request.report.zones[0].corners_cloud
+                local = np.column_stack([corners, np.zeros(4)])
+                on_map = s.sim.estimate.map_from_local(local)[:, :2]
+                s.sim.lidar.obstacles.append(zone_box(singapore, on_map))
+            return True
+
+        r = procedure(s, singapore, home, tmp_path, approve=approve).run()
+        log = states(r)
+        i = log.index("rechecking")
+        assert log[i + 1 : i + 4] == ["checking", "hold", "next_perch"]
+        assert "flipped" in r.log[i + 2].reason
+        # it never went below the re-check height over the first zone
+        assert r.outcome == PERCHING and r.perch_rank == 2
+
+
+def test_link_loss_on_the_approach_ends_in_a_hold(singapore, tmp_path):
+    session, home = flight(singapore, failsafe_s=1.5)
+    with session as s:
+
+        def cut(t):
+            if t.state == "takeoff":  # on the way up and over to the perch
+                threading.Timer(0.3, cut_both_ways).start()
+
+        def cut_both_ways():
+            s.link.conn.set_faults(FaultModel(drop=1.0))
+            s.sim.conn.set_faults(FaultModel(drop=1.0))
+
+        r = procedure(s, singapore, home, tmp_path, on_transition=cut).run()
+        assert r.outcome == LINK_LOST, r.reason
+        assert "scanning" not in states(r) and "descending" not in states(r)
+        wait_until(lambda: held(s.sim), 5, "the vehicle's own failsafe hold")
+        z = s.sim.kin.position_m[2]
+        wait_until(lambda: True, 1, "a second")
+        assert abs(s.sim.kin.position_m[2] - z) < 1.0  # holding, not descending
+
+
+def test_abort_at_the_approval_holds_over_the_perch(singapore, tmp_path):
+    session, home = flight(singapore)
+    with session as s:
+        r = procedure(s, singapore, home, tmp_path, approve=lambda _r: False).run()
+        assert r.outcome == ABORTED and "did not approve" in r.reason
+        assert "descending" not in states(r)
+        wait_until(lambda: held(s.sim), 5, "the hold")
+        roof = float(np.asarray(r.zone_centre_map_m)[2])
+        assert s.sim.kin.position_m[2] > roof + SPEC.procedure.scan_height_m - 1.0
+
+
+@pytest.mark.parametrize("bad", ["scan_height_m = 40.0", 'on_abort = "land"', "recheck_heights_m = [2.0]"])
+def test_bad_procedure_files_are_named(tmp_path, bad):
+    from planning.errors import InputError
+
+    text = (DATA / "procedures" / "parliament_house.toml").read_text()
+    key = bad.split(" = ")[0]
+    lines = [ln for ln in text.splitlines() if not ln.startswith(key)]
+    i = lines.index("[procedure]")
+    lines.insert(i + 1, bad)
+    f = tmp_path / "p.toml"
+    f.write_text("\n".join(lines).replace('"../osm/', f'"{DATA}/osm/'))
+    with pytest.raises(InputError, match=key.split("_")[0]):
+        load_procedure(f)
