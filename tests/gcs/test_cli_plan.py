@@ -1,4 +1,4 @@
-"""`vantage map info`, `vantage plan perch` and `vantage demo` as a user runs them."""
+"""`vantage map info` and `vantage plan perch` as a user runs them."""
 
 import json
 import subprocess
@@ -69,13 +69,6 @@ def test_errors_are_one_line_and_exit_nonzero(capsys, argv, code, message):
     assert main(argv) == code
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
-
-
-def test_demo_writes_picture_and_json(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
-    assert str(tmp_path / "perch.png") in out
-    assert json.loads((tmp_path / "perch.json").read_text())["perches"]
 
 
 def test_console_entry_point_runs_as_a_process():
