@@ -33,8 +33,11 @@ def run(args: argparse.Namespace) -> int:
     from gcs.signing import read_signing_key
     from gcs.sim.config import SimConfig
     from gcs.sim.estimate import DriftParams
+    from gcs.sim.lidar import LidarParams
     from gcs.sim.vehicle import SimVehicle
 
+    if not 0.05 <= args.lidar_step_deg <= 5.0 or not 0.0 <= args.lidar_noise_m <= 0.5:
+        raise InputError("--lidar-step-deg must be within 0.05..5 and --lidar-noise-m within 0..0.5")
     if not 1 <= args.sysid <= 254:
         raise InputError(f"--sysid must be within 1..254, got {args.sysid}")
     key = read_signing_key(args.signing_key) if args.signing_key else None
@@ -54,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
         gps_denied=args.gps_denied,
         drift=DriftParams(args.drift_max_m, args.drift_yaw_max_deg, args.seed),
         files_dir=args.files,
+        lidar=LidarParams(angular_step_deg=args.lidar_step_deg, range_noise_m=args.lidar_noise_m),
         seed=args.seed,
     )
     conn = open_connection(args.connect, system_id=args.sysid, component_id=1)
@@ -111,6 +115,8 @@ def add_parser(sub) -> None:
     p.add_argument("--drift-max-m", type=float, default=6.0, help="GPS-denied offset bound")
     p.add_argument("--drift-yaw-max-deg", type=float, default=8.0, help="GPS-denied heading error bound")
     p.add_argument("--seed", type=int, default=0, help="drift and LiDAR noise seed")
+    p.add_argument("--lidar-step-deg", type=float, default=0.5, help="the LiDAR's angular resolution")
+    p.add_argument("--lidar-noise-m", type=float, default=0.005, help="the LiDAR's range noise (1 sigma)")
     p.add_argument("--signing-key", metavar="FILE", help="accept only commands signed with this key")
     p.add_argument("--sysid", type=int, default=1)
     p.add_argument("--files", metavar="DIR", help="directory served over MAVLink FTP (scans land here)")

@@ -81,3 +81,25 @@ def test_plane_do_jump_loop_then_rtl(singapore):
             "RTL circling",
         )
         assert not s.sim.kin.on_ground and v.state.armed
+
+
+def test_plane_lands_from_its_mission_without_crashing(singapore):
+    with start_simulated(singapore, SimConfig(vehicle="plane", speedup=30), LOSSY) as s:
+        v = s.vehicle
+        home = wait_until(lambda: v.state if math.isfinite(v.state.lat_deg) else None, 5, "a position")
+        lat, lon = home.lat_deg, home.lon_deg
+        legs = [offset(lat, lon, 0, 400), offset(lat, lon, 400, 400), offset(lat, lon, 400, -200)]
+        items = [mi.takeoff(lat, lon, 120, pitch_deg=12)]
+        items += [mi.waypoint(a, b, alt) for (a, b), alt in zip(legs, (120, 120, 60), strict=True)]
+        items += [mi.land(lat, lon)]
+        assert v.upload(Mission(tuple(items), home=(lat, lon, 0.0))).ok
+        v.set_mode("AUTO")
+        v.arm()
+        v.mission_start()
+        wait_until(
+            lambda: s.sim.kin.on_ground and not s.sim.armed and s.sim.kin.distance_m > 500, 90, "the landing"
+        )
+        assert s.sim.kin.crashed is None and s.sim.reached_log == [1, 2, 3, 4, 5]
+        # a glide with no flare: down within a few hundred metres of the spot, stopped
+        assert np.hypot(*(s.sim.true_position_m[:2] - s.sim.estimate.home_m[:2])) < 80
+        assert s.sim.kin.ground_speed_m_s == 0.0
