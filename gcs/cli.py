@@ -14,7 +14,19 @@ from planning.errors import VantageError
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from gcs.cmd import demo, ftp, keygen, land_check, map_info, mission, plan_coverage, plan_perch, run, sim
+    from gcs.cmd import (
+        demo,
+        ftp,
+        keygen,
+        land_check,
+        map_info,
+        mission,
+        plan_coverage,
+        plan_perch,
+        run,
+        sim,
+        tui,
+    )
 
     parser = argparse.ArgumentParser(
         prog="vantage", description="Vantage ground station for urban surveillance UAVs"
@@ -33,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     keygen.add_parser(sub)
     sim.add_parser(sub)
     run.add_parser(sub)
+    tui.add_parser(sub)
     demo.add_parser(sub)
     return parser
 

@@ -8,8 +8,13 @@ tool for rasterizing, on the whole frame at once rather than cell by cell in Pyt
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import cv2
 import numpy as np
+from rich.segment import Segment
+from rich.style import Style
+from textual.strip import Strip
 
 # bit of each dot in a braille cell, by (row, column) inside the cell (Unicode's numbering)
 DOT_BITS = np.array([[0x01, 0x08], [0x02, 0x10], [0x04, 0x20], [0x40, 0x80]], np.uint16)
@@ -49,3 +54,33 @@ class BrailleCanvas:
         chars = np.vectorize(chr, otypes=[object])(code)
         chars[code == 0x2800] = " "
         return chars
+
+
+def to_strips(
+    chars: np.ndarray,
+    colours: np.ndarray,
+    glyphs: dict[tuple[int, int], tuple[str, str]],
+    colour_of: Callable[[int], str],
+) -> list[Strip]:
+    """One Textual strip per row; runs of one style become one segment, and ``glyphs``
+    ((row, col) -> (character, colour)) are drawn over the braille."""
+    out = []
+    for row in range(chars.shape[0]):
+        segments, run, run_style = [], [], None
+        for col, ch in enumerate(chars[row]):
+            g = glyphs.get((row, col))
+            if g is not None:
+                ch, colour = g
+                style = Style(color=colour, bold=True)
+            else:
+                c = int(colours[row, col])
+                style = Style(color=colour_of(c)) if c else None
+            if style != run_style and run:
+                segments.append(Segment("".join(run), run_style))
+                run = []
+            run_style = style
+            run.append(ch)
+        if run:
+            segments.append(Segment("".join(run), run_style))
+        out.append(Strip(segments))
+    return out

@@ -12,14 +12,12 @@ import time
 from typing import ClassVar
 
 import numpy as np
-from rich.segment import Segment
-from rich.style import Style
 from textual.binding import Binding, BindingType
 from textual.message import Message
 from textual.strip import Strip
 from textual.widget import Widget
 
-from gcs.tui.braille import BrailleCanvas
+from gcs.tui.braille import BrailleCanvas, to_strips
 from gcs.tui.map_layers import MapScene
 
 HEIGHT_COLOURS = ("", "#6c7a89", "#4aa3df", "#2ecc71", "#f1c40f", "#e67e22", "#e74c3c")
@@ -59,10 +57,10 @@ class MapCanvas(Widget, can_focus=True):
         b = scene.city.bounds_m
         self.centre = np.array([(b[0] + b[2]) / 2, (b[1] + b[3]) / 2])
         self.m_per_dot = max((b[2] - b[0]) / 300.0, 0.5)
-        self.layers = {"buildings", "hazards", "surface", "views", "paths", "perches", "vehicles"}
+        self.shown = {"buildings", "hazards", "surface", "views", "paths", "perches", "vehicles"}
         self.cursor_m = self.centre.copy()
         self._strips: list[Strip] = []
-        self._size = (0, 0)
+        self._drawn_size = (0, 0)
         self.frame_ms = 0.0
         self.frames = 0
 
@@ -94,11 +92,11 @@ class MapCanvas(Widget, can_focus=True):
         self.redraw()
 
     def toggle(self, layer: str) -> None:
-        self.layers ^= {layer}
+        self.shown ^= {layer}
         self.redraw()
 
     def redraw(self) -> None:
-        self._size = (0, 0)
+        self._drawn_size = (0, 0)
         self.refresh()
 
     def on_mouse_scroll_up(self, event) -> None:
@@ -115,45 +113,45 @@ class MapCanvas(Widget, can_focus=True):
     # --- drawing ---------------------------------------------------------------------------
     def render_line(self, y: int) -> Strip:
         size = (self.size.width, self.size.height)
-        if size != self._size:
+        if size != self._drawn_size:
             self._draw(*size)
         return self._strips[y] if y < len(self._strips) else Strip.blank(self.size.width)
 
     def _draw(self, cols: int, rows: int) -> None:
         started = time.perf_counter()
-        self._size = (cols, rows)
+        self._drawn_size = (cols, rows)
         canvas = BrailleCanvas(cols, rows)
         glyphs: dict[tuple[int, int], tuple[str, str]] = {}
         s = self.scene
-        if "buildings" in self.layers and len(s.ring_sizes):
+        if "buildings" in self.shown and len(s.ring_sizes):
             self._buildings(canvas, cols, rows)
-        if "surface" in self.layers and len(s.surface_m):
+        if "surface" in self.shown and len(s.surface_m):
             canvas.points(self.to_dots(s.surface_m), 7)
-        if "paths" in self.layers:
+        if "paths" in self.shown:
             for path in s.paths_m:
                 canvas.polylines([self.to_dots(path)], 8, closed=True)
-        if "perches" in self.layers and len(s.perch_edges_m):
+        if "perches" in self.shown and len(s.perch_edges_m):
             canvas.polylines([self.to_dots(e) for e in s.perch_edges_m], 10, closed=False)
         chars = canvas.cells()
         colours = canvas.colour
-        if "views" in self.layers:
+        if "views" in self.shown:
             for p in s.views_m:
                 self._glyph(glyphs, p, "◦", "views")
-        if "perches" in self.layers:
+        if "perches" in self.shown:
             for rank, p in enumerate(s.perches_m[:3], 1):
                 self._glyph(glyphs, p, str(rank), "perches")
-        if "hazards" in self.layers:
+        if "hazards" in self.shown:
             for h in s.hazards_m:
                 self._glyph(glyphs, h, "☢", "hazards")
         if s.target_m is not None:
             self._glyph(glyphs, s.target_m, "◎", "target")
-        if "vehicles" in self.layers:
+        if "vehicles" in self.shown:
             for v in s.vehicles.values():
                 for t in v.trail_m[-40:]:
                     self._glyph(glyphs, t, "·", "trail")
                 self._glyph(glyphs, v.xy_m, ARROWS[int(((v.heading_deg % 360) + 22.5) // 45) % 8], "vehicle")
         self._glyph(glyphs, self.cursor_m, "+", "cursor")
-        self._strips = [self._strip(chars[r], colours[r], glyphs, r) for r in range(rows)]
+        self._strips = to_strips(chars, colours, glyphs, _colour_of)
         self.frame_ms = (time.perf_counter() - started) * 1000
         self.frames += 1
 
@@ -173,29 +171,8 @@ class MapCanvas(Widget, can_focus=True):
     def _glyph(self, glyphs, xy_m, char: str, kind: str) -> None:
         d = self.to_dots(np.asarray(xy_m, float)[None, :2])[0]
         col, row = math.floor(d[0] / 2), math.floor(d[1] / 4)
-        if 0 <= col < self._size[0] and 0 <= row < self._size[1]:
+        if 0 <= col < self._drawn_size[0] and 0 <= row < self._drawn_size[1]:
             glyphs[(row, col)] = (char, OVERLAY_COLOUR[kind])
-
-    @staticmethod
-    def _strip(chars, colours, glyphs, row: int) -> Strip:
-        segments = []
-        run, run_style = [], None
-        for col, ch in enumerate(chars):
-            g = glyphs.get((row, col))
-            if g is not None:
-                ch, colour = g
-                style = Style(color=colour, bold=True)
-            else:
-                c = int(colours[col])
-                style = Style(color=_colour_of(c)) if c else None
-            if style != run_style and run:
-                segments.append(Segment("".join(run), run_style))
-                run = []
-            run_style = style
-            run.append(ch)
-        if run:
-            segments.append(Segment("".join(run), run_style))
-        return Strip(segments)
 
 
 def _colour_of(cls: int) -> str:

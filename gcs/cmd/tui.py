@@ -1,0 +1,30 @@
+"""``vantage tui [--map FILE] [--connect URL | --sim]``: the operator's terminal UI."""
+
+from __future__ import annotations
+
+import argparse
+
+from planning.errors import InputError
+
+
+def run(args: argparse.Namespace) -> int:
+    from gcs.signing import read_signing_key
+    from gcs.tui.app import run_tui
+
+    if args.connect and args.sim:
+        raise InputError("give --connect URL or --sim, not both")
+    key = read_signing_key(args.signing_key) if args.signing_key else None
+    return run_tui(args.map, args.connect, args.sim, args.procedure, args.speedup, key)
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("tui", help="the operator's terminal UI (Textual)")
+    p.add_argument("--map", help="map file (default: the procedure's, the bundled Singapore CBD)")
+    p.add_argument("--connect", metavar="URL", help="a vehicle, e.g. udp:127.0.0.1:14550 (SITL)")
+    p.add_argument("--sim", action="store_true", help="start a simulated GPS-denied copter in-process")
+    p.add_argument("--speedup", type=float, default=1.0, help="the simulator's speed-up")
+    p.add_argument(
+        "--procedure", help="perch-and-stare procedure file (default: data/procedures/parliament_house.toml)"
+    )
+    p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+    p.set_defaults(func=run)

@@ -1,0 +1,535 @@
+"""``vantage tui``: the operator's terminal UI over the functions the command line uses.
+
+Tabs: Map (buildings by height, overlays, cursor), Plan (perch and coverage, run in
+workers, exported as missions), Vehicle (state and actions, each confirmed), Landing (the
+scan, the match and the zone verdict) and Log (status texts and the procedure's
+transitions). Everything that blocks runs in a worker thread; the UI thread only draws.
+The approval modal is the only way the UI commands a descent.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+from textual import work
+from textual.app import App, ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import Horizontal, Vertical
+from textual.widgets import (
+    DataTable,
+    Footer,
+    Header,
+    Input,
+    Label,
+    ProgressBar,
+    RichLog,
+    Static,
+    TabbedContent,
+    TabPane,
+)
+
+from gcs.tui.cloud_view import CloudView
+from gcs.tui.map_canvas import MapCanvas
+from gcs.tui.map_layers import LAYERS, MapScene, VehicleMark
+from gcs.tui.modals import ApprovalScreen, ConfirmScreen
+from gcs.tui.vehicle_panel import VehiclePanel
+from planning.perch.params import PerchParams
+from planning.perch.target import Poi
+
+HELP = """[b]Vantage keys[/]
+m p v l g   tabs: map, plan, vehicle, landing, log
+arrows + -  pan and zoom the map (mouse wheel zooms, a click moves the cursor)
+1..7        layers: buildings, hazards, surface, vantage points, paths, perches, vehicles
+t           target (point of interest) at the cursor      z  hazard at the cursor
+P           plan perches for the target                  C  plan coverage of the view
+e           export the last plan as missions (out/tui)   u  upload coverage to two simulated planes
+r           run perch-and-stare on the vehicle           x  abort it (the vehicle holds)
+A  T  H  R  L   arm, take off, hold, RTL, land (each asks first)
+?           this help          ctrl+p  command palette          q  quit
+"""
+
+
+class VantageApp(App):
+    CSS_PATH = "vantage.tcss"
+    TITLE = "Vantage"
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("m", "tab('map')", "Map"),
+        Binding("p", "tab('plan')", "Plan"),
+        Binding("v", "tab('vehicle')", "Vehicle"),
+        Binding("l", "tab('landing')", "Landing"),
+        Binding("g", "tab('log')", "Log"),
+        Binding("t", "set_target", "Target"),
+        Binding("z", "add_hazard", "Hazard", show=False),
+        Binding("P", "plan_perch", "Plan perch"),
+        Binding("C", "plan_coverage", "Coverage", show=False),
+        Binding("e", "export", "Export", show=False),
+        Binding("u", "upload_coverage", "Upload", show=False),
+        Binding("r", "run_procedure", "Perch & stare"),
+        Binding("x", "abort", "Abort"),
+        Binding("A", "vehicle('arm')", "Arm", show=False),
+        Binding("T", "vehicle('takeoff')", "Take off", show=False),
+        Binding("H", "vehicle('hold')", "Hold", show=False),
+        Binding("R", "vehicle('rtl')", "RTL", show=False),
+        Binding("L", "vehicle('land')", "Land", show=False),
+        Binding("question_mark", "help", "Help"),
+        Binding("q", "quit", "Quit"),
+        *[Binding(key, f"layer('{name}')", label, show=False) for name, key, label in LAYERS],
+    ]
+
+    def __init__(self, city, spec=None, session=None, out_dir: str | Path = "out/tui") -> None:
+        super().__init__()
+        self.city, self.spec, self.session = city, spec, session
+        self.vehicle = session.vehicle if session is not None else None
+        self.out_dir = Path(out_dir)
+        self.scene = MapScene(city)
+        if spec is not None:
+            self.scene.target_m = tuple(spec.target(city).centre_m)
+        self.perch_plan = None
+        self.coverage_plan = None
+        self.coverage_area = None
+        self.procedure = None
+        self.result = None
+        self.uploads: list[dict] = []
+        self._texts_seen = 0
+        self.events: list[str] = []  # what the Log tab shows, as plain text
+        self._trail: list[tuple[float, float]] = []
+
+    # --- layout ----------------------------------------------------------------------------
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with TabbedContent(initial="map", id="tabs"):
+            with TabPane("Map", id="map"), Horizontal():
+                yield MapCanvas(self.scene, id="canvas")
+                with Vertical(id="side"):
+                    yield Static("", id="cursor")
+                    yield Static(self._layers_text(), id="layers")
+                    if self.vehicle is not None:
+                        yield VehiclePanel(self.vehicle, id="vehicle-summary")
+            with TabPane("Plan", id="plan"), Vertical():
+                with Horizontal(id="perch-form"):
+                    yield Label("camera range m")
+                    yield Input(str(PerchParams().camera_range_m), id="camera_range_m", type="number")
+                    yield Label("safety distance m")
+                    yield Input(str(PerchParams().safety_distance_m), id="safety_distance_m", type="number")
+                    yield Label("coverage interval m")
+                    yield Input("4.0", id="interval_m", type="number")
+                    yield Label("UAVs")
+                    yield Input("2", id="uavs", type="integer")
+                yield ProgressBar(total=1, id="progress", show_eta=False)
+                yield Static("", id="plan-status")
+                yield DataTable(id="results")
+            with TabPane("Vehicle", id="vehicle"), Vertical():
+                if self.vehicle is not None:
+                    yield VehiclePanel(self.vehicle, id="vehicle-panel")
+                else:
+                    yield Static("no vehicle: start with --connect URL or --sim")
+            with TabPane("Landing", id="landing"), Horizontal():
+                yield CloudView(id="cloud")
+                yield Static("no scan yet: r runs perch-and-stare", id="verdict")
+            with TabPane("Log", id="log"):
+                yield RichLog(id="events", markup=True, wrap=True)
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.call_after_refresh(self.query_one(MapCanvas).focus)
+        table = self.query_one("#results", DataTable)
+        table.add_columns("#", "what", "where", "detail")
+        if self.vehicle is not None:
+            self.set_interval(0.5, self._poll_vehicle)
+        self.log_event("Vantage ready: ? for help")
+
+    def _layers_text(self) -> str:
+        canvases = self.query(MapCanvas)
+        canvas_layers = canvases.first().shown if canvases else {n for n, _, _ in LAYERS}
+        return "\n".join(
+            f"{key} [{'x' if name in canvas_layers else ' '}] {label}" for name, key, label in LAYERS
+        )
+
+    # --- small actions ---------------------------------------------------------------------
+    def action_tab(self, tab: str) -> None:
+        self.query_one("#tabs", TabbedContent).active = tab
+        if tab == "map":
+            self.query_one(MapCanvas).focus()
+
+    def action_layer(self, name: str) -> None:
+        self.query_one(MapCanvas).toggle(name)
+        self.query_one("#layers", Static).update(self._layers_text())
+
+    def action_help(self) -> None:
+        self.push_screen(_HelpScreen())
+
+    def on_map_canvas_cursor_moved(self, message: MapCanvas.CursorMoved) -> None:
+        lat, lon, _ = self.city.frame.to_geodetic(np.array([message.x_m, message.y_m, 0.0]))
+        self.query_one("#cursor", Static).update(
+            f"cursor {message.x_m:.1f}, {message.y_m:.1f} m\n{lat:.6f}, {lon:.6f}"
+        )
+
+    def action_set_target(self) -> None:
+        x, y = self.query_one(MapCanvas).cursor_m
+        self.scene.target_m = (float(x), float(y), 0.0)
+        self.query_one(MapCanvas).redraw()
+        self.log_event(f"target set at {x:.1f}, {y:.1f} m")
+
+    def action_add_hazard(self) -> None:
+        x, y = self.query_one(MapCanvas).cursor_m
+        self.scene.hazards_m.append((float(x), float(y), 30.0))
+        self.query_one(MapCanvas).redraw()
+        self.log_event(f"hazard at {x:.1f}, {y:.1f} m")
+
+    def log_event(self, text: str) -> None:
+        stamp = time.strftime("%H:%M:%S")
+        self.events.append(f"{stamp} {text}")
+        self.query_one("#events", RichLog).write(f"[dim]{stamp}[/] {text}")
+
+    def _number(self, field: str, cast=float):
+        widget = self.query_one(f"#{field}", Input)
+        try:
+            value = cast(widget.value)
+        except ValueError:
+            raise ValueError(f"{field}: {widget.value!r} is not a number") from None
+        if value <= 0:
+            raise ValueError(f"{field} must be > 0")
+        return value
+
+    # --- planning --------------------------------------------------------------------------
+    def action_plan_perch(self) -> None:
+        if self.scene.target_m is None:
+            self.notify("set a target first (t at the cursor)", severity="warning")
+            return
+        try:
+            params = PerchParams(
+                camera_range_m=self._number("camera_range_m"),
+                safety_distance_m=self._number("safety_distance_m"),
+            )
+        except ValueError as exc:
+            self.notify(str(exc), severity="error")
+            return
+        self.query_one("#plan-status", Static).update("planning perches...")
+        self._plan_perch(Poi(self.scene.target_m), params)
+
+    @work(thread=True, exclusive=True, group="plan")
+    def _plan_perch(self, target, params) -> None:
+        from planning.perch.planner import plan_perch
+
+        try:
+            plan = plan_perch(self.city, target, params)
+        except Exception as exc:  # a planning failure is shown, never a crash
+            self.call_from_thread(self._plan_failed, str(exc))
+            return
+        self.call_from_thread(self._show_perches, plan)
+
+    def _plan_failed(self, text: str) -> None:
+        self.query_one("#plan-status", Static).update(f"[red]{text}[/]")
+        self.log_event(f"[red]plan failed:[/] {text}")
+
+    def _show_perches(self, plan) -> None:
+        self.perch_plan = plan
+        self.scene.perches_m = [p.position_m for p in plan.perches]
+        self.scene.perch_edges_m = plan.feasible_edges_m
+        self.query_one(MapCanvas).redraw()
+        table = self.query_one("#results", DataTable)
+        table.clear()
+        for rank, p in enumerate(plan.perches, 1):
+            d = p.as_dict(self.city.frame)
+            table.add_row(str(rank), "perch", f"{d['lat']:.6f}, {d['lon']:.6f}",
+                          f"roof {p.building_id}, {p.distance_m:.1f} m, corner {p.at_corner}")  # fmt: skip
+        ms = sum(plan.timing_s.values()) * 1000
+        self.query_one("#plan-status", Static).update(f"{len(plan.perches)} perches in {ms:.0f} ms")
+        self.log_event(f"perch plan: {len(plan.perches)} perches")
+
+    def action_plan_coverage(self) -> None:
+        import shapely
+
+        try:
+            interval, uavs = self._number("interval_m"), self._number("uavs", int)
+        except ValueError as exc:
+            self.notify(str(exc), severity="error")
+            return
+        canvas = self.query_one(MapCanvas)
+        a = canvas.to_map(0, canvas.size.height - 1)
+        b = canvas.to_map(canvas.size.width - 1, 0)
+        self.coverage_area = shapely.box(*np.minimum(a, b), *np.maximum(a, b))
+        bar = self.query_one("#progress", ProgressBar)
+        bar.update(total=9, progress=0)
+        self.query_one("#plan-status", Static).update("planning coverage of the view...")
+        self._plan_coverage(self.coverage_area, interval, uavs)
+
+    @work(thread=True, exclusive=True, group="plan")
+    def _plan_coverage(self, area, interval, uavs) -> None:
+        from gcs.cmd.plan_coverage import STAGES
+        from planning.coverage.params import CoverageParams
+        from planning.coverage.planner import plan_coverage
+
+        def progress(stage: str) -> None:
+            self.call_from_thread(self._stage, stage, STAGES.index(stage) + 1, len(STAGES))
+
+        try:
+            plan = plan_coverage(self.city, area, interval, uavs, CoverageParams(), progress=progress)
+        except Exception as exc:
+            self.call_from_thread(self._plan_failed, str(exc))
+            return
+        self.call_from_thread(self._show_coverage, plan)
+
+    def _stage(self, stage: str, done: int, total: int) -> None:
+        self.query_one("#progress", ProgressBar).update(total=total, progress=done)
+        self.query_one("#plan-status", Static).update(f"coverage: {stage} ({done}/{total})")
+
+    def _show_coverage(self, plan) -> None:
+        self.coverage_plan = plan
+        self.scene.paths_m = [u.loop.samples_m for u in plan.uavs]
+        views = [vp.position_m for u in plan.uavs for vp in u.vantage_points]
+        self.scene.views_m = np.array(views) if views else np.zeros((0, 3))
+        self.query_one(MapCanvas).redraw()
+        table = self.query_one("#results", DataTable)
+        table.clear()
+        for i, u in enumerate(plan.uavs, 1):
+            ok = "within limits" if u.loop.check.ok else "LIMITS NOT MET"
+            table.add_row(str(i), "UAV loop", f"{len(u.vantage_points)} photos", f"{u.length_m:.0f} m, {ok}")
+        self.query_one("#plan-status", Static).update(
+            f"coverage {plan.coverage_fraction:.1%} of {int(plan.reachable.sum())} points, "
+            f"{plan.timing_s.get('total', 0):.1f} s"
+        )
+        self.log_event(f"coverage plan: {plan.coverage_fraction:.1%}, {len(plan.uavs)} UAVs")
+
+    def _coverage_missions(self):
+        from missions.builders import coverage_missions
+        from planning.coverage.params import CoverageParams
+
+        turn = CoverageParams().uav.turn_radius_min_m
+        return coverage_missions(self.coverage_plan, self.city.frame, self.coverage_area, [], turn)
+
+    def action_export(self) -> None:
+        from missions.formats.files import write_mission_file
+        from missions.formats.geo_export import write_kml
+
+        if self.coverage_plan is None:
+            self.notify("plan coverage first (C)", severity="warning")
+            return
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        written = []
+        for i, m in enumerate(self._coverage_missions(), 1):
+            for ext in ("plan", "waypoints"):
+                written.append(write_mission_file(self.out_dir / f"uav{i}.{ext}", m, "ardupilot", "plane"))
+            written.append(write_kml(self.out_dir / f"uav{i}.kml", m["mission"]))
+        self.log_event("exported " + ", ".join(str(p) for p in written))
+        self.notify(f"{len(written)} files in {self.out_dir}")
+
+    def action_upload_coverage(self) -> None:
+        if self.coverage_plan is None:
+            self.notify("plan coverage first (C)", severity="warning")
+            return
+        self.query_one("#plan-status", Static).update("uploading to two simulated planes...")
+        self._upload_coverage(self._coverage_missions())
+
+    @work(thread=True, exclusive=True, group="upload")
+    def _upload_coverage(self, missions) -> None:
+        from gcs.sim.config import SimConfig
+        from gcs.sim.in_process import start_simulated
+
+        results = []
+        for i, m in enumerate(missions):
+            config = SimConfig(vehicle="plane", autopilot="px4" if i % 2 else "ardupilot")
+            with start_simulated(self.city, config, system_id=10 + i) as s:
+                for kind in ("mission", "fence"):
+                    r = s.vehicle.upload(m[kind])
+                    results.append({"uav": i + 1, "type": kind, "items": r.items, "verified": r.verified})
+        self.call_from_thread(self._uploaded, results)
+
+    def _uploaded(self, results: list[dict]) -> None:
+        self.uploads = results
+        ok = all(r["verified"] for r in results)
+        self.query_one("#plan-status", Static).update(
+            f"uploaded {len(results)} transfers to simulated planes, "
+            + ("all verified" if ok else "NOT all verified")
+        )
+        for r in results:
+            self.log_event(f"upload UAV {r['uav']} {r['type']}: {r['items']} items, verified {r['verified']}")
+
+    # --- the vehicle -----------------------------------------------------------------------
+    def _poll_vehicle(self) -> None:
+        st = self.vehicle.state
+        texts = st.status_texts
+        for t in texts[self._texts_seen :] if len(texts) >= self._texts_seen else texts:
+            self.log_event(f"[cyan]vehicle:[/] {t}")
+        self._texts_seen = len(texts)
+        if self.spec is None or not all(np.isfinite(st.local_ned_m)):
+            return
+        from missions.procedures.frame_estimate import FrameEstimate
+
+        frame = self.procedure.frame if self.procedure is not None else FrameEstimate.nominal(self._home())
+        n, e, d = st.local_ned_m
+        xy = frame.to_map(np.array([e, n, -d]))[:2]
+        self._trail.append((float(xy[0]), float(xy[1])))
+        heading = (st.yaw_deg - frame.yaw_deg) % 360 if np.isfinite(st.yaw_deg) else 0.0
+        self.scene.vehicles[st.system_id] = VehicleMark(
+            (float(xy[0]), float(xy[1])), heading, "copter", self._trail
+        )
+        self.query_one(MapCanvas).redraw()
+
+    def _home(self):
+        return self.spec.home_map_m(self.city)
+
+    def action_vehicle(self, what: str) -> None:
+        if self.vehicle is None:
+            self.notify("no vehicle connected", severity="warning")
+            return
+        question = {
+            "arm": "Arm the motors?",
+            "takeoff": "Take off to 10 m?",
+            "hold": "Hold position?",
+            "rtl": "Return to launch?",
+            "land": "Land where it is?",
+        }[what]
+
+        def answered(yes: bool | None) -> None:
+            if yes:
+                self._vehicle_command(what)
+
+        self.push_screen(ConfirmScreen(question), answered)
+
+    @work(thread=True, group="command")
+    def _vehicle_command(self, what: str) -> None:
+        v = self.vehicle
+        try:
+            if what == "arm":
+                if v.autopilot == "ardupilot":
+                    v.set_behaviour("guided")
+                v.arm()
+            elif what == "takeoff":
+                v.takeoff(10.0)
+            elif what == "hold":
+                v.hold()
+            elif what == "rtl":
+                v.return_to_launch()
+            elif what == "land":
+                v.set_behaviour("land")
+            self.call_from_thread(self.log_event, f"{what}: accepted")
+        except Exception as exc:
+            self.call_from_thread(self.log_event, f"[red]{what} refused:[/] {exc}")
+
+    # --- perch and stare -------------------------------------------------------------------
+    def action_run_procedure(self) -> None:
+        if self.vehicle is None or self.spec is None:
+            self.notify("perch-and-stare needs a vehicle and a procedure file", severity="warning")
+            return
+        if self.procedure is not None and self.result is None:
+            self.notify("a procedure is already running (x aborts it)", severity="warning")
+            return
+        from missions.procedures.perch_and_stare import PerchAndStare
+
+        target = Poi(self.scene.target_m) if self.scene.target_m is not None else self.spec.target(self.city)
+        self.result = None
+        self.procedure = PerchAndStare(
+            self.vehicle,
+            self.city,
+            target,
+            self._home(),
+            self.out_dir / "scans",
+            self._approve,
+            perch_params=self.spec.perch,
+            check_params=self.spec.check,
+            params=self.spec.procedure,
+            on_transition=lambda t: self.call_from_thread(self._transition, t),
+        )
+        self.log_event("[b]perch and stare started[/]")
+        self._run_procedure()
+
+    @work(thread=True, exclusive=True, group="procedure")
+    def _run_procedure(self) -> None:
+        result = self.procedure.run()
+        self.call_from_thread(self._finished, result)
+
+    def _transition(self, t) -> None:
+        self.log_event(f"[yellow]{t.state}[/] {t.reason}")
+        self.sub_title = f"{t.state}: {t.reason[:60]}"
+        if t.state in ("approval", "hold", "landing") and self.procedure.last_check is not None:
+            xyz, report = self.procedure.last_check
+            self.query_one(CloudView).show(xyz, report, self.city)
+            self.query_one("#verdict", Static).update(
+                f"{'LAND' if report.land else 'DO NOT LAND'}: {report.reason}"
+            )
+
+    def _approve(self, request) -> bool:
+        """Called from the procedure's thread: show the modal, wait for the key."""
+        done, answer = threading.Event(), []
+
+        def ask() -> None:
+            self.action_tab("landing")
+            check = self.spec.check
+            screen = ApprovalScreen(request, check.match, check.landing)
+            self.push_screen(screen, lambda ok: (answer.append(bool(ok)), done.set()))
+
+        self.call_from_thread(ask)
+        while not done.wait(0.2):
+            if not self.is_running:
+                return False
+        return answer[0]
+
+    def action_abort(self) -> None:
+        if self.procedure is not None and self.result is None:
+            self.procedure.cancel()
+            self.log_event("[red]abort requested: the vehicle holds[/]")
+
+    def _finished(self, result) -> None:
+        self.result = result
+        self.log_event(f"[b]{result.outcome.upper()}[/]: {result.reason}")
+        self.sub_title = f"{result.outcome}: {result.reason[:60]}"
+
+
+@dataclass
+class ConnectedVehicle:
+    """A vehicle on a real link: what ``SimSession`` is for a simulated one."""
+
+    vehicle: object
+
+    def close(self) -> None:
+        self.vehicle.close()
+
+
+class _HelpScreen(ConfirmScreen):
+    BINDINGS: ClassVar[list[BindingType]] = [Binding("escape,question_mark,q,n,y", "answer(False)", "Close")]
+
+    def __init__(self) -> None:
+        super().__init__(HELP)
+
+
+def run_tui(
+    map_path=None,
+    connect: str | None = None,
+    sim: bool = False,
+    procedure=None,
+    speedup: float = 1.0,
+    signing_key: bytes | None = None,
+) -> int:
+    from gcs.defaults import DATA_DIR
+    from missions.procedures.procedure_file import load_procedure
+    from planning.city.load import load_city
+
+    spec = load_procedure(procedure or DATA_DIR / "procedures" / "parliament_house.toml")
+    city = load_city(map_path or spec.map_path)
+    session = None
+    if sim:
+        from gcs.sim.config import SimConfig
+        from gcs.sim.in_process import start_simulated
+
+        home = spec.home_map_m(city)
+        session = start_simulated(
+            city, SimConfig(gps_denied=True, speedup=speedup, home_map_m=(float(home[0]), float(home[1])))
+        )
+    elif connect:
+        from gcs.vehicle import Vehicle
+
+        session = ConnectedVehicle(Vehicle.connect(connect, signing_key=signing_key))
+    try:
+        VantageApp(city, spec, session).run()
+    finally:
+        if session is not None:
+            with contextlib.suppress(Exception):
+                session.close()
+    return 0

@@ -1,0 +1,140 @@
+"""The terminal UI driven by key presses (``App.run_test`` and ``Pilot``): the map, a perch
+plan, a coverage plan uploaded to two simulated planes, and perch-and-stare on a simulated
+GPS-denied copter approved by a key press, or aborted by one."""
+
+from __future__ import annotations
+
+import asyncio
+
+import numpy as np
+import pytest
+
+from gcs.sim.config import SimConfig
+from gcs.sim.copter import CopterParams
+from gcs.sim.estimate import DriftParams
+from gcs.sim.in_process import start_simulated
+from gcs.tui.app import VantageApp
+from gcs.tui.map_canvas import MapCanvas
+from gcs.tui.modals import ApprovalScreen
+from missions.procedures.procedure_file import load_procedure
+from tests.conftest import DATA
+
+SPEC = load_procedure(DATA / "procedures" / "parliament_house.toml")
+SIZE = (160, 48)
+
+
+async def until(pilot, predicate, timeout_s: float, what: str):
+    for _ in range(int(timeout_s / 0.05)):
+        if predicate():
+            return
+        await pilot.pause(0.05)
+    raise AssertionError(f"timed out after {timeout_s:g} s waiting for {what}")
+
+
+def canvas_text(app) -> str:
+    canvas = app.query_one(MapCanvas)
+    return "".join(canvas.render_line(y).text for y in range(canvas.size.height))
+
+
+def test_map_pans_zooms_toggles_layers_and_reads_the_cursor(singapore, tmp_path):
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause(0.1)  # the canvas takes the focus after the first refresh
+            canvas = app.query_one(MapCanvas)
+            before = canvas_text(app)
+            assert any("\u2800" < ch <= "\u28ff" for ch in before)  # braille building outlines
+            scale = canvas.m_per_dot
+            await pilot.press("plus")
+            assert canvas.m_per_dot < scale
+            centre = canvas.centre.copy()
+            await pilot.press("right", "up")
+            assert canvas.centre[0] > centre[0] and canvas.centre[1] > centre[1]
+            await pilot.click(MapCanvas, offset=(10, 5))
+            readout = str(app.query_one("#cursor").render())
+            assert "cursor" in readout and "1.2" in readout  # Singapore's latitude
+            shown = canvas_text(app)
+            await pilot.press("1")  # buildings off
+            assert canvas_text(app) != shown and "buildings" not in canvas.shown
+            assert canvas.frame_ms < 500
+
+    asyncio.run(go())
+
+
+def test_perch_plan_from_the_target_fills_the_table_and_the_map(singapore, tmp_path):
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.press("P")
+            await until(pilot, lambda: app.perch_plan is not None, 20, "the perch plan")
+            table = app.query_one("#results")
+            assert table.row_count == len(app.perch_plan.perches) == 3
+            assert len(app.scene.perches_m) == 3
+
+    asyncio.run(go())
+
+
+def test_coverage_of_the_view_is_planned_and_uploaded_to_two_simulated_planes(singapore, tmp_path):
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause(0.1)
+            canvas = app.query_one(MapCanvas)
+            centre = singapore.frame.to_local(1.2841, 103.8515)[:2]
+            canvas.centre_on(centre, m_per_dot=120.0 / (canvas.size.width * 2))  # about 120 m across
+            await pilot.press("C")
+            await until(pilot, lambda: app.coverage_plan is not None, 120, "the coverage plan")
+            plan = app.coverage_plan
+            assert len(plan.uavs) == 2 and plan.coverage_fraction > 0.8
+            assert app.query_one("#results").row_count == 2 and len(app.scene.paths_m) == 2
+            await pilot.press("u")
+            await until(pilot, lambda: len(app.uploads) == 4, 60, "the uploads")
+            assert all(u["verified"] for u in app.uploads)
+            await pilot.press("e")
+            assert (tmp_path / "uav1.plan").exists() and (tmp_path / "uav2.kml").exists()
+
+    asyncio.run(go())
+
+
+def simulated_copter(city):
+    home = SPEC.home_map_m(city)
+    config = SimConfig(
+        speedup=30.0,
+        gps_denied=True,
+        drift=DriftParams(6.0, 8.0, seed=5),
+        home_map_m=(float(home[0]), float(home[1])),
+        copter=CopterParams(max_climb_m_s=5.0, max_descent_m_s=3.0),
+    )
+    return start_simulated(city, config)
+
+
+@pytest.mark.parametrize("key, outcome", [("a", "perching"), ("x", "aborted")], ids=["approve", "abort"])
+def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, key, outcome):
+    async def go():
+        with simulated_copter(singapore) as session:
+            app = VantageApp(singapore, SPEC, session, out_dir=tmp_path)
+            async with app.run_test(size=SIZE) as pilot:
+                await pilot.pause(0.1)
+                await pilot.press("r")
+                await until(
+                    pilot,
+                    lambda: isinstance(app.screen, ApprovalScreen) and app.screen.query("#approval-verdict"),
+                    60,
+                    "the approval modal",
+                )
+                verdict = str(app.screen.query_one("#approval-verdict").render())
+                assert "r_pa" in verdict and "roughness" in verdict and "LAND" in verdict
+                assert not session.sim.kin.on_ground  # nothing descends before the key
+                await pilot.press(key)
+                await until(pilot, lambda: app.result is not None, 90, "the procedure's end")
+                assert app.result.outcome == outcome, app.result.reason
+                if outcome == "perching":
+                    centre = np.asarray(app.result.zone_centre_map_m)
+                    assert np.hypot(*(session.sim.true_position_m[:2] - centre[:2])) < 0.3
+                else:
+                    assert session.sim.mode.name == "LOITER" and not session.sim.kin.on_ground
+                assert app.query_one("#cloud").xyz is not None  # the scan was shown
+                assert any("approval" in e for e in app.events)
+                assert any("vehicle:" in e for e in app.events)  # its status texts reached the log
+
+    asyncio.run(go())
