@@ -18,7 +18,7 @@ from typing import ClassVar
 
 import numpy as np
 from textual import work
-from textual.app import App, ComposeResult
+from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
 from textual.widgets import (
@@ -37,13 +37,15 @@ from textual.widgets import (
 from gcs.tui.cloud_view import CloudView
 from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.map_layers import LAYERS, MapScene, VehicleMark
+from gcs.tui.mission_pane import MissionPane
 from gcs.tui.modals import ApprovalScreen, ConfirmScreen
 from gcs.tui.vehicle_panel import VehiclePanel
 from planning.perch.params import PerchParams
 from planning.perch.target import Poi
 
 HELP = """[b]Vantage keys[/]
-m p v l g   tabs: map, plan, vehicle, landing, log
+m p v i l g tabs: map, plan, vehicle, mission, landing, log
+U D K       upload the planned mission, download it (compared with the plan), clear it
 arrows + -  pan and zoom the map (mouse wheel zooms, a click moves the cursor)
 1..7        layers: buildings, hazards, surface, vantage points, paths, perches, vehicles
 t           target (point of interest) at the cursor      z  hazard at the cursor
@@ -62,7 +64,11 @@ class VantageApp(App):
         Binding("m", "tab('map')", "Map"),
         Binding("p", "tab('plan')", "Plan"),
         Binding("v", "tab('vehicle')", "Vehicle"),
+        Binding("i", "tab('mission')", "Mission"),
         Binding("l", "tab('landing')", "Landing"),
+        Binding("U", "mission('upload')", "Upload", show=False),
+        Binding("D", "mission('download')", "Download", show=False),
+        Binding("K", "mission('clear')", "Clear", show=False),
         Binding("g", "tab('log')", "Log"),
         Binding("t", "set_target", "Target"),
         Binding("z", "add_hazard", "Hazard", show=False),
@@ -93,6 +99,7 @@ class VantageApp(App):
         self.perch_plan = None
         self.coverage_plan = None
         self.coverage_area = None
+        self.planned_mission = None
         self.procedure = None
         self.result = None
         self.uploads: list[dict] = []
@@ -129,6 +136,8 @@ class VantageApp(App):
                     yield VehiclePanel(self.vehicle, id="vehicle-panel")
                 else:
                     yield Static("no vehicle: start with --connect URL or --sim")
+            with TabPane("Mission", id="mission"):
+                yield MissionPane(id="mission-pane")
             with TabPane("Landing", id="landing"), Horizontal():
                 yield CloudView(id="cloud")
                 yield Static("no scan yet: r runs perch-and-stare", id="verdict")
@@ -150,6 +159,28 @@ class VantageApp(App):
         return "\n".join(
             f"{key} [{'x' if name in canvas_layers else ' '}] {label}" for name, key, label in LAYERS
         )
+
+    def get_system_commands(self, screen):
+        """The command palette (ctrl+p) lists every Vantage action beside Textual's own."""
+        yield from super().get_system_commands(screen)
+        for title, action in (
+            ("Plan perches for the target", self.action_plan_perch),
+            ("Plan coverage of the view", self.action_plan_coverage),
+            ("Export the coverage missions", self.action_export),
+            ("Upload coverage to two simulated planes", self.action_upload_coverage),
+            ("Run perch-and-stare", self.action_run_procedure),
+            ("Abort perch-and-stare (hold)", self.action_abort),
+            ("Set the target at the cursor", self.action_set_target),
+            ("Upload the planned mission", lambda: self.action_mission("upload")),
+            ("Download the vehicle's mission", lambda: self.action_mission("download")),
+            ("Clear the vehicle's mission", lambda: self.action_mission("clear")),
+            ("Arm", lambda: self.action_vehicle("arm")),
+            ("Take off", lambda: self.action_vehicle("takeoff")),
+            ("Hold", lambda: self.action_vehicle("hold")),
+            ("Return to launch", lambda: self.action_vehicle("rtl")),
+            ("Land", lambda: self.action_vehicle("land")),
+        ):
+            yield SystemCommand(title, f"Vantage: {title.lower()}", action)
 
     # --- small actions ---------------------------------------------------------------------
     def action_tab(self, tab: str) -> None:
@@ -239,9 +270,80 @@ class VantageApp(App):
             d = p.as_dict(self.city.frame)
             table.add_row(str(rank), "perch", f"{d['lat']:.6f}, {d['lon']:.6f}",
                           f"roof {p.building_id}, {p.distance_m:.1f} m, corner {p.at_corner}")  # fmt: skip
+        self._plan_perch_mission(plan)
         ms = sum(plan.timing_s.values()) * 1000
         self.query_one("#plan-status", Static).update(f"{len(plan.perches)} perches in {ms:.0f} ms")
         self.log_event(f"perch plan: {len(plan.perches)} perches")
+
+    def _plan_perch_mission(self, plan) -> None:
+        """The copter mission to the first perch, as the procedure would upload it."""
+        from missions.procedures.perch_mission import perch_leg
+
+        if self.spec is None or not plan.perches:
+            return
+        p, proc = plan.perches[0], self.spec.procedure
+        roof = float(self.city.top_m[p.building_index])
+        try:
+            leg = perch_leg(self.city, self._home(), p.position_m, roof, proc.scan_height_m, proc.corridor_m,
+                            proc.transit_margin_m, proc.max_altitude_m)  # fmt: skip
+        except Exception as exc:
+            self.log_event(f"[red]no mission to the perch:[/] {exc}")
+            return
+        self.planned_mission = leg.mission
+        self.query_one(MissionPane).show(leg.mission, "copter mission to perch 1")
+
+    # --- mission transfer ------------------------------------------------------------------
+    def action_mission(self, what: str) -> None:
+        if self.vehicle is None:
+            self.notify("no vehicle connected", severity="warning")
+            return
+        if what == "upload" and self.planned_mission is None:
+            self.notify("no planned mission: plan perches (P) or coverage (C) first", severity="warning")
+            return
+        if what == "clear":
+            self.push_screen(
+                ConfirmScreen("Clear the vehicle's mission?"), lambda yes: yes and self._transfer(what)
+            )
+            return
+        self._transfer(what)
+
+    @work(thread=True, exclusive=True, group="transfer")
+    def _transfer(self, what: str) -> None:
+        from gcs.mission_transfer import same_items, wire_items
+
+        pane = self.query_one(MissionPane)
+        v = self.vehicle
+
+        def progress(_phase, done, total) -> None:
+            self.call_from_thread(pane.progress, done, total)
+
+        try:
+            if what == "upload":
+                r = v.upload(self.planned_mission, progress=progress)
+                ok = "verified" if r.verified else "NOT verified"
+                text = f"uploaded {r.items} items, {ok} in {r.seconds:.1f} s"
+            elif what == "download":
+                got = v.missions.download(progress=progress)
+                conventions = v.missions.conventions
+                if self.planned_mission is None:
+                    text = f"vehicle holds {len(got.items)} items"
+                else:
+                    diff = same_items(
+                        wire_items(self.planned_mission, conventions),
+                        wire_items(got, conventions),
+                        conventions,
+                    )
+                    text = f"vehicle holds {len(got.items)} items: " + (
+                        "same as the plan" if diff is None else diff
+                    )
+                self.call_from_thread(pane.show, got, "on the vehicle")
+            else:
+                v.missions.clear()
+                text = "vehicle's mission cleared"
+        except Exception as exc:
+            text = f"[red]{what} failed:[/] {exc}"
+        self.call_from_thread(pane.status, text)
+        self.call_from_thread(self.log_event, f"mission {what}: {text}")
 
     def action_plan_coverage(self) -> None:
         import shapely
@@ -282,6 +384,10 @@ class VantageApp(App):
 
     def _show_coverage(self, plan) -> None:
         self.coverage_plan = plan
+        missions = self._coverage_missions() if plan.uavs else []
+        if missions:
+            self.planned_mission = missions[0]["mission"]
+            self.query_one(MissionPane).show(self.planned_mission, "UAV 1 coverage mission")
         self.scene.paths_m = [u.loop.samples_m for u in plan.uavs]
         views = [vp.position_m for u in plan.uavs for vp in u.vantage_points]
         self.scene.views_m = np.array(views) if views else np.zeros((0, 3))

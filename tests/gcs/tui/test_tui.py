@@ -138,3 +138,25 @@ def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, 
                 assert any("vehicle:" in e for e in app.events)  # its status texts reached the log
 
     asyncio.run(go())
+
+
+def test_mission_tab_uploads_downloads_and_compares_with_the_plan(singapore, tmp_path):
+    async def go():
+        with simulated_copter(singapore) as session:
+            app = VantageApp(singapore, SPEC, session, out_dir=tmp_path)
+            async with app.run_test(size=SIZE) as pilot:
+                await pilot.pause(0.1)
+                await pilot.press("P")
+                await until(pilot, lambda: app.planned_mission is not None, 20, "the planned mission")
+                await pilot.press("i", "U")
+                await until(pilot, lambda: any("mission upload" in e for e in app.events), 20, "the upload")
+                assert any("verified" in e and "NOT" not in e for e in app.events if "mission upload" in e)
+                await pilot.press("D")
+                await until(pilot, lambda: any("mission download" in e for e in app.events), 20, "the download")
+                assert any("same as the plan" in e for e in app.events)
+                await pilot.press("K")
+                await pilot.press("y")
+                await until(pilot, lambda: any("mission clear" in e for e in app.events), 20, "the clear")
+                assert session.sim.missions.missions[0] == []
+
+    asyncio.run(go())
