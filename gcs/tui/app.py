@@ -88,9 +88,12 @@ class VantageApp(App):
         *[Binding(key, f"layer('{name}')", label, show=False) for name, key, label in LAYERS],
     ]
 
-    def __init__(self, city, spec=None, session=None, out_dir: str | Path = "out/tui") -> None:
+    def __init__(
+        self, city, spec=None, session=None, out_dir: str | Path = "out/tui", more_sessions=()
+    ) -> None:
         super().__init__()
         self.city, self.spec, self.session = city, spec, session
+        self.sessions = [s for s in (session, *more_sessions) if s is not None]
         self.vehicle = session.vehicle if session is not None else None
         self.out_dir = Path(out_dir)
         self.scene = MapScene(city)
@@ -103,9 +106,9 @@ class VantageApp(App):
         self.procedure = None
         self.result = None
         self.uploads: list[dict] = []
-        self._texts_seen = 0
+        self._texts_seen: dict[int, int] = {}
         self.events: list[str] = []  # what the Log tab shows, as plain text
-        self._trail: list[tuple[float, float]] = []
+        self._trails: dict[int, list[tuple[float, float]]] = {}
 
     # --- layout ----------------------------------------------------------------------------
     def compose(self) -> ComposeResult:
@@ -116,8 +119,8 @@ class VantageApp(App):
                 with Vertical(id="side"):
                     yield Static("", id="cursor")
                     yield Static(self._layers_text(), id="layers")
-                    if self.vehicle is not None:
-                        yield VehiclePanel(self.vehicle, id="vehicle-summary")
+                    for i, sess in enumerate(self.sessions):
+                        yield VehiclePanel(sess.vehicle, id=f"vehicle-summary-{i}", classes="vehicle-summary")
             with TabPane("Plan", id="plan"), Vertical():
                 with Horizontal(id="perch-form"):
                     yield Label("camera range m")
@@ -131,10 +134,10 @@ class VantageApp(App):
                 yield ProgressBar(total=1, id="progress", show_eta=False)
                 yield Static("", id="plan-status")
                 yield DataTable(id="results")
-            with TabPane("Vehicle", id="vehicle"), Vertical():
-                if self.vehicle is not None:
-                    yield VehiclePanel(self.vehicle, id="vehicle-panel")
-                else:
+            with TabPane("Vehicle", id="vehicle"), Horizontal():
+                for i, sess in enumerate(self.sessions):
+                    yield VehiclePanel(sess.vehicle, id=f"vehicle-panel-{i}", classes="vehicle-panel")
+                if not self.sessions:
                     yield Static("no vehicle: start with --connect URL or --sim")
             with TabPane("Mission", id="mission"):
                 yield MissionPane(id="mission-pane")
@@ -149,8 +152,8 @@ class VantageApp(App):
         self.call_after_refresh(self.query_one(MapCanvas).focus)
         table = self.query_one("#results", DataTable)
         table.add_columns("#", "what", "where", "detail")
-        if self.vehicle is not None:
-            self.set_interval(0.5, self._poll_vehicle)
+        if self.sessions:
+            self.set_interval(0.5, self._poll_vehicles)
         self.log_event("Vantage ready: ? for help")
 
     def _layers_text(self) -> str:
@@ -458,24 +461,30 @@ class VantageApp(App):
             self.log_event(f"upload UAV {r['uav']} {r['type']}: {r['items']} items, verified {r['verified']}")
 
     # --- the vehicle -----------------------------------------------------------------------
-    def _poll_vehicle(self) -> None:
-        st = self.vehicle.state
-        texts = st.status_texts
-        for t in texts[self._texts_seen :] if len(texts) >= self._texts_seen else texts:
-            self.log_event(f"[cyan]vehicle:[/] {t}")
-        self._texts_seen = len(texts)
-        if self.spec is None or not all(np.isfinite(st.local_ned_m)):
-            return
+    def _poll_vehicles(self) -> None:
+        """Status texts into the log, and every vehicle onto the map (through the best
+        frame estimate known: the procedure's match for the copter flying it)."""
         from missions.procedures.frame_estimate import FrameEstimate
 
-        frame = self.procedure.frame if self.procedure is not None else FrameEstimate.nominal(self._home())
-        n, e, d = st.local_ned_m
-        xy = frame.to_map(np.array([e, n, -d]))[:2]
-        self._trail.append((float(xy[0]), float(xy[1])))
-        heading = (st.yaw_deg - frame.yaw_deg) % 360 if np.isfinite(st.yaw_deg) else 0.0
-        self.scene.vehicles[st.system_id] = VehicleMark(
-            (float(xy[0]), float(xy[1])), heading, "copter", self._trail
-        )
+        for sess in self.sessions:
+            st = sess.vehicle.state
+            sysid = st.system_id
+            seen = self._texts_seen.get(sysid, 0)
+            texts = st.status_texts
+            for t in texts[seen:] if len(texts) >= seen else texts:
+                self.log_event(f"[cyan]vehicle {sysid}:[/] {t}")
+            self._texts_seen[sysid] = len(texts)
+            if self.spec is None or not all(np.isfinite(st.local_ned_m)):
+                continue
+            flying = self.procedure is not None and sess.vehicle is self.vehicle
+            frame = self.procedure.frame if flying else FrameEstimate.nominal(self._home())
+            n, e, d = st.local_ned_m
+            xy = frame.to_map(np.array([e, n, -d]))[:2]
+            trail = self._trails.setdefault(sysid, [])
+            trail.append((float(xy[0]), float(xy[1])))
+            del trail[:-200]
+            heading = (st.yaw_deg - frame.yaw_deg) % 360 if np.isfinite(st.yaw_deg) else 0.0
+            self.scene.vehicles[sysid] = VehicleMark((float(xy[0]), float(xy[1])), heading, str(sysid), trail)
         self.query_one(MapCanvas).redraw()
 
     def _home(self):

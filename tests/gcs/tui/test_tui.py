@@ -135,7 +135,7 @@ def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, 
                     assert session.sim.mode.name == "LOITER" and not session.sim.kin.on_ground
                 assert app.query_one("#cloud").xyz is not None  # the scan was shown
                 assert any("approval" in e for e in app.events)
-                assert any("vehicle:" in e for e in app.events)  # its status texts reached the log
+                assert any("vehicle 1:" in e for e in app.events)  # its status texts reached the log
 
     asyncio.run(go())
 
@@ -152,7 +152,9 @@ def test_mission_tab_uploads_downloads_and_compares_with_the_plan(singapore, tmp
                 await until(pilot, lambda: any("mission upload" in e for e in app.events), 20, "the upload")
                 assert any("verified" in e and "NOT" not in e for e in app.events if "mission upload" in e)
                 await pilot.press("D")
-                await until(pilot, lambda: any("mission download" in e for e in app.events), 20, "the download")
+                await until(
+                    pilot, lambda: any("mission download" in e for e in app.events), 20, "the download"
+                )
                 assert any("same as the plan" in e for e in app.events)
                 await pilot.press("K")
                 await pilot.press("y")
