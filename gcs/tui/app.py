@@ -20,7 +20,7 @@ import numpy as np
 from textual import work
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
-from textual.containers import Horizontal, Vertical
+from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.widgets import (
     DataTable,
     Footer,
@@ -39,7 +39,10 @@ from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.map_layers import LAYERS, MapScene, VehicleMark
 from gcs.tui.mission_pane import MissionPane
 from gcs.tui.modals import ApprovalScreen, ConfirmScreen
+from gcs.tui.params_form import ParamsForm
 from gcs.tui.vehicle_panel import VehiclePanel
+from planning.coverage.params import CoverageParams
+from planning.errors import VantageError
 from planning.perch.params import PerchParams
 from planning.perch.target import Poi
 
@@ -103,6 +106,7 @@ class VantageApp(App):
         self.coverage_plan = None
         self.coverage_area = None
         self.planned_mission = None
+        self.coverage_params = CoverageParams()
         self.procedure = None
         self.result = None
         self.uploads: list[dict] = []
@@ -121,19 +125,21 @@ class VantageApp(App):
                     yield Static(self._layers_text(), id="layers")
                     for i, sess in enumerate(self.sessions):
                         yield VehiclePanel(sess.vehicle, id=f"vehicle-summary-{i}", classes="vehicle-summary")
-            with TabPane("Plan", id="plan"), Vertical():
-                with Horizontal(id="perch-form"):
-                    yield Label("camera range m")
-                    yield Input(str(PerchParams().camera_range_m), id="camera_range_m", type="number")
-                    yield Label("safety distance m")
-                    yield Input(str(PerchParams().safety_distance_m), id="safety_distance_m", type="number")
-                    yield Label("coverage interval m")
-                    yield Input("4.0", id="interval_m", type="number")
-                    yield Label("UAVs")
-                    yield Input("2", id="uavs", type="integer")
-                yield ProgressBar(total=1, id="progress", show_eta=False)
-                yield Static("", id="plan-status")
-                yield DataTable(id="results")
+            with TabPane("Plan", id="plan"), Horizontal():
+                with VerticalScroll(id="forms"):
+                    with Horizontal(id="run-form"):
+                        yield Label("coverage interval m")
+                        yield Input("4.0", id="interval_m", type="number")
+                        yield Label("UAVs")
+                        yield Input("2", id="uavs", type="integer")
+                    yield Label("[b]perch[/] (thesis table 3.1)")
+                    yield ParamsForm(PerchParams, "perch", id="perch-params", classes="params")
+                    yield Label("[b]coverage[/] (thesis ch. 2)")
+                    yield ParamsForm(CoverageParams, "coverage", id="coverage-params", classes="params")
+                with Vertical(id="plan-results"):
+                    yield ProgressBar(total=1, id="progress", show_eta=False)
+                    yield Static("P plans perches, C coverage of the map's view", id="plan-status")
+                    yield DataTable(id="results")
             with TabPane("Vehicle", id="vehicle"), Horizontal():
                 for i, sess in enumerate(self.sessions):
                     yield VehiclePanel(sess.vehicle, id=f"vehicle-panel-{i}", classes="vehicle-panel")
@@ -237,12 +243,10 @@ class VantageApp(App):
             self.notify("set a target first (t at the cursor)", severity="warning")
             return
         try:
-            params = PerchParams(
-                camera_range_m=self._number("camera_range_m"),
-                safety_distance_m=self._number("safety_distance_m"),
-            )
-        except ValueError as exc:
+            params = self.query_one("#perch-params", ParamsForm).value()
+        except (ValueError, VantageError) as exc:
             self.notify(str(exc), severity="error")
+            self.query_one("#plan-status", Static).update(f"[red]{exc}[/]")
             return
         self.query_one("#plan-status", Static).update("planning perches...")
         self._plan_perch(Poi(self.scene.target_m), params)
@@ -353,9 +357,12 @@ class VantageApp(App):
 
         try:
             interval, uavs = self._number("interval_m"), self._number("uavs", int)
-        except ValueError as exc:
+            params = self.query_one("#coverage-params", ParamsForm).value()
+        except (ValueError, VantageError) as exc:
             self.notify(str(exc), severity="error")
+            self.query_one("#plan-status", Static).update(f"[red]{exc}[/]")
             return
+        self.coverage_params = params
         canvas = self.query_one(MapCanvas)
         a = canvas.to_map(0, canvas.size.height - 1)
         b = canvas.to_map(canvas.size.width - 1, 0)
@@ -363,19 +370,18 @@ class VantageApp(App):
         bar = self.query_one("#progress", ProgressBar)
         bar.update(total=9, progress=0)
         self.query_one("#plan-status", Static).update("planning coverage of the view...")
-        self._plan_coverage(self.coverage_area, interval, uavs)
+        self._plan_coverage(self.coverage_area, interval, uavs, params)
 
     @work(thread=True, exclusive=True, group="plan")
-    def _plan_coverage(self, area, interval, uavs) -> None:
+    def _plan_coverage(self, area, interval, uavs, params) -> None:
         from gcs.cmd.plan_coverage import STAGES
-        from planning.coverage.params import CoverageParams
         from planning.coverage.planner import plan_coverage
 
         def progress(stage: str) -> None:
             self.call_from_thread(self._stage, stage, STAGES.index(stage) + 1, len(STAGES))
 
         try:
-            plan = plan_coverage(self.city, area, interval, uavs, CoverageParams(), progress=progress)
+            plan = plan_coverage(self.city, area, interval, uavs, params, progress=progress)
         except Exception as exc:
             self.call_from_thread(self._plan_failed, str(exc))
             return
@@ -392,8 +398,13 @@ class VantageApp(App):
             self.planned_mission = missions[0]["mission"]
             self.query_one(MissionPane).show(self.planned_mission, "UAV 1 coverage mission")
         self.scene.paths_m = [u.loop.samples_m for u in plan.uavs]
-        views = [vp.position_m for u in plan.uavs for vp in u.vantage_points]
-        self.scene.views_m = np.array(views) if views else np.zeros((0, 3))
+        views = [vp for u in plan.uavs for vp in u.vantage_points]
+        self.scene.views_m = np.array([v.position_m for v in views]) if views else np.zeros((0, 3))
+        self.scene.view_dirs_m = (
+            np.array([[v.position_m, v.position_m + 15.0 * np.asarray(v.view_dir)] for v in views])
+            if views
+            else np.zeros((0, 2, 3))
+        )
         self.query_one(MapCanvas).redraw()
         table = self.query_one("#results", DataTable)
         table.clear()
@@ -408,9 +419,8 @@ class VantageApp(App):
 
     def _coverage_missions(self):
         from missions.builders import coverage_missions
-        from planning.coverage.params import CoverageParams
 
-        turn = CoverageParams().uav.turn_radius_min_m
+        turn = self.coverage_params.uav.turn_radius_min_m
         return coverage_missions(self.coverage_plan, self.city.frame, self.coverage_area, [], turn)
 
     def action_export(self) -> None:

@@ -130,6 +130,8 @@ class MapCanvas(Widget, can_focus=True):
         if "paths" in self.shown:
             for path in s.paths_m:
                 canvas.polylines([self.to_dots(path)], 8, closed=True)
+        if "views" in self.shown and len(s.view_dirs_m):
+            canvas.polylines([self.to_dots(d) for d in s.view_dirs_m], 9, closed=False)
         if "perches" in self.shown and len(s.perch_edges_m):
             canvas.polylines([self.to_dots(e) for e in s.perch_edges_m], 10, closed=False)
         chars = canvas.cells()
@@ -178,6 +180,9 @@ class MapCanvas(Widget, can_focus=True):
 def _colour_of(cls: int) -> str:
     if cls < len(HEIGHT_COLOURS):
         return HEIGHT_COLOURS[cls]
-    return {7: OVERLAY_COLOUR["surface"], 8: OVERLAY_COLOUR["paths"], 10: OVERLAY_COLOUR["edges"]}.get(
-        cls, "#ffffff"
-    )
+    return {
+        7: OVERLAY_COLOUR["surface"],
+        8: OVERLAY_COLOUR["paths"],
+        9: OVERLAY_COLOUR["views"],
+        10: OVERLAY_COLOUR["edges"],
+    }.get(cls, "#ffffff")

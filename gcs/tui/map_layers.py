@@ -41,6 +41,9 @@ class MapScene:
     hazards_m: list[tuple[float, float, float]] = field(default_factory=list)
     surface_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     views_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    view_dirs_m: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, 2, 3))
+    )  # 15 m along each gimbal axis
     paths_m: list[np.ndarray] = field(default_factory=list)
     perch_edges_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3)))
     perches_m: list[tuple[float, float, float]] = field(default_factory=list)

@@ -162,3 +162,47 @@ def test_mission_tab_uploads_downloads_and_compares_with_the_plan(singapore, tmp
                 assert session.sim.missions.missions[0] == []
 
     asyncio.run(go())
+
+
+def test_a_bad_parameter_is_named_and_nothing_is_planned(singapore, tmp_path):
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause(0.1)
+            app.query_one("#perch-params-camera_range_m").value = "-5"
+            await pilot.press("P")
+            await pilot.pause(0.2)
+            assert app.perch_plan is None
+            assert "camera_range_m" in str(app.query_one("#plan-status").render())
+            app.query_one("#coverage-params-camera-aov_deg").value = "wide"
+            await pilot.press("C")
+            await pilot.pause(0.2)
+            assert app.coverage_plan is None and "aov_deg" in str(app.query_one("#plan-status").render())
+
+    asyncio.run(go())
+
+
+def test_vehicle_actions_ask_first_and_then_act(singapore, tmp_path):
+    async def go():
+        with simulated_copter(singapore) as session:
+            app = VantageApp(singapore, SPEC, session, out_dir=tmp_path)
+            async with app.run_test(size=SIZE) as pilot:
+                await pilot.pause(0.1)
+                await pilot.press("v", "A", "n")  # asked, and declined
+                await pilot.pause(0.3)
+                assert not session.sim.armed
+                await pilot.press("A", "y")
+                await until(pilot, lambda: session.sim.armed, 5, "arming")
+                await pilot.press("T", "y")
+                await until(
+                    pilot,
+                    lambda: session.sim.kin.position_m[2] > session.sim.estimate.home_m[2] + 9,
+                    20,
+                    "take-off",
+                )
+                await pilot.press("H", "y")
+                await until(pilot, lambda: session.sim.mode.name == "LOITER", 5, "hold")
+                panel = str(app.query_one("#vehicle-panel-0").render())
+                assert "ARMED" in panel and "LOITER" in panel
+
+    asyncio.run(go())
