@@ -38,7 +38,7 @@ from gcs.tui.cloud_view import CloudView
 from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.map_layers import LAYERS, MapScene, VehicleMark
 from gcs.tui.mission_pane import MissionPane
-from gcs.tui.modals import ApprovalScreen, ConfirmScreen
+from gcs.tui.modals import ApprovalScreen, ConfirmScreen, ModeScreen
 from gcs.tui.params_form import ParamsForm
 from gcs.tui.vehicle_panel import VehiclePanel
 from planning.coverage.params import CoverageParams
@@ -55,7 +55,7 @@ t           target (point of interest) at the cursor      z  hazard at the curso
 P           plan perches for the target                  C  plan coverage of the view
 e           export the last plan as missions (out/tui)   u  upload coverage to two simulated planes
 r           run perch-and-stare on the vehicle           x  abort it (the vehicle holds)
-A  T  H  R  L   arm, take off, hold, RTL, land (each asks first)
+A  T  H  R  L   arm, take off, hold, RTL, land (each asks first)   M  pick a flight mode
 ?           this help          ctrl+p  command palette          q  quit
 """
 
@@ -86,6 +86,7 @@ class VantageApp(App):
         Binding("H", "vehicle('hold')", "Hold", show=False),
         Binding("R", "vehicle('rtl')", "RTL", show=False),
         Binding("L", "vehicle('land')", "Land", show=False),
+        Binding("M", "mode", "Mode", show=False),
         Binding("question_mark", "help", "Help"),
         Binding("q", "quit", "Quit"),
         *[Binding(key, f"layer('{name}')", label, show=False) for name, key, label in LAYERS],
@@ -188,6 +189,7 @@ class VantageApp(App):
             ("Hold", lambda: self.action_vehicle("hold")),
             ("Return to launch", lambda: self.action_vehicle("rtl")),
             ("Land", lambda: self.action_vehicle("land")),
+            ("Flight mode...", self.action_mode),
         ):
             yield SystemCommand(title, f"Vantage: {title.lower()}", action)
 
@@ -518,6 +520,25 @@ class VantageApp(App):
 
         self.push_screen(ConfirmScreen(question), answered)
 
+    def action_mode(self) -> None:
+        """Choose a mode from the autopilot's own list; confirm; set it."""
+        from gcs import flight_modes
+
+        if self.vehicle is None:
+            self.notify("no vehicle connected", severity="warning")
+            return
+        info = self.vehicle.info
+        names = sorted(flight_modes.modes(self.vehicle.autopilot, info.mav_type))
+
+        def picked(name: str | None) -> None:
+            if name:
+                self.push_screen(
+                    ConfirmScreen(f"Switch to {name}?"),
+                    lambda yes: yes and self._vehicle_command(f"mode:{name}"),
+                )
+
+        self.push_screen(ModeScreen(names), picked)
+
     @work(thread=True, group="command")
     def _vehicle_command(self, what: str) -> None:
         v = self.vehicle
@@ -534,6 +555,8 @@ class VantageApp(App):
                 v.return_to_launch()
             elif what == "land":
                 v.set_behaviour("land")
+            elif what.startswith("mode:"):
+                v.set_mode(what.split(":", 1)[1])
             self.call_from_thread(self.log_event, f"{what}: accepted")
         except Exception as exc:
             self.call_from_thread(self.log_event, f"[red]{what} refused:[/] {exc}")

@@ -91,3 +91,26 @@ class ApprovalScreen(ModalScreen[bool]):
 
     def on_button_pressed(self, event: Button.Pressed) -> None:
         self.dismiss(event.button.id == "approve")
+
+
+class ModeScreen(ModalScreen[str | None]):
+    """Pick a flight mode by name from the vehicle's own autopilot's list (enter picks)."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [Binding("escape", "pick(None)", "Cancel")]
+
+    def __init__(self, names: list[str]) -> None:
+        super().__init__()
+        self.names = names
+
+    def compose(self) -> ComposeResult:
+        from textual.widgets import OptionList
+
+        with Vertical(id="dialog"):
+            yield Label("Flight mode (enter picks, escape cancels)", id="question")
+            yield OptionList(*self.names, id="modes")
+
+    def on_option_list_option_selected(self, event) -> None:
+        self.dismiss(self.names[event.option_index])
+
+    def action_pick(self, name: str | None) -> None:
+        self.dismiss(name)

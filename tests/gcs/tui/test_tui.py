@@ -204,5 +204,11 @@ def test_vehicle_actions_ask_first_and_then_act(singapore, tmp_path):
                 await until(pilot, lambda: session.sim.mode.name == "LOITER", 5, "hold")
                 panel = str(app.query_one("#vehicle-panel-0").render())
                 assert "ARMED" in panel and "LOITER" in panel
+                await pilot.press("M")  # the mode list, then BRAKE, confirmed
+                await pilot.pause(0.2)
+                modes = app.screen.query_one("#modes")
+                modes.highlighted = modes.option_count and app.screen.names.index("BRAKE")
+                await pilot.press("enter", "y")
+                await until(pilot, lambda: session.sim.mode.name == "BRAKE", 5, "the BRAKE mode")
 
     asyncio.run(go())
