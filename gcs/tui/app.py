@@ -38,7 +38,7 @@ from gcs.tui.cloud_view import CloudView
 from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.map_layers import LAYERS, MapScene, VehicleMark
 from gcs.tui.mission_pane import MissionPane
-from gcs.tui.modals import ApprovalScreen, ConfirmScreen, ModeScreen
+from gcs.tui.modals import ApprovalScreen, ConfirmScreen, ConnectScreen, ModeScreen
 from gcs.tui.params_form import ParamsForm
 from gcs.tui.vehicle_panel import VehiclePanel
 from planning.coverage.params import CoverageParams
@@ -48,6 +48,7 @@ from planning.perch.target import Poi
 
 HELP = """[b]Vantage keys[/]
 m p v i l g tabs: map, plan, vehicle, mission, landing, log
+c  S        connect to a vehicle by URL, start a simulated copter
 U D K       upload the planned mission, download it (compared with the plan), clear it
 arrows + -  pan and zoom the map (mouse wheel zooms, a click moves the cursor)
 1..7        layers: buildings, hazards, surface, vantage points, paths, perches, vehicles
@@ -87,15 +88,25 @@ class VantageApp(App):
         Binding("R", "vehicle('rtl')", "RTL", show=False),
         Binding("L", "vehicle('land')", "Land", show=False),
         Binding("M", "mode", "Mode", show=False),
+        Binding("c", "connect", "Connect"),
+        Binding("S", "start_sim", "Simulator", show=False),
         Binding("question_mark", "help", "Help"),
         Binding("q", "quit", "Quit"),
         *[Binding(key, f"layer('{name}')", label, show=False) for name, key, label in LAYERS],
     ]
 
     def __init__(
-        self, city, spec=None, session=None, out_dir: str | Path = "out/tui", more_sessions=()
+        self,
+        city,
+        spec=None,
+        session=None,
+        out_dir: str | Path = "out/tui",
+        more_sessions=(),
+        signing_key=None,
     ) -> None:
         super().__init__()
+        self.signing_key = signing_key
+        self._owned: list = []  # sessions the app started, and stops
         self.city, self.spec, self.session = city, spec, session
         self.sessions = [s for s in (session, *more_sessions) if s is not None]
         self.vehicle = session.vehicle if session is not None else None
@@ -141,11 +152,11 @@ class VantageApp(App):
                     yield ProgressBar(total=1, id="progress", show_eta=False)
                     yield Static("P plans perches, C coverage of the map's view", id="plan-status")
                     yield DataTable(id="results")
-            with TabPane("Vehicle", id="vehicle"), Horizontal():
+            with TabPane("Vehicle", id="vehicle"), Horizontal(id="vehicle-row"):
                 for i, sess in enumerate(self.sessions):
                     yield VehiclePanel(sess.vehicle, id=f"vehicle-panel-{i}", classes="vehicle-panel")
                 if not self.sessions:
-                    yield Static("no vehicle: start with --connect URL or --sim")
+                    yield Static("no vehicle yet: c connects by URL, S starts a simulator", id="no-vehicle")
             with TabPane("Mission", id="mission"):
                 yield MissionPane(id="mission-pane")
             with TabPane("Landing", id="landing"), Horizontal():
@@ -190,6 +201,8 @@ class VantageApp(App):
             ("Return to launch", lambda: self.action_vehicle("rtl")),
             ("Land", lambda: self.action_vehicle("land")),
             ("Flight mode...", self.action_mode),
+            ("Connect to a vehicle...", self.action_connect),
+            ("Start a simulated copter", self.action_start_sim),
         ):
             yield SystemCommand(title, f"Vantage: {title.lower()}", action)
 
@@ -429,11 +442,21 @@ class VantageApp(App):
         from missions.formats.files import write_mission_file
         from missions.formats.geo_export import write_kml
 
-        if self.coverage_plan is None:
-            self.notify("plan coverage first (C)", severity="warning")
-            return
         self.out_dir.mkdir(parents=True, exist_ok=True)
         written = []
+        if self.coverage_plan is None:
+            if self.planned_mission is None:
+                self.notify("plan perches (P) or coverage (C) first", severity="warning")
+                return
+            for ext in ("plan", "waypoints"):  # the copter mission to perch 1
+                written.append(
+                    write_mission_file(
+                        self.out_dir / f"perch.{ext}", {"mission": self.planned_mission}, "ardupilot"
+                    )
+                )
+            written.append(write_kml(self.out_dir / "perch.kml", self.planned_mission))
+            self.log_event("exported " + ", ".join(str(p) for p in written))
+            return
         for i, m in enumerate(self._coverage_missions(), 1):
             for ext in ("plan", "waypoints"):
                 written.append(write_mission_file(self.out_dir / f"uav{i}.{ext}", m, "ardupilot", "plane"))
@@ -519,6 +542,56 @@ class VantageApp(App):
                 self._vehicle_command(what)
 
         self.push_screen(ConfirmScreen(question), answered)
+
+    def action_connect(self) -> None:
+        self.push_screen(ConnectScreen(), lambda url: url and self._connect(url))
+
+    @work(thread=True, group="connect")
+    def _connect(self, url: str) -> None:
+        from gcs.vehicle import Vehicle
+
+        self.call_from_thread(self.log_event, f"connecting to {url}...")
+        try:
+            session = ConnectedVehicle(Vehicle.connect(url, signing_key=self.signing_key))
+        except Exception as exc:
+            self.call_from_thread(self.log_event, f"[red]could not connect to {url}:[/] {exc}")
+            return
+        self._owned.append(session)
+        self.call_from_thread(self._add_session, session, url)
+
+    def action_start_sim(self) -> None:
+        """A GPS-denied simulated copter at the procedure's home, in-process."""
+        from gcs.sim.config import SimConfig
+        from gcs.sim.in_process import start_simulated
+
+        if self.spec is None:
+            return
+        home = self._home()
+        sysid = 1 + max((s.vehicle.info.system_id for s in self.sessions), default=0)
+        config = SimConfig(gps_denied=True, home_map_m=(float(home[0]), float(home[1])))
+        session = start_simulated(self.city, config, system_id=sysid)
+        self._owned.append(session)
+        self._add_session(session, f"simulator {sysid}")
+
+    def _add_session(self, session, label: str) -> None:
+        i = len(self.sessions)
+        self.sessions.append(session)
+        if self.vehicle is None:
+            self.vehicle, self.session = session.vehicle, session
+        for placeholder in self.query("#no-vehicle"):
+            placeholder.remove()
+        side = VehiclePanel(session.vehicle, id=f"vehicle-summary-{i}", classes="vehicle-summary")
+        self.query_one("#side").mount(side)
+        panel = VehiclePanel(session.vehicle, id=f"vehicle-panel-{i}", classes="vehicle-panel")
+        self.query_one("#vehicle-row").mount(panel)
+        if i == 0:
+            self.set_interval(0.5, self._poll_vehicles)
+        self.log_event(f"connected: {label} (vehicle {session.vehicle.info.system_id})")
+
+    def on_unmount(self) -> None:
+        for session in self._owned:
+            with contextlib.suppress(Exception):
+                session.close()
 
     def action_mode(self) -> None:
         """Choose a mode from the autopilot's own list; confirm; set it."""
@@ -675,7 +748,7 @@ def run_tui(
 
         session = ConnectedVehicle(Vehicle.connect(connect, signing_key=signing_key))
     try:
-        VantageApp(city, spec, session).run()
+        VantageApp(city, spec, session, signing_key=signing_key).run()
     finally:
         if session is not None:
             with contextlib.suppress(Exception):

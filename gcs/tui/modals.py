@@ -114,3 +114,22 @@ class ModeScreen(ModalScreen[str | None]):
 
     def action_pick(self, name: str | None) -> None:
         self.dismiss(name)
+
+
+class ConnectScreen(ModalScreen[str | None]):
+    """A connection string (udp:127.0.0.1:14550, tcp:HOST:PORT, /dev/ttyUSB0,57600)."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [Binding("escape", "cancel", "Cancel")]
+
+    def compose(self) -> ComposeResult:
+        from textual.widgets import Input
+
+        with Vertical(id="dialog"):
+            yield Label("Connect to a vehicle (enter connects, escape cancels)", id="question")
+            yield Input("udp:127.0.0.1:14550", id="url")
+
+    def on_input_submitted(self, event) -> None:
+        self.dismiss(event.value.strip() or None)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)

@@ -70,6 +70,8 @@ def test_perch_plan_from_the_target_fills_the_table_and_the_map(singapore, tmp_p
             table = app.query_one("#results")
             assert table.row_count == len(app.perch_plan.perches) == 3
             assert len(app.scene.perches_m) == 3
+            await pilot.press("e")  # the copter mission to perch 1, as files
+            assert (tmp_path / "perch.plan").exists() and (tmp_path / "perch.waypoints").exists()
 
     asyncio.run(go())
 
@@ -212,3 +214,34 @@ def test_vehicle_actions_ask_first_and_then_act(singapore, tmp_path):
                 await until(pilot, lambda: session.sim.mode.name == "BRAKE", 5, "the BRAKE mode")
 
     asyncio.run(go())
+
+
+def test_connect_by_url_and_start_a_simulator_from_the_ui(singapore, tmp_path):
+    from gcs.link import open_connection
+    from gcs.mock_links import free_udp_port
+    from gcs.sim.vehicle import SimVehicle
+
+    port = free_udp_port()
+    remote = SimVehicle(open_connection(f"udpout:127.0.0.1:{port}", system_id=7), None, SimConfig()).start()
+
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause(0.1)
+            await pilot.press("c")
+            await pilot.pause(0.1)
+            app.screen.query_one("#url").value = f"udpin:127.0.0.1:{port}"
+            await pilot.press("enter")
+            await until(pilot, lambda: len(app.sessions) == 1, 20, "the connection")
+            assert app.vehicle.info.system_id == 7
+            await pilot.press("S")
+            await until(pilot, lambda: len(app.sessions) == 2, 10, "the simulator")
+            await pilot.press("v")
+            await until(
+                pilot, lambda: "vehicle 8" in str(app.query_one("#vehicle-panel-1").render()), 5, "its panel"
+            )
+
+    try:
+        asyncio.run(go())
+    finally:
+        remote.stop()
