@@ -204,8 +204,13 @@ def test_vehicle_actions_ask_first_and_then_act(singapore, tmp_path):
                 )
                 await pilot.press("H", "y")
                 await until(pilot, lambda: session.sim.mode.name == "LOITER", 5, "hold")
-                panel = str(app.query_one("#vehicle-panel-0").render())
-                assert "ARMED" in panel and "LOITER" in panel
+
+                def panel() -> str:
+                    return str(app.query_one("#vehicle-panel-0").render())
+
+                await until(
+                    pilot, lambda: "ARMED" in panel() and "LOITER" in panel(), 3, "the panel's update"
+                )
                 await pilot.press("M")  # the mode list, then BRAKE, confirmed
                 await pilot.pause(0.2)
                 modes = app.screen.query_one("#modes")
