@@ -520,7 +520,8 @@ class VantageApp(App):
             del trail[:-200]
             heading = (st.yaw_deg - frame.yaw_deg) % 360 if np.isfinite(st.yaw_deg) else 0.0
             self.scene.vehicles[sysid] = VehicleMark((float(xy[0]), float(xy[1])), heading, str(sysid), trail)
-        self.query_one(MapCanvas).redraw()
+        for canvas in self.query(MapCanvas):  # none while the app shuts down
+            canvas.redraw()
 
     def _home(self):
         return self.spec.home_map_m(self.city)

@@ -4,14 +4,12 @@ landing zone."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import shapely
 from textual.strip import Strip
-from textual.widget import Widget
 
 from gcs.tui.braille import BrailleCanvas, to_strips
+from gcs.tui.braille_widget import FrameWidget
 
 CLOUD_COLOURS = ("", "#34495e", "#2980b9", "#27ae60", "#f1c40f", "#e67e22")
 CONTOUR, MAP_OUTLINE, ZONE = 6, 7, 8
@@ -22,34 +20,21 @@ def _colour(c: int) -> str:
     return CLOUD_COLOURS[c] if c < len(CLOUD_COLOURS) else EXTRA.get(c, "#ffffff")
 
 
-class CloudView(Widget):
+class CloudView(FrameWidget):
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.xyz: np.ndarray | None = None
         self.report = None
         self.city = None
-        self._strips: list[Strip] = []
-        self._drawn_size = (0, 0)
-        self.frame_ms = 0.0
 
     def show(self, xyz: np.ndarray, report, city) -> None:
         self.xyz, self.report, self.city = np.asarray(xyz, float), report, city
-        self._drawn_size = (0, 0)
-        self.refresh()
+        self.redraw()
 
-    def render_line(self, y: int) -> Strip:
-        size = (self.size.width, self.size.height)
-        if size != self._drawn_size:
-            self._draw(*size)
-        return self._strips[y] if y < len(self._strips) else Strip.blank(self.size.width)
-
-    def _draw(self, cols: int, rows: int) -> None:
-        started = time.perf_counter()
-        self._drawn_size = (cols, rows)
+    def draw(self, cols: int, rows: int) -> list[Strip]:
         canvas = BrailleCanvas(cols, rows)
         if self.xyz is None or not len(self.xyz):
-            self._strips = [Strip.blank(cols) for _ in range(rows)]
-            return
+            return [Strip.blank(cols) for _ in range(rows)]
         xy = self.xyz[:, :2]
         lo, hi = xy.min(axis=0), xy.max(axis=0)
         scale = max((hi[0] - lo[0]) / (cols * 2 - 2), (hi[1] - lo[1]) / (rows * 4 - 4), 1e-3)
@@ -74,5 +59,4 @@ class CloudView(Widget):
                 canvas.polylines([dots(g) for g in rings], MAP_OUTLINE)
             if r.zones:
                 canvas.polylines([dots(r.zones[0].corners_cloud)], ZONE)
-        self._strips = to_strips(canvas.cells(), canvas.colour, {}, _colour)
-        self.frame_ms = (time.perf_counter() - started) * 1000
+        return to_strips(canvas.cells(), canvas.colour, {}, _colour)

@@ -8,16 +8,15 @@ change (``frame_ms`` says how long it took) and served line by line (Textual's l
 from __future__ import annotations
 
 import math
-import time
 from typing import ClassVar
 
 import numpy as np
 from textual.binding import Binding, BindingType
 from textual.message import Message
 from textual.strip import Strip
-from textual.widget import Widget
 
 from gcs.tui.braille import BrailleCanvas, to_strips
+from gcs.tui.braille_widget import FrameWidget
 from gcs.tui.map_layers import MapScene
 
 HEIGHT_COLOURS = ("", "#6c7a89", "#4aa3df", "#2ecc71", "#f1c40f", "#e67e22", "#e74c3c")
@@ -36,7 +35,7 @@ OVERLAY_COLOUR = {
 ARROWS = "↑↗→↘↓↙←↖"
 
 
-class MapCanvas(Widget, can_focus=True):
+class MapCanvas(FrameWidget, can_focus=True):
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("left", "pan(-1, 0)", "Pan", show=False),
         Binding("right", "pan(1, 0)", "Pan", show=False),
@@ -59,10 +58,6 @@ class MapCanvas(Widget, can_focus=True):
         self.m_per_dot = max((b[2] - b[0]) / 300.0, 0.5)
         self.shown = {"buildings", "hazards", "surface", "views", "paths", "perches", "vehicles"}
         self.cursor_m = self.centre.copy()
-        self._strips: list[Strip] = []
-        self._drawn_size = (0, 0)
-        self.frame_ms = 0.0
-        self.frames = 0
 
     # --- view ------------------------------------------------------------------------------
     def to_dots(self, xy_m: np.ndarray) -> np.ndarray:
@@ -95,10 +90,6 @@ class MapCanvas(Widget, can_focus=True):
         self.shown ^= {layer}
         self.redraw()
 
-    def redraw(self) -> None:
-        self._drawn_size = (0, 0)
-        self.refresh()
-
     def on_mouse_scroll_up(self, event) -> None:
         self.action_zoom(0.8)
 
@@ -111,15 +102,7 @@ class MapCanvas(Widget, can_focus=True):
         self.redraw()
 
     # --- drawing ---------------------------------------------------------------------------
-    def render_line(self, y: int) -> Strip:
-        size = (self.size.width, self.size.height)
-        if size != self._drawn_size:
-            self._draw(*size)
-        return self._strips[y] if y < len(self._strips) else Strip.blank(self.size.width)
-
-    def _draw(self, cols: int, rows: int) -> None:
-        started = time.perf_counter()
-        self._drawn_size = (cols, rows)
+    def draw(self, cols: int, rows: int) -> list[Strip]:
         canvas = BrailleCanvas(cols, rows)
         glyphs: dict[tuple[int, int], tuple[str, str]] = {}
         s = self.scene
@@ -153,9 +136,7 @@ class MapCanvas(Widget, can_focus=True):
                     self._glyph(glyphs, t, "·", "trail")
                 self._glyph(glyphs, v.xy_m, ARROWS[int(((v.heading_deg % 360) + 22.5) // 45) % 8], "vehicle")
         self._glyph(glyphs, self.cursor_m, "+", "cursor")
-        self._strips = to_strips(chars, colours, glyphs, _colour_of)
-        self.frame_ms = (time.perf_counter() - started) * 1000
-        self.frames += 1
+        return to_strips(chars, colours, glyphs, _colour_of)
 
     def _buildings(self, canvas: BrailleCanvas, cols: int, rows: int) -> None:
         s = self.scene
@@ -173,7 +154,7 @@ class MapCanvas(Widget, can_focus=True):
     def _glyph(self, glyphs, xy_m, char: str, kind: str) -> None:
         d = self.to_dots(np.asarray(xy_m, float)[None, :2])[0]
         col, row = math.floor(d[0] / 2), math.floor(d[1] / 4)
-        if 0 <= col < self._drawn_size[0] and 0 <= row < self._drawn_size[1]:
+        if 0 <= col < self.size.width and 0 <= row < self.size.height:
             glyphs[(row, col)] = (char, OVERLAY_COLOUR[kind])
 
 
