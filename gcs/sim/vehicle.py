@@ -353,7 +353,7 @@ class SimVehicle:
         settled = (
             self.landed_at_s is not None and self.sim_time_s - self.landed_at_s >= self.config.auto_disarm_s
         )
-        if k.on_ground and settled and k.ground_speed_m_s < 0.5 and goal.kind in ("land", "idle"):
+        if k.on_ground and settled and k.ground_speed_m_s < 0.05 and goal.kind in ("land", "idle"):
             self._disarm("landed")
 
     # --- arming and modes ------------------------------------------------------------------

@@ -102,4 +102,4 @@ def test_plane_lands_from_its_mission_without_crashing(singapore):
         assert s.sim.kin.crashed is None and s.sim.reached_log == [1, 2, 3, 4, 5]
         # a glide with no flare: down within a few hundred metres of the spot, stopped
         assert np.hypot(*(s.sim.true_position_m[:2] - s.sim.estimate.home_m[:2])) < 80
-        assert s.sim.kin.ground_speed_m_s == 0.0
+        assert s.sim.kin.ground_speed_m_s < 0.05  # disarmed only once it has rolled out
