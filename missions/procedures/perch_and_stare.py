@@ -45,7 +45,7 @@ from planning.perch.result import Perch
 
 PERCHING, ABORTED, FAILED, LINK_LOST = "perching", "aborted", "failed", "link_lost"
 ARRIVED_SPEED_M_S = 0.3
-SETPOINT_RESEND_S = 1.0
+SETPOINT_RESEND_S = 0.2  # PX4 leaves OFFBOARD when setpoints come slower than 2 Hz
 
 
 class LinkLost(VantageError):
@@ -296,8 +296,8 @@ class PerchAndStare:
     def _fly_guided(self, leg) -> None:
         """To the next perch on the best frame known: up to transit, across, down to scan."""
         p = self.params
-        self.vehicle.set_behaviour("guided")
         here = local_enu(self.vehicle.state)
+        self._enter_guided(here)
         scan_local = self.frame.to_local(leg.scan_point_m)
         transit_z = leg.transit_z_m - self.frame.home_z_m
         self._go("approach", f"guided to the next perch via {transit_z:.0f} m")
@@ -307,6 +307,14 @@ class PerchAndStare:
             scan_local,
         ):
             self._goto(point, "approaching the next perch", p.approach_timeout_s)
+
+    def _enter_guided(self, hold_local: np.ndarray) -> None:
+        """Setpoints first, then the mode: PX4 refuses OFFBOARD without a setpoint stream
+        already flowing (ArduPilot ignores setpoints outside GUIDED, so it costs nothing)."""
+        for _ in range(3):
+            self.vehicle.goto_local(hold_local[1], hold_local[0], -hold_local[2])
+            time.sleep(SETPOINT_RESEND_S / 2)
+        self.vehicle.set_behaviour("guided")
 
     def _goto(self, target_local: np.ndarray, what: str, timeout_s: float) -> None:
         last = [0.0]
@@ -386,7 +394,7 @@ class PerchAndStare:
         self, rank: int, perch: Perch, zone: np.ndarray, roof_z: float, centre: np.ndarray, first_report
     ) -> None:
         p = self.params
-        self.vehicle.set_behaviour("guided")
+        self._enter_guided(local_enu(self.vehicle.state))
         for h in p.recheck_heights_m:
             self._go("descending", f"to {h:.0f} m over the zone for a re-check")
             self._goto(centre + np.array([0, 0, h]), "descending to the re-check height", p.descent_timeout_s)
@@ -398,7 +406,7 @@ class PerchAndStare:
                 )
                 if not self._ask(ApprovalRequest(rank, perch, first_report, tuple(centre), True, 0.0)):
                     raise Cancelled("the operator did not approve after an inconclusive re-check")
-                self.vehicle.set_behaviour("guided")
+                self._enter_guided(local_enu(self.vehicle.state))
                 continue
             if not report.land:
                 self.vehicle.hold()
@@ -410,7 +418,7 @@ class PerchAndStare:
                 self._go("hold", f"the zone moved {moved:.2f} m on the re-check; asking again")
                 if not self._ask(ApprovalRequest(rank, perch, report, tuple(again), True, moved)):
                     raise Cancelled(f"the operator did not approve after the zone moved {moved:.2f} m")
-                self.vehicle.set_behaviour("guided")
+                self._enter_guided(local_enu(self.vehicle.state))
             centre = again
         self._go("landing", "final approach, then landing on the zone")
         self._goto(

@@ -28,7 +28,7 @@ SPEC = load_procedure(DATA / "procedures" / "parliament_house.toml")
 LOSSY = FaultModel(drop=0.03, delay_s=0.002, jitter_s=0.002, seed=9)
 
 
-def flight(city, *, failsafe_s=None, seed=5):
+def flight(city, *, failsafe_s=None, seed=5, autopilot="ardupilot"):
     home = SPEC.home_map_m(city)
     config = SimConfig(
         speedup=30.0,
@@ -37,6 +37,7 @@ def flight(city, *, failsafe_s=None, seed=5):
         home_map_m=(float(home[0]), float(home[1])),
         copter=CopterParams(max_climb_m_s=5.0, max_descent_m_s=3.0),
         gcs_failsafe_s=failsafe_s,
+        autopilot=autopilot,
     )
     return start_simulated(city, config, LOSSY), home
 
@@ -76,8 +77,9 @@ def zone_box(city, result_or_zone, height_m=1.0):
     return box_mesh(c[0], c[1], top, 1.2, 0.8, height_m)
 
 
-def test_happy_path_to_perching_within_30_cm_of_the_zone(singapore, tmp_path):
-    session, home = flight(singapore)
+@pytest.mark.parametrize("autopilot", ["ardupilot", "px4"])
+def test_happy_path_to_perching_within_30_cm_of_the_zone(singapore, tmp_path, autopilot):
+    session, home = flight(singapore, autopilot=autopilot)
     with session as s:
         r = procedure(s, singapore, home, tmp_path).run()
         assert r.outcome == PERCHING, r.reason
