@@ -111,7 +111,7 @@ class SimVehicle:
         self.texts: list[tuple[int, str]] = []
         self.reached_log: list[int] = []
         self.rejected_by_signing = 0
-        self._recent_results: dict[tuple[int, int, int, int], tuple[int, float]] = {}
+        self._retry = False  # the command being handled is a retry (confirmation > 0)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
@@ -474,20 +474,17 @@ class SimVehicle:
 
     def _command(self, msg, command: int, params: list[float], frame: int) -> None:
         component = msg.target_component
-        key = (msg.get_srcSystem(), msg.get_srcComponent(), component, command)
-        cached = self._recent_results.get(key)
-        if getattr(msg, "confirmation", 0) > 0 and cached and time.monotonic() - cached[1] < 3.0:
-            # a retry of a command just carried out (its ACK was lost): answer, do not redo
-            ack = self.conn.mav.command_ack_encode(command, cached[0], 0, 0, key[0], key[1])
-            self.send(ack, component if component in self.encoders else 1)
-            return
+        # a retry (confirmation > 0) may be of a command already carried out whose ACK was
+        # lost, or of one whose first copy was lost: the vehicle cannot tell, so, as the
+        # autopilots do, it carries it out again; the two that are not idempotent (a scan,
+        # a take-off) recognise their own retry below
+        self._retry = getattr(msg, "confirmation", 0) > 0
         if component in (CAMERA_COMPONENT, LIDAR_COMPONENT):
             result, text = self._payload_command(component, command, params)
         elif component in (0, 1):
             result, text = self._do_command(command, params, frame)
         else:
             return  # not ours: another component of this system would answer
-        self._recent_results[key] = (result, time.monotonic())
         if text:
             self.say(M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED else M.MAV_SEVERITY_INFO, text)
         ack = self.conn.mav.command_ack_encode(
@@ -510,6 +507,8 @@ class SimVehicle:
     def _start_scan(self) -> tuple[int, str]:
         if self.world.city is None:
             return M.MAV_RESULT_FAILED, "LiDAR: no map loaded to scan"
+        if self.lidar.busy and self._retry:
+            return M.MAV_RESULT_ACCEPTED, ""  # the scan running is this command's
         index = self.lidar.trigger(self.kin.position_m, self.kin.heading_deg, self.config.speedup)
         if index is None:
             return M.MAV_RESULT_TEMPORARILY_REJECTED, "LiDAR: a scan is running"
@@ -623,7 +622,10 @@ class SimVehicle:
             if self.mode.behaviour != fm.GUIDED:
                 return M.MAV_RESULT_FAILED, "Takeoff: switch to GUIDED first"
             if not self.kin.on_ground:
-                return M.MAV_RESULT_FAILED, "Takeoff: already flying"
+                retry = self._retry and self.takeoff_alt_m == self.estimate.home_m[2] + altitude_m
+                return (
+                    (M.MAV_RESULT_ACCEPTED, "") if retry else (M.MAV_RESULT_FAILED, "Takeoff: already flying")
+                )
             self.takeoff_alt_m = self.estimate.home_m[2] + altitude_m
             return M.MAV_RESULT_ACCEPTED, ""
         self.takeoff_alt_m = self.estimate.home_m[2] + altitude_m

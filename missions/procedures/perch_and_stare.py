@@ -371,8 +371,12 @@ class PerchAndStare:
             "sensor_local_m": meta["sensor_local_m"],
         }
         self.result.checks.append(check)
-        self.result.match = report.match.as_dict() if report.match is not None else None
-        self.result.zone = report.zones[0].as_dict() if report.zones else None
+        # the result shows the check the descent rests on: the latest accepted match (an
+        # inconclusive re-check lower down is in ``checks``, not here)
+        accepted = report.match is not None and report.match.accepted
+        if accepted or self.result.match is None or not self.result.match.get("accepted"):
+            self.result.match = report.match.as_dict() if report.match is not None else None
+            self.result.zone = report.zones[0].as_dict() if report.zones else None
         if report.match is None or not report.match.accepted:
             return report, None
         self.frame = FrameEstimate.from_match(report.match, self.frame.home_z_m)
