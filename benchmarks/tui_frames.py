@@ -82,5 +82,6 @@ def main() -> None:
     print(f"frames drawn in all: {frames} ({args.presses} key presses, telemetry redraws at 2 Hz)")
     print("goal: a frame well under a 30-60 Hz terminal's 16-33 ms; key to frame under 100 ms")
 
+
 if __name__ == "__main__":
     main()

@@ -88,7 +88,8 @@ def point_spacing_m(xyz: np.ndarray, sample: int = 20_000) -> float:
         return 0.0
     xy = np.asarray(xyz, float)[:, :2]
     probe = xy[:: max(1, len(xy) // sample)]
-    d, _ = cKDTree(xy).query(probe, k=2)
+    # an unbalanced tree builds in half the time and answers the same
+    d, _ = cKDTree(xy, balanced_tree=False, compact_nodes=False).query(probe, k=2)
     return float(np.median(d[:, 1]))
 
 

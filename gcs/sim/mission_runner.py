@@ -54,9 +54,11 @@ class MissionRunner:
         warn: Callable[[str], None],
         is_plane: bool,
         start_seq: int | None = None,
+        plane_airspeed_m_s: float = 16.0,
     ) -> None:
         self.items, self.resolve, self.do_action, self.warn = items, resolve, do_action, warn
         self.is_plane = is_plane
+        self.circle_speed_m_s = plane_airspeed_m_s if is_plane else COPTER_CIRCLE_SPEED_M_S
         self.first_seq = first_seq
         self.jumps_done: dict[int, int] = {}
         self.reached: list[int] = []
@@ -170,8 +172,7 @@ class MissionRunner:
             hold = max(item.param1, 0.0)
         elif cmd == M.MAV_CMD_NAV_LOITER_TURNS:
             r = radius or (50.0 if self.is_plane else 0.0)
-            speed = 16.0 if self.is_plane else COPTER_CIRCLE_SPEED_M_S
-            hold = max(item.param1, 0.0) * 2 * math.pi * r / speed if r else 0.0
+            hold = max(item.param1, 0.0) * 2 * math.pi * r / self.circle_speed_m_s if r else 0.0
         else:  # LOITER_TO_ALT: done at the altitude
             hold = 0.0
         kind = "loiter" if (self.is_plane or radius > 0) else "hover"

@@ -168,7 +168,8 @@ class Lidar:
                 heading_deg=heading_deg,
                 extra=tuple(self.obstacles),
             )
-            local = self.estimate.local_from_map(scan.xyz_map)
+            local = scan.xyz_vehicle.copy()  # the drifted frame; heights relative to home
+            local[:, 2] -= self.estimate.home_m[2]
             sensor = self.estimate.local_from_map(hover_map)
             name = f"scan_{index:04d}"
             write_cloud(self.dir / f"{name}.ply", PointCloud(local, {}))

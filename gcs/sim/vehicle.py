@@ -294,16 +294,12 @@ class SimVehicle:
                 # climb first when a mission starts on the ground without a take-off item
                 return Goal("takeoff", (k.position_m[0], k.position_m[1], goal.target_m[2]))
             return self._with_speed(goal)
-        if b == fm.GUIDED or (b == fm.TAKEOFF and self.takeoff_alt_m is None):
+        if b in (fm.GUIDED, fm.TAKEOFF):
             if self.takeoff_alt_m is not None:
                 return Goal("takeoff", (k.position_m[0], k.position_m[1], self.takeoff_alt_m))
-            if k.on_ground and self.guided_target is None:
-                return Goal("idle")
             if self.guided_target is not None:
                 return Goal("hover", tuple(self.guided_target), speed_m_s=self.guided_speed)
-            return Goal("hover", tuple(self.hold_point))
-        if b == fm.TAKEOFF:
-            return Goal("takeoff", (k.position_m[0], k.position_m[1], self.takeoff_alt_m))
+            return Goal("idle") if k.on_ground else Goal("hover", tuple(self.hold_point))
         if b == fm.LAND:
             return Goal("land", tuple(self.land_target if self.land_target is not None else k.position_m))
         if b == fm.RTL:
@@ -319,11 +315,10 @@ class SimVehicle:
 
     def _rtl_goal(self) -> Goal:
         k, home = self.kin, self.estimate.home_m
-        alt = max(home[2] + self.config.rtl_altitude_m, k.position_m[2])
         if self.model.is_plane:
             return Goal("loiter", (home[0], home[1], home[2] + self.config.rtl_altitude_m), radius_m=60.0)
         if self.rtl_phase == "climb":
-            return Goal("takeoff", (k.position_m[0], k.position_m[1], alt))
+            return Goal("takeoff", (k.position_m[0], k.position_m[1], self.rtl_alt_m))
         if self.rtl_phase == "return":
             return Goal("goto", (home[0], home[1], self.rtl_alt_m))
         return Goal("land", (home[0], home[1], home[2]))
@@ -420,6 +415,7 @@ class SimVehicle:
             lambda text: self.say(M.MAV_SEVERITY_WARNING, text),
             self.model.is_plane,
             start_seq,
+            self.config.plane.airspeed_m_s,
         )
         self.runner.start(self.kin, self.sim_time_s)
 
@@ -485,6 +481,7 @@ class SimVehicle:
             result, text = self._do_command(command, params, frame)
         else:
             return  # not ours: another component of this system would answer
+        self._retry = False  # mission items run through the same handlers, never as retries
         if text:
             self.say(M.MAV_SEVERITY_WARNING if result != M.MAV_RESULT_ACCEPTED else M.MAV_SEVERITY_INFO, text)
         ack = self.conn.mav.command_ack_encode(
@@ -629,10 +626,7 @@ class SimVehicle:
             self.takeoff_alt_m = self.estimate.home_m[2] + altitude_m
             return M.MAV_RESULT_ACCEPTED, ""
         self.takeoff_alt_m = self.estimate.home_m[2] + altitude_m
-        alt = self.takeoff_alt_m
-        result = self._set_mode(fm.standard_mode_name(self.autopilot, self.mav_type, fm.TAKEOFF), "takeoff")
-        self.takeoff_alt_m = alt
-        return result
+        return self._set_mode(fm.standard_mode_name(self.autopilot, self.mav_type, fm.TAKEOFF), "takeoff")
 
     def _on_set_mode(self, msg) -> None:
         mode = fm.mode_of(self.autopilot, self.mav_type, msg.custom_mode)

@@ -118,6 +118,7 @@ class VantageApp(App):
         self.coverage_plan = None
         self.coverage_area = None
         self.planned_mission = None
+        self._home_m = None
         self.coverage_params = CoverageParams()
         self.procedure = None
         self.result = None
@@ -524,7 +525,10 @@ class VantageApp(App):
             canvas.redraw()
 
     def _home(self):
-        return self.spec.home_map_m(self.city)
+        """Where the procedure's vehicle stands, in the map frame (found once)."""
+        if self._home_m is None:
+            self._home_m = self.spec.home_map_m(self.city)
+        return self._home_m
 
     def action_vehicle(self, what: str) -> None:
         if self.vehicle is None:

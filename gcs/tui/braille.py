@@ -18,6 +18,8 @@ from textual.strip import Strip
 
 # bit of each dot in a braille cell, by (row, column) inside the cell (Unicode's numbering)
 DOT_BITS = np.array([[0x01, 0x08], [0x02, 0x10], [0x04, 0x20], [0x40, 0x80]], np.uint16)
+# the 256 braille characters by dot pattern; the empty one drawn as a space
+BRAILLE = np.array([" ", *(chr(0x2800 + i) for i in range(1, 256))], dtype=object)
 
 
 class BrailleCanvas:
@@ -50,10 +52,7 @@ class BrailleCanvas:
     def cells(self) -> np.ndarray:
         """(rows, cols) array of one-character strings."""
         d = self.dots.reshape(self.rows, 4, self.cols, 2).astype(np.uint16)
-        code = (d * DOT_BITS[None, :, None, :]).sum(axis=(1, 3)) + 0x2800
-        chars = np.vectorize(chr, otypes=[object])(code)
-        chars[code == 0x2800] = " "
-        return chars
+        return BRAILLE[(d * DOT_BITS[None, :, None, :]).sum(axis=(1, 3))]
 
 
 def to_strips(
