@@ -25,13 +25,15 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import shapely
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gcs.sim.lidar import Drift, simulate_scan
 from perception.cloud import read_cloud
-from perception.params import FilterParams
+from perception.params import ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams, localize
+from perception.scan_geometry import ScanGeometry
 from planning.city import load_city
 from planning.geo import ProjectedToLocal
 from tests.perception.test_matching import CITY
@@ -45,6 +47,32 @@ OSM = {
 HOVER_ABOVE_ROOF_M = 15.0
 PERCH_INSET_M = 2.0
 DELFT_PATCH_M = 25.0  # patches of the airborne LiDAR as big as a 30 m scanner's scan
+DELFT_MAPS = {
+    "lod1": DATA / "city3d" / "delft_3dfier_lod1.city.json",
+    "bgt": DATA / "city3d" / "delft_bgt_buildings.geojson",
+}
+# the BGT footprints are wall lines and the roofs overhang them; the median overhang on
+# the block's own LiDAR (scripts/measure_overhang.py) is 0.30 m
+DELFT_OVERHANG_M = 0.3
+ROOF_JOIN_M = 0.5  # footprints that touch and whose tops differ by less form one roof
+
+
+def roof_outline(city, i, tolerance_m=ROOF_JOIN_M):
+    """The roof building ``i`` is part of: its footprint merged with every footprint that
+    touches it, directly or through others, with a top within ``tolerance_m`` (OSM maps
+    often tile one roof with building parts, whose shared sides are not roof edges)."""
+    top = city.top_m[i]
+    members, todo = {i}, [i]
+    while todo:
+        b = city.buildings[todo.pop()]
+        for j in city.tree.query(b.footprint.buffer(0.05), predicate="intersects"):
+            if j not in members and abs(city.top_m[j] - top) <= tolerance_m:
+                members.add(j)
+                todo.append(j)
+    roof = shapely.union_all([city.buildings[j].footprint.buffer(0.05) for j in members]).buffer(-0.05)
+    if roof.geom_type != "Polygon":
+        roof = next(g for g in roof.geoms if g.intersects(city.buildings[i].footprint.representative_point()))
+    return roof
 
 
 def perch_spot(city, candidates, rng, at_corner=True):
@@ -53,16 +81,18 @@ def perch_spot(city, candidates, rng, at_corner=True):
     for _ in range(50):  # a roof with nothing over it (OSM parts can float above podiums)
         i = rng.choice(candidates)
         b = city.buildings[i]
-        over = city.tree.query(b.footprint, predicate="intersects")
+        roof = roof_outline(city, i)
+        over = city.tree.query(roof, predicate="intersects")
         if not any(city.top_m[j] > b.top_m and city.base_m[j] < b.top_m + HOVER_ABOVE_ROOF_M for j in over):
             break
-    inner = b.footprint.buffer(-PERCH_INSET_M, join_style="mitre")
+    inner = roof.buffer(-PERCH_INSET_M, join_style="mitre")
     if inner.geom_type != "Polygon":
         inner = max(inner.geoms, key=lambda g: g.area)
     ring = np.asarray(inner.exterior.coords)[:-1, :2]
     if at_corner:
         d_in, d_out = ring - np.roll(ring, 1, axis=0), np.roll(ring, -1, axis=0) - ring
-        turn = np.degrees(np.abs(np.arctan2(np.cross(d_in, d_out), np.einsum("ij,ij->i", d_in, d_out))))
+        cross = d_in[:, 0] * d_out[:, 1] - d_in[:, 1] * d_out[:, 0]
+        turn = np.degrees(np.abs(np.arctan2(cross, np.einsum("ij,ij->i", d_in, d_out))))
         corners = np.flatnonzero(turn > 30)
         x, y = ring[rng.choice(corners)] if len(corners) else ring[rng.integers(len(ring))]
     else:
@@ -77,7 +107,10 @@ def trial_scan(kind, rng, scenes, at_corner=True):
         city, candidates, xyz = scenes["delft"]
         centre, _ = perch_spot(city, candidates, rng, at_corner)
         pts = xyz[np.hypot(*(xyz[:, :2] - centre[:2]).T) < DELFT_PATCH_M]
-        return city, drift.to_vehicle(pts), centre, drift, None, (2.0, 20.0)
+        # the vehicle knows where it hovers in its own frame, not how the airborne survey
+        # swept: a sensor position without a field of regard
+        sensor = ScanGeometry(tuple(float(v) for v in drift.to_vehicle(centre[None])[0]))
+        return city, drift.to_vehicle(pts), centre, drift, sensor, (2.0, 20.0)
     if kind == "synthetic":
         city, band = CITY, (5.0, 20.0)
         hover = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), 24.0])
@@ -92,7 +125,7 @@ def perturb(xyz, sensor, rng):
     """A partial scan and a scale error (about the scan's centre, the sensor with it)."""
     notes = []
     if rng.random() < 1 / 3:
-        c = sensor.xy if sensor is not None else xyz[:, :2].mean(axis=0)
+        c = sensor.xy
         ang = np.arctan2(xyz[:, 1] - c[1], xyz[:, 0] - c[0])
         start = rng.uniform(-np.pi, np.pi)
         xyz = xyz[((ang - start) % (2 * np.pi)) > np.pi / 2]
@@ -102,9 +135,8 @@ def perturb(xyz, sensor, rng):
         c = xyz[:, :2].mean(axis=0)
         xyz = xyz.copy()
         xyz[:, :2] = c + (xyz[:, :2] - c) * s
-        if sensor is not None:
-            x, y = c + (sensor.xy - c) * s
-            sensor = replace(sensor, sensor_xyz=(x, y, sensor.sensor_xyz[2]))
+        x, y = c + (sensor.xy - c) * s
+        sensor = replace(sensor, sensor_xyz=(x, y, sensor.sensor_xyz[2]))
         notes.append(f"scale {s:.2f}")
     return xyz, sensor, notes
 
@@ -112,13 +144,14 @@ def perturb(xyz, sensor, rng):
 def run_trial(kind, rng, scenes, matchers, at_corner=True):
     city, xyz, hover, drift, sensor, band = trial_scan(kind, rng, scenes, at_corner)
     xyz, sensor, notes = perturb(xyz, sensor, rng)
-    # where the truth is read: the sensor (scaled with the frame), or the patch centre
-    probe = sensor.xy if sensor is not None else drift.to_vehicle(hover[None])[0][:2]
+    probe = sensor.xy  # where the truth is read: the sensor (scaled with the frame)
     prior = hover[:2] + rng.uniform(-1, 1, 2) * 10 / np.sqrt(2)
     out = {}
     for name in matchers:
         params = LandingCheckParams(
-            filters=FilterParams(altitude_min_m=band[0], altitude_max_m=band[1]), matcher=name
+            filters=FilterParams(altitude_min_m=band[0], altitude_max_m=band[1]),
+            contour=ContourParams(map_overhang_m=DELFT_OVERHANG_M if kind == "delft" else 0.0),
+            matcher=name,
         )
         t = time.perf_counter()
         loc = localize(xyz, city, prior, sensor, params)
@@ -159,6 +192,34 @@ HEADER = (
 )
 
 
+def load_scenes(delft_map: str = "lod1") -> dict:
+    """The three OSM cities' maps and candidate roofs; Delft's map, candidate roofs and
+    airborne points (in the map's local frame)."""
+    scenes = {}
+    for kind, path in OSM.items():
+        city = load_city(path)
+        tops = city.top_m
+        candidates = [
+            i
+            for i, b in enumerate(city.buildings)
+            if 6 <= tops[i] <= 40 and b.footprint.buffer(-3).area > 100
+        ]
+        scenes[kind] = (city, candidates)
+    dcity = load_city(DELFT_MAPS[delft_map])
+    cloud = read_cloud(DATA / "lidar" / "delft_ahn3_cropped_2.laz")
+    xyz = ProjectedToLocal("EPSG:28992", frame=dcity.frame).to_local(*cloud.xyz.T)
+    lo, hi = xyz[:, :2].min(axis=0) + DELFT_PATCH_M, xyz[:, :2].max(axis=0) - DELFT_PATCH_M
+    inside = [
+        i
+        for i, b in enumerate(dcity.buildings)
+        if (lo <= b.footprint.centroid.coords[0]).all()
+        and (b.footprint.centroid.coords[0] <= hi).all()
+        and b.footprint.buffer(-3).area > 20
+    ]
+    scenes["delft"] = (dcity, inside, xyz)
+    return scenes
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--trials", type=int, default=200)
@@ -176,29 +237,14 @@ def main() -> None:
         default="corners",
         help="hover over roof corners (as the perch planner ranks them) or anywhere along roof edges",
     )
+    ap.add_argument(
+        "--delft-map",
+        choices=sorted(DELFT_MAPS),
+        default="lod1",
+        help="Delft's map: the LoD1 3D model (footprints with roof heights) or the bare BGT footprints",
+    )
     args = ap.parse_args()
-    scenes = {}
-    for kind, path in OSM.items():
-        city = load_city(path)
-        tops = city.top_m
-        candidates = [
-            i
-            for i, b in enumerate(city.buildings)
-            if 6 <= tops[i] <= 40 and b.footprint.buffer(-3).area > 100
-        ]
-        scenes[kind] = (city, candidates)
-    dcity = load_city(DATA / "city3d" / "delft_bgt_buildings.geojson")
-    cloud = read_cloud(DATA / "lidar" / "delft_ahn3_cropped_2.laz")
-    xyz = ProjectedToLocal("EPSG:28992", frame=dcity.frame).to_local(*cloud.xyz.T)
-    lo, hi = xyz[:, :2].min(axis=0) + DELFT_PATCH_M, xyz[:, :2].max(axis=0) - DELFT_PATCH_M
-    inside = [
-        i
-        for i, b in enumerate(dcity.buildings)
-        if (lo <= b.footprint.centroid.coords[0]).all()
-        and (b.footprint.centroid.coords[0] <= hi).all()
-        and b.footprint.buffer(-3).area > 20
-    ]
-    scenes["delft"] = (dcity, inside, xyz)
+    scenes = load_scenes(args.delft_map)
     kinds = ["synthetic", "singapore", "moscow", "helsinki", "delft"]
     rows = {"fast": [], "thesis": []}
     per_kind = {k: [] for k in kinds}
@@ -213,7 +259,8 @@ def main() -> None:
                 verdict = "FALSE ACCEPT" if r[0] else "rejected"
                 print(f"  trial {i} {kind} {name}: {verdict} {r[1]:.2f} m {r[2]:.2f} deg {r[5]} - {r[4]}")
         per_kind[kind].append(res["fast"])
-    print(f"hover spots: {args.spots}; seeds {args.first_seed}-{args.first_seed + args.trials - 1}")
+    last = args.first_seed + args.trials - 1
+    print(f"hover spots: {args.spots}; Delft map: {args.delft_map}; seeds {args.first_seed}-{last}")
     print(HEADER)
     for name, r in rows.items():
         if r:

@@ -6,7 +6,7 @@ the matcher estimates it (a visual-odometry frame can be off in scale by a few p
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -25,12 +25,14 @@ class MatchResult:
     confidence: float
     scale: float = 1.0
     inlier_fraction: float = float("nan")  # share of the scan's outline lying on the map's
-    constraint: float = float("nan")  # weakest direction of the fit (0: slides, 1: pinned)
+    constraint: float = float("nan")  # weakest eigenvalue of the normalized fit (decides if scale is fitted)
+    support_m: float = float("nan")  # metres of matched outline holding the weakest direction
     contradiction: float = float("nan")  # share of map edges seen in the scan without a height step
     scale_observed: bool = False  # False: the outline could not fix scale, 1 was assumed
     sigma_xy_m: float = float("nan")  # predicted 1-sigma of the position at the scan's reference point
     sigma_yaw_deg: float = float("nan")
     reason: str = ""
+    evidence: dict = field(default_factory=dict)  # every acceptance test's value, by name
 
     def as_dict(self) -> dict:
         return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}

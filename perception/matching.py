@@ -20,10 +20,13 @@ moment-based matcher lacks; it removes the 180-degree twin and most false matche
 4. Acceptance needs all of: eq. 4-7's r_pa >= 70 % on the winning correlation surface
    and r_fspd >= 20 % between the winner and the best *distinct* refined hypothesis
    (more than ``distinct_m`` or ``distinct_deg`` away), at least ``inlier_min`` of the
-   scan's outline on the map's outline after refinement, and a fit that constrains every
-   direction: the smallest eigenvalue of the normalized information matrix of
-   (x, y, yaw) must reach ``constraint_min``, so a scan of one straight wall, which could
-   slide along it, is refused.
+   scan's outline on the map's outline after refinement, and a fit that pins every
+   direction: at least ``support_min_m`` metres of matched outline must hold the weakest
+   horizontal direction once heading (and scale) are solved for, so a scan of one
+   straight wall, which could slide along it, is refused. Measured in metres of wall,
+   not as a unitless eigenvalue, the test does not depend on how the outline is spread
+   around the reference point: an earlier normalized-eigenvalue limit refused well-pinned
+   corners whose heading and scale happened to correlate with position.
 """
 
 from __future__ import annotations
@@ -75,8 +78,15 @@ class MatchParams:
     r_fspd_min: float = 0.20
     inlier_min: float = 0.30
     score_min: float = 0.28  # the outline's share on the map's times (1 - contradiction)
-    constraint_min: float = 0.08
+    support_min_m: float = 2.0  # metres of matched outline holding the weakest direction
     scale_constraint_min: float = 0.06  # below it the outline cannot fix scale: fit rigidly
+    # how far the vehicle frame's scale may be off (its odometry's specification): where the
+    # outline cannot fix scale, rigid fits at 1 -+ this and half of it that fit at least
+    # scale_sweep_ratio as well as the fit at 1 must put the pose within scale_spread_max_m
+    scale_uncertainty: float = 0.10
+    scale_sweep_ratio: float = 0.9
+    scale_spread_max_m: float = 0.5
+    full_evidence: bool = False  # compute the dearer checks even after a cheap one failed (benchmarks)
 
 
 def _rot(yaw_deg: float) -> np.ndarray:
@@ -143,6 +153,7 @@ class _Refiner:
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
         self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
+        self.rigid_p = replace(p, estimate_scale=False)
 
     def _pairs(self, yaw, scale, centre, gate):
         q = scale * self.local @ _rot(yaw).T + centre
@@ -157,7 +168,12 @@ class _Refiner:
         p = self.p
         a, b = scale * np.cos(np.radians(yaw)), scale * np.sin(np.radians(yaw))
         cx, cy = centre
+        last_gate, before = None, None
         for gate in gates:
+            pose = np.array([a, b, cx, cy])
+            if gate == last_gate and before is not None and np.abs(pose - before).max() < 1e-5:
+                continue  # settled: the same gate from the same pose pairs the same points again
+            last_gate, before = gate, pose
             yaw, scale = np.degrees(np.arctan2(b, a)), float(np.hypot(a, b))
             _, ok, j = self._pairs(yaw, scale, np.array([cx, cy]), gate)
             if ok.sum() < 10:
@@ -187,8 +203,8 @@ class _Refiner:
                 sol, *_ = np.linalg.lstsq(
                     np.vstack([lhs, np.sqrt(damp) * np.eye(3)]), np.concatenate([target, damp_t]), rcond=None
                 )
-                theta = np.arctan2(b, a) + sol[0]
-                a, b, cx, cy = np.cos(theta), np.sin(theta), sol[1], sol[2]
+                theta, fixed = np.arctan2(b, a) + sol[0], np.hypot(a, b)  # the scale stays as given
+                a, b, cx, cy = fixed * np.cos(theta), fixed * np.sin(theta), sol[1], sol[2]
                 continue
             # pull (a, b) towards the unit circle at the current heading
             u = np.array([a, b]) / max(np.hypot(a, b), 1e-9)
@@ -202,10 +218,14 @@ class _Refiner:
 
     def split_disagreement(self, yaw, centre, scale) -> tuple[float, float, float]:
         """Refit each half of the inlier outline (split across its principal axis) from the
-        pose and compare: (position shift at the reference point m, heading shift deg,
-        scale shift). Noise moves the halves a little; a fit that only one part of the
-        outline supports, or that the parts pull apart, moves them a lot. Directions a
-        half cannot see stay where the whole fit put them (the damping)."""
+        pose, rigidly at the whole fit's scale, and compare: (position shift at the
+        reference point m, heading shift deg, scale shift, 0 as the scale is held). Noise
+        moves the halves a little; a fit that only one part of the outline supports, or
+        that the parts pull apart, moves them a lot, and so does a wrong scale, which
+        pulls the halves apart along the split. A half alone rarely fixes scale; let
+        free, it trades scale for position and the halves disagree though the pose is
+        right. Directions a half cannot see stay where the whole fit put them (the
+        damping)."""
         q, ok, _ = self._pairs(yaw, scale, centre, self.p.inlier_m)
         if ok.sum() < 40:
             return np.inf, np.inf, np.inf
@@ -214,7 +234,7 @@ class _Refiner:
         along = (q - q[ok].mean(axis=0)) @ axis
         poses = []
         for half in (along < 0, along >= 0):
-            sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.p, self.tree)
+            sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.rigid_p, self.tree)
             poses.append(sub.refine(yaw, centre, scale, gates=self.p.icp_gates_m[-3:]))
         (ya, ca, sa), (yb, cb, sb) = poses
         return float(np.hypot(*(ca - cb))), abs((ya - yb + 180) % 360 - 180), abs(sa - sb)
@@ -256,11 +276,13 @@ class _Refiner:
         return float((seen & ~step).sum() / seen.sum())
 
     def quality(self, yaw, centre, scale):
-        """(inlier share of the outline's length, weakest constraint of x, y, yaw (and scale))."""
+        """(inlier share of the outline's length, weakest eigenvalue of the normalized fit of
+        x, y, yaw (and scale)); sets ``support_m``, ``weak_dir`` and ``last_sigma``."""
         q, ok, j = self._pairs(yaw, scale, centre, self.p.inlier_m)
         w = self.scan.length_m
         inlier = float(w[ok].sum() / max(w.sum(), 1e-9))
         self.last_sigma = (np.inf, np.inf)
+        self.support_m = 0.0
         if ok.sum() < 3:
             return inlier, 0.0
         n = self.ref.normal[j[ok]]
@@ -271,6 +293,10 @@ class _Refiner:
             cols.append(np.einsum("ij,ij->i", n, arm))
         jac = np.column_stack(cols)
         info = (jac * w[ok, None]).T @ jac / w[ok].sum()
+        try:  # metres of outline holding the weakest horizontal direction, heading (and scale) solved for
+            self.support_m = float(w[ok].sum() / np.linalg.eigvalsh(np.linalg.inv(info)[:2, :2])[-1])
+        except np.linalg.LinAlgError:
+            self.support_m = 0.0
         _, vecs = np.linalg.eigh(info[:2, :2])
         self.weak_dir = vecs[:, 0]  # the horizontal direction the outline pins least
         # predicted 1-sigma of the reference point and heading: residuals of one wall are
@@ -392,15 +418,31 @@ def match_fast(
     fine.quality(yaw, centre, scale)
     sigma = fine.last_sigma
     scale_observed = p.estimate_scale and constraint >= p.scale_constraint_min
+    scale_spread_m = 0.0  # how far apart the poses of equally good scales lie
     if p.estimate_scale and not scale_observed:
         # the outline cannot fix scale and position together (one corner, say): fit it
-        # rigidly; at the outline the pose stays right, away from it a scale error grows
+        # rigidly at scale 1; at the outline the pose stays right, away from it a scale
+        # error grows. The fits at the sweep's other scales that explain the outline
+        # nearly as well must put the pose close by, or an unseen scale error moves it.
+        # (The best-scoring scale is no estimate: a wrong scale often catches more map
+        # edges within the gate; on seeds 0-3199 picking it made two false acceptances.)
         rigid = _Refiner(scan, ref, p0, replace(p, estimate_scale=False), fine.tree)
         yaw, centre, scale = rigid.refine(yaw, centre, 1.0, gates=p.icp_gates_m[-4:])
+        base_score = rigid.quality(yaw, centre, scale)[0] * (
+            1 - rigid.contradiction(yaw, centre, scale, scan_heights)
+        )
+        u = p.scale_uncertainty
+        for s0 in (1 - u, 1 - u / 2, 1 + u / 2, 1 + u):
+            y_s, c_s, s_s = rigid.refine(yaw, centre, s0, gates=p.icp_gates_m[-4:])
+            q_s = rigid.quality(y_s, c_s, s_s)[0] * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
+            if q_s >= p.scale_sweep_ratio * base_score:
+                scale_spread_m = max(scale_spread_m, float(np.hypot(*(c_s - centre))))
         inlier, constraint = rigid.quality(yaw, centre, scale)
         sigma = rigid.last_sigma
         against = rigid.contradiction(yaw, centre, scale, scan_heights)
         score = inlier * (1 - against)
+    judge = fine if scale_observed or not p.estimate_scale else rigid  # the fit the pose came from
+    judge.quality(yaw, centre, scale)
     rivals = [(r[0], r[4], r[5]) for r in finals[1:]] + [r[:3] for r in refined[p.fine_refine_top :]]
     second = max((q for q, y, c in rivals if _distinct(y, c, yaw, centre, p)), default=0.0)
     surf, valid = surfaces[h.yaw_deg]
@@ -417,20 +459,43 @@ def match_fast(
         ),
         (inlier >= p.inlier_min, f"only {inlier:.0%} of the scan's outline lies on the map's"),
         (score >= p.score_min, f"net of contradictions only {score:.0%} of the outline is explained"),
-        (constraint >= p.constraint_min, f"the outline does not pin the pose (constraint {constraint:.3f})"),
+        (
+            judge.support_m >= p.support_min_m,
+            f"the outline does not pin the pose ({judge.support_m:.1f} m of it holds the weakest direction)",
+        ),
         (
             against <= p.contradiction_max,
             f"the scan's heights show no step at {against:.0%} of the map's edges it saw",
         ),
         (abs(scale - 1) <= p.scale_max_error, f"scale {scale:.3f} is implausible"),
         (
+            scale_spread_m <= p.scale_spread_max_m,
+            f"the outline cannot fix scale, and scales that fit as well move the pose {scale_spread_m:.1f} m",
+        ),
+        (
             np.hypot(*(centre - prior)) <= search_radius_m + p.window_slack_m,
             "the refined pose left the search window",
         ),
     ]
-    if all(ok for ok, _ in checks):  # the dearer checks only for a pose that passed the rest
-        judge = fine if scale_observed or not p.estimate_scale else rigid
+    evidence = {
+        "r_pa": r_pa,
+        "r_fspd": r_fspd,
+        "outline_m": total,
+        "inlier": inlier,
+        "score": score,
+        "constraint": constraint,
+        "support_m": judge.support_m,
+        "contradiction": against,
+        "scale": scale,
+        "window_m": float(np.hypot(*(centre - prior))),
+        "scale_observed": float(scale_observed),
+        "scale_spread_m": scale_spread_m,
+    }
+    if p.full_evidence or all(
+        ok for ok, _ in checks
+    ):  # the dearer checks only for a pose that passed the rest
         d_m, d_deg, d_scale = judge.split_disagreement(yaw, centre, scale)
+        evidence.update(split_m=d_m, split_deg=d_deg, split_scale=d_scale)
         checks.append(
             (
                 d_m <= p.split_max_m and d_deg <= p.split_max_deg and d_scale <= p.split_max_scale,
@@ -438,6 +503,7 @@ def match_fast(
             )
         )
         rival = judge.valley_rival(yaw, centre, scale, score, scan_heights)
+        evidence["valley_rival"] = rival
         checks.append(
             (
                 rival < p.valley_ratio_max,
@@ -445,7 +511,9 @@ def match_fast(
             )
         )
     failed = [why for ok, why in checks if not ok]
-    confidence = float(np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, constraint / 0.1), 0, 1))
+    confidence = float(
+        np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, judge.support_m / (2 * p.support_min_m)), 0, 1)
+    )
     return MatchResult(
         float(t[0]),
         float(t[1]),
@@ -458,9 +526,11 @@ def match_fast(
         scale=float(scale),
         inlier_fraction=inlier,
         constraint=constraint,
+        support_m=judge.support_m,
         contradiction=against,
         scale_observed=bool(scale_observed),
         sigma_xy_m=sigma[0],
         sigma_yaw_deg=sigma[1],
         reason="; ".join(failed) if failed else "accepted",
+        evidence=evidence,
     )

@@ -61,3 +61,8 @@ class ContourParams:
     # the next sample); it is pushed out by this fraction of that spacing, the larger of
     # thin_cell_m and the measured point spacing, before matching (0: as extracted)
     edge_offset_spacing_fraction: float = 0.5
+    # where the map's outline lies inside the roof edge a LiDAR sees: 0 for outlines traced
+    # from aerial imagery (OSM), about 0.3 m for cadastral wall lines under eaves (the Dutch
+    # BGT/BAG; the median on the Delft block's own LiDAR is 0.30 m); the map's outline is
+    # pushed out by it before matching (the fast matcher)
+    map_overhang_m: float = 0.0

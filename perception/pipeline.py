@@ -136,7 +136,7 @@ def localize(
             gap = max(params.contour.thin_cell_m, spacing)
             scan_edges = scan_edges.pushed_out(params.contour.edge_offset_spacing_fraction * gap)
             band = (params.filters.altitude_min_m, params.filters.altitude_max_m)
-            map_edges = from_map(city, window, res, band)
+            map_edges = from_map(city, window, res, band).pushed_out(params.contour.map_overhang_m)
         counts["map_edge_samples"] = len(map_edges)
         with timer.stage("matching"):
             match = match_fast(

@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"  match  x {m.x_m:.2f} m, y {m.y_m:.2f} m, yaw {m.yaw_deg:.2f} deg, scale {m.scale:.3f}; "
                 f"r_pa {m.r_pa:.0%}, r_fspd {m.r_fspd:.0%}, on the map {m.inlier_fraction:.0%}, "
-                f"constraint {m.constraint:.2f} -> {'accepted' if m.accepted else 'rejected'}"
+                f"pinned by {m.support_m:.1f} m -> {'accepted' if m.accepted else 'rejected'}"
             )
         for z in report.zones:
             print(

@@ -11,6 +11,7 @@ from planning.geo import LocalFrame
 
 OSM_SUFFIXES = (".osm", ".osm.bz2", ".osm.gz", ".osm.pbf", ".pbf", ".osc")
 GEOJSON_SUFFIXES = (".geojson", ".json")
+CITYJSON_SUFFIXES = (".city.json", ".cityjson")
 
 
 def load_city(
@@ -19,7 +20,7 @@ def load_city(
     crs: str | None = None,
     rules: HeightRules = HeightRules(),
 ) -> City:
-    """A ``City`` from OSM XML/PBF or GeoJSON; ``crs`` overrides a GeoJSON's declared CRS."""
+    """A ``City`` from OSM XML/PBF, GeoJSON or CityJSON; ``crs`` overrides the file's declared CRS."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: map file not found")
@@ -28,10 +29,15 @@ def load_city(
         from planning.city.osm import load_osm
 
         return load_osm(path, frame, rules)
+    if name.endswith(CITYJSON_SUFFIXES):
+        from planning.city.cityjson import load_cityjson
+
+        return load_cityjson(path, frame, crs, rules)
     if name.endswith(GEOJSON_SUFFIXES):
         from planning.city.geojson import load_geojson
 
         return load_geojson(path, frame, crs, rules)
     raise InputError(
-        f"{path}: unknown map format; expected one of {', '.join(OSM_SUFFIXES + GEOJSON_SUFFIXES)}"
+        f"{path}: unknown map format; expected one of "
+        + ", ".join(OSM_SUFFIXES + CITYJSON_SUFFIXES + GEOJSON_SUFFIXES)
     )

@@ -101,7 +101,7 @@ def test_happy_path_to_perching_within_30_cm_of_the_zone(singapore, tmp_path, au
 
 
 def test_a_rejected_match_never_descends(singapore, tmp_path):
-    strict = replace(SPEC.check, match=replace(SPEC.check.match, constraint_min=2.0))
+    strict = replace(SPEC.check, match=replace(SPEC.check.match, support_min_m=1e6))
     session, home = flight(singapore)
     with session as s:
         r = procedure(s, singapore, home, tmp_path, check=strict).run()
