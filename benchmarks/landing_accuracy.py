@@ -1,19 +1,22 @@
 """Landing-zone localization accuracy over seeded trials, fast matcher beside the thesis's.
 
 Run: .venv/bin/python benchmarks/landing_accuracy.py [--trials 200] [--thesis-trials 20]
+     [--spots corners|edges|vetted] [--delft-map lod1|bgt] [--first-seed N]
 
 Trials cycle through five scenes: simulated scans (gcs.sim.lidar: the tilting 2D LiDAR
 with clutter and range noise) of the synthetic block and of the three bundled OSM cities
 (Singapore CBD, Moscow Danilovsky, Helsinki centre), and patches of the real Delft AHN3
-LiDAR. The vehicle hovers 15 m above a perch spot, 2 m inside a roof edge of a building
-whose roof is in the altitude band, as the perch-and-stare procedure puts it (for Delft:
-a 25 m patch around such a spot). Each trial
+LiDAR. The vehicle hovers 15 m above a perch spot, 2 m inside a corner of a roof (the
+footprints that touch and share a height merged into one roof) whose top is in the
+altitude band, as the perch-and-stare procedure puts it; for Delft, a 25 m patch around
+such a spot, with the vehicle's own position in its frame but no field of regard, and
+the map's footprints pushed out by the eaves' overhang measured on the block. Each trial
 draws a heading uniform in 0-360 degrees, a drift of up to 50 m, a prior error of up to
-10 m, a partial scan (a 90-degree sector removed, a third of the trials) and a scale
-error up to ±10 % (a third). A success is an accepted match within 1 m and 2 degrees at
-the sensor; a false acceptance is an accepted match outside that. Goal: false
-acceptance 0, success over 95 %, position p95 under 0.3 m and heading p95 under 1
-degree among accepted.
+10 m, a partial scan (a 90-degree sector removed, a third of the trials; the scan's
+geometry is not told) and a scale error up to ±10 % (a third). A success is an accepted
+match within 1 m and 2 degrees at the sensor; a false acceptance is an accepted match
+outside that. Goal: false acceptance 0, success over 95 %, position p95 under 0.3 m and
+heading p95 under 1 degree among accepted.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gcs.sim.lidar import Drift, simulate_scan
 from perception.cloud import read_cloud
+from perception.localizability import predict_localization
 from perception.params import ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams, localize
 from perception.scan_geometry import ScanGeometry
@@ -52,9 +56,10 @@ DELFT_MAPS = {
     "bgt": DATA / "city3d" / "delft_bgt_buildings.geojson",
 }
 # the BGT footprints are wall lines and the roofs overhang them; the median overhang on
-# the block's own LiDAR (scripts/measure_overhang.py) is 0.30 m
-DELFT_OVERHANG_M = 0.3
-ROOF_JOIN_M = 0.5  # footprints that touch and whose tops differ by less form one roof
+# the block's own LiDAR (scripts/measure_overhang.py) is 0.27 m (0.27 and 0.24 m on its halves)
+DELFT_OVERHANG_M = 0.27
+ROOF_JOIN_M = 0.5
+VET_TRIES = 20  # footprints that touch and whose tops differ by less form one roof
 
 
 def roof_outline(city, i, tolerance_m=ROOF_JOIN_M):
@@ -75,9 +80,19 @@ def roof_outline(city, i, tolerance_m=ROOF_JOIN_M):
     return roof
 
 
-def perch_spot(city, candidates, rng, at_corner=True):
+def perch_spot(city, candidates, rng, spots="corners"):
     """A point 2 m inside a random candidate roof's outline: at one of its corners (as the
-    perch planner ranks spots, corners first) or anywhere along it."""
+    perch planner ranks spots, corners first), anywhere along it ("edges"), or at a corner
+    whose scan the map predicts to localize ("vetted": where the procedure flies first,
+    ``perception.localizability``; up to VET_TRIES corners are drawn)."""
+    for _ in range(VET_TRIES if spots == "vetted" else 1):
+        hover, band = _spot(city, candidates, rng, spots != "edges")
+        if spots != "vetted" or predict_localization(city, hover, band).accepted:
+            break
+    return hover, band
+
+
+def _spot(city, candidates, rng, at_corner):
     for _ in range(50):  # a roof with nothing over it (OSM parts can float above podiums)
         i = rng.choice(candidates)
         b = city.buildings[i]
@@ -101,11 +116,11 @@ def perch_spot(city, candidates, rng, at_corner=True):
     return np.array([x, y, b.top_m + HOVER_ABOVE_ROOF_M]), (3.0, b.top_m + 5.0)
 
 
-def trial_scan(kind, rng, scenes, at_corner=True):
+def trial_scan(kind, rng, scenes, spots="corners"):
     drift = Drift(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(0, 360))
     if kind == "delft":
         city, candidates, xyz = scenes["delft"]
-        centre, _ = perch_spot(city, candidates, rng, at_corner)
+        centre, _ = perch_spot(city, candidates, rng, spots)
         pts = xyz[np.hypot(*(xyz[:, :2] - centre[:2]).T) < DELFT_PATCH_M]
         # the vehicle knows where it hovers in its own frame, not how the airborne survey
         # swept: a sensor position without a field of regard
@@ -116,7 +131,7 @@ def trial_scan(kind, rng, scenes, at_corner=True):
         hover = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), 24.0])
     else:
         city, candidates = scenes[kind]
-        hover, band = perch_spot(city, candidates, rng, at_corner)
+        hover, band = perch_spot(city, candidates, rng, spots)
     scan = simulate_scan(city, hover, drift, seed=int(rng.integers(1 << 30)))
     return city, scan.xyz_vehicle, hover, drift, scan.geometry, band
 
@@ -141,8 +156,8 @@ def perturb(xyz, sensor, rng):
     return xyz, sensor, notes
 
 
-def run_trial(kind, rng, scenes, matchers, at_corner=True):
-    city, xyz, hover, drift, sensor, band = trial_scan(kind, rng, scenes, at_corner)
+def run_trial(kind, rng, scenes, matchers, spots="corners"):
+    city, xyz, hover, drift, sensor, band = trial_scan(kind, rng, scenes, spots)
     xyz, sensor, notes = perturb(xyz, sensor, rng)
     probe = sensor.xy  # where the truth is read: the sensor (scaled with the frame)
     prior = hover[:2] + rng.uniform(-1, 1, 2) * 10 / np.sqrt(2)
@@ -181,13 +196,13 @@ def summarize(name, rows):
     yaw = np.array([r[2] for r in good]) if good else np.array([np.nan])
     t = np.median([r[3] for r in rows])
     print(
-        f"{name:<10} {n:6d} {len(good) / n:8.1%} {false:6d} {np.percentile(pos, 50):7.2f} "
+        f"{name:<13} {n:6d} {len(good) / n:8.1%} {false:6d} {np.percentile(pos, 50):7.2f} "
         f"{np.percentile(pos, 95):7.2f} {np.percentile(yaw, 50):8.2f} {np.percentile(yaw, 95):8.2f} {t:8.3f}"
     )
 
 
 HEADER = (
-    f"{'':<10} {'trials':>6} {'success':>8} {'false':>6} {'pos p50':>7} {'pos p95':>7} "
+    f"{'':<13} {'trials':>6} {'success':>8} {'false':>6} {'pos p50':>7} {'pos p95':>7} "
     f"{'yaw p50':>8} {'yaw p95':>8} {'s/trial':>8}"
 )
 
@@ -233,9 +248,10 @@ def main() -> None:
     )
     ap.add_argument(
         "--spots",
-        choices=["corners", "edges"],
+        choices=["corners", "edges", "vetted"],
         default="corners",
-        help="hover over roof corners (as the perch planner ranks them) or anywhere along roof edges",
+        help="hover over roof corners (as the perch planner ranks them), anywhere along roof edges, "
+        "or over corners the map predicts to localize (as the procedure flies first)",
     )
     ap.add_argument(
         "--delft-map",
@@ -252,7 +268,7 @@ def main() -> None:
         rng = np.random.default_rng(args.first_seed + i)
         kind = kinds[i % len(kinds)]
         matchers = ["fast"] + (["thesis"] if i < args.thesis_trials else [])
-        res = run_trial(kind, rng, scenes, matchers, args.spots == "corners")
+        res = run_trial(kind, rng, scenes, matchers, args.spots)
         for name, r in res.items():
             rows[name].append(r)
             if args.verbose and not (r[0] and r[1] <= 1 and r[2] <= 2):
@@ -268,6 +284,18 @@ def main() -> None:
     print("\nfast matcher by scene:")
     for kind, r in per_kind.items():
         summarize(kind, r)
+    print(
+        "\nfast matcher by perturbation (partial: a 90-degree sector missing, the scan's geometry not told):"
+    )
+    for cond in ("clean", "partial", "scale", "partial+scale"):
+        picked = [r for r in rows["fast"] if _condition(r[5]) == cond]
+        if picked:
+            summarize(cond, picked)
+
+
+def _condition(notes) -> str:
+    partial, scaled = "partial" in notes, any(n.startswith("scale") for n in notes)
+    return "partial+scale" if partial and scaled else "partial" if partial else "scale" if scaled else "clean"
 
 
 if __name__ == "__main__":

@@ -5,7 +5,8 @@ Run: .venv/bin/python benchmarks/landing_speed.py
 Simulated scans of a synthetic block (the tilting 2D LiDAR of gcs.sim.lidar at the
 angular step that gives each size), checked end to end by perception.check_landing.
 Thesis (table 4.2, C++ on a 2013 laptop): 8,725 points in 0.74 s and 33,609 in 0.99 s,
-0.70-0.74 s of it in matching. Goals: 33.6k under 0.1 s, 1M under 2 s.
+0.70-0.74 s of it in matching. Goals: 33.6k under 0.1 s, 1M under 2 s. Each size is run
+once to warm up, then 7 times; the medians are printed.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from perception.pipeline import LandingCheckParams, check_landing
 from tests.perception.test_matching import CITY
 
 THESIS = {8725: 0.74, 33609: 0.99}
+REPEATS = 7  # the median of these runs is printed
 
 
 def scan_of_size(n: int, seed: int = 0):
@@ -49,10 +51,16 @@ def main() -> None:
     for n in (8725, 33609, 300_000, 1_000_000):
         xyz, sensor = scan_of_size(n)
         check_landing(xyz, CITY, zone, (4.0, 2.0), sensor, params)  # warm-up
-        t = time.perf_counter()
-        r = check_landing(xyz, CITY, zone, (4.0, 2.0), sensor, params)
-        total = time.perf_counter() - t
-        stages = ", ".join(f"{k} {v * 1000:.0f}" for k, v in r.timing_s.items() if k != "total")
+        totals, timings = [], []
+        for _ in range(REPEATS):
+            t = time.perf_counter()
+            r = check_landing(xyz, CITY, zone, (4.0, 2.0), sensor, params)
+            totals.append(time.perf_counter() - t)
+            timings.append(r.timing_s)
+        total = float(np.median(totals))
+        stages = ", ".join(
+            f"{k} {np.median([t[k] for t in timings]) * 1000:.0f}" for k in r.timing_s if k != "total"
+        )
         thesis = f"{THESIS[n]:.2f}" if n in THESIS else "-"
         print(f"{len(xyz):9d} {total:8.3f} {thesis:>9}  {stages}   {r.match.accepted if r.match else None}")
 

@@ -86,7 +86,7 @@ def from_map(
     height = tops[labels]  # labels index tops; 0 is open ground at -inf
     roof = (height > lo) & (height < hi)
     # only pixels on a label boundary can start an edge (dilation and erosion differ there)
-    f = labels.astype(np.float32)
+    f = labels.astype(np.uint16 if labels.max() < 65536 else np.float32)  # OpenCV morphology on 16 bits
     cand = cv2.dilate(f, np.ones((3, 3), np.uint8)) != cv2.erode(f, np.ones((3, 3), np.uint8))
     rows, cols = np.nonzero(cand & roof)
     n_rows, n_cols = labels.shape
@@ -104,19 +104,31 @@ def from_map(
     if not len(xy):
         return OrientedEdges(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
     normal = _smoothed_normals(xy, raw, frame)
+    # OpenCV fills a pixel when its centre is within half a pixel of the polygon (a span's
+    # ends are rounded outward), so the filled outline lies half a pixel outside the
+    # footprint on average (0.046 m measured at 0.1 m, for random placements): move back
+    xy = xy - normal * (0.5 * resolution_m)
     return OrientedEdges(xy, normal, np.full(len(xy), resolution_m))
 
 
 def _smoothed_normals(
-    xy: np.ndarray, raw: np.ndarray, frame: RasterFrame, sigma_px: float = 2.0
+    xy: np.ndarray, raw: np.ndarray, frame: RasterFrame, sigma_m: float = 0.2
 ) -> np.ndarray:
-    """Pixel-step normals (four directions) averaged over a few pixels, so a diagonal wall
-    reads as diagonal, not as a staircase."""
-    rows, cols = frame.shape
-    cr = np.clip(np.rint(frame.to_pixel(xy)).astype(int), 0, [cols - 1, rows - 1])
+    """Pixel-step normals (four directions) averaged over ``sigma_m``, so a diagonal wall
+    reads as diagonal, not as a staircase. The average is taken on a raster of cells
+    ``sigma_m`` wide (a quarter of the pixels of the edge raster at 0.1 m, the same
+    directions), blurred by one cell."""
+    cell = max(sigma_m, frame.resolution_m)
+    origin = xy.min(axis=0) - 3 * cell
+    cr = np.floor((xy - origin) / cell).astype(int)
+    cols, rows = cr.max(axis=0) + 4
     flat = cr[:, 1] * cols + cr[:, 0]
-    field = np.stack([np.bincount(flat, raw[:, k], rows * cols) for k in range(2)], axis=1)
-    field = cv2.GaussianBlur(field.reshape(rows, cols, 2).astype(np.float32), (0, 0), sigma_px)
+    field = np.empty((rows * cols, 2), np.float32)
+    for k in range(2):
+        field[:, k] = np.bincount(flat, raw[:, k], rows * cols)
+    sigma_px = sigma_m / cell
+    size = 2 * int(np.ceil(2 * sigma_px)) + 1  # +-2 sigma: the tails change no direction
+    field = cv2.GaussianBlur(field.reshape(rows, cols, 2), (size, size), sigma_px)
     n = field[cr[:, 1], cr[:, 0]].astype(float)
     norm = np.linalg.norm(n, axis=1)
     bad = norm < 1e-6

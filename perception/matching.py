@@ -15,8 +15,9 @@ moment-based matcher lacks; it removes the 180-degree twin and most false matche
    1 when every scan edge lies on a map edge facing the same way, negative when they
    face away. Positions are confined to ``search_radius_m`` around the prior.
 3. The best distinct hypotheses are refined by point-to-line ICP against the map's
-   samples (scipy's k-d tree), solving for rotation, translation and, if asked, scale
-   (regularized towards 1), with correspondences gated by distance and normal agreement.
+   samples (paired through ``perception.nearest_sample``), solving for rotation,
+   translation and, if asked, scale (regularized towards 1), with correspondences gated
+   by distance and normal agreement.
 4. Acceptance needs all of: eq. 4-7's r_pa >= 70 % on the winning correlation surface
    and r_fspd >= 20 % between the winner and the best *distinct* refined hypothesis
    (more than ``distinct_m`` or ``distinct_deg`` away), at least ``inlier_min`` of the
@@ -35,17 +36,21 @@ from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
-from scipy.spatial import cKDTree
 
 from perception.edges import OrientedEdges
 from perception.height_grid import HeightGrid
 from perception.match_result import MatchResult, rejected
+from perception.nearest_sample import NearestSample
 from planning.city.raster import RasterFrame
 
 
 @dataclass(frozen=True)
 class MatchParams:
     coarse_resolution_m: float = 0.4
+    # the map's outline is sampled on a raster of this cell, the scan's at the thesis's
+    # r_es = 0.1 m (0.15 m took a third of the time but made two more false acceptances
+    # on seeds 0-3199)
+    map_sample_m: float = 0.1
     blur_sigma_m: float = 0.6
     yaw_candidates: int = 8
     yaw_nms_deg: float = 8.0
@@ -149,7 +154,9 @@ class _Refiner:
 
     def __init__(self, scan: OrientedEdges, ref: OrientedEdges, p0: np.ndarray, p: MatchParams, tree=None):
         self.scan, self.ref, self.p0, self.p = scan, ref, p0, p
-        self.tree = tree if tree is not None else cKDTree(ref.xy_m)
+        if tree is None:  # the map's samples sit one raster cell apart
+            tree = NearestSample(ref.xy_m, float(np.median(ref.length_m)), max(p.icp_gates_m) + 0.5)
+        self.tree = tree
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
         self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
@@ -224,20 +231,28 @@ class _Refiner:
         that the parts pull apart, moves them a lot, and so does a wrong scale, which
         pulls the halves apart along the split. A half alone rarely fixes scale; let
         free, it trades scale for position and the halves disagree though the pose is
-        right. Directions a half cannot see stay where the whole fit put them (the
-        damping)."""
+        right. The position shift counts only along directions both halves pin with at
+        least ``support_min_m`` of wall: along one a half cannot see, its refit only
+        wanders."""
         q, ok, _ = self._pairs(yaw, scale, centre, self.p.inlier_m)
         if ok.sum() < 40:
             return np.inf, np.inf, np.inf
         pts = q[ok] - q[ok].mean(axis=0)
         axis = np.linalg.eigh(pts.T @ pts)[1][:, -1]
         along = (q - q[ok].mean(axis=0)) @ axis
-        poses = []
+        poses, supports = [], []
         for half in (along < 0, along >= 0):
             sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.rigid_p, self.tree)
-            poses.append(sub.refine(yaw, centre, scale, gates=self.p.icp_gates_m[-3:]))
+            pose = sub.refine(yaw, centre, scale, gates=self.p.icp_gates_m[-3:])
+            sub.quality(*pose)
+            poses.append(pose)
+            supports.append(sub.support_xy)
         (ya, ca, sa), (yb, cb, sb) = poses
-        return float(np.hypot(*(ca - cb))), abs((ya - yb + 180) % 360 - 180), abs(sa - sb)
+        shift = ca - cb
+        for u in np.linalg.eigh(supports[0] + supports[1])[1].T:  # drop what a half cannot see
+            if min(u @ supports[0] @ u, u @ supports[1] @ u) < self.p.support_min_m:
+                shift = shift - (shift @ u) * u
+        return float(np.hypot(*shift)), abs((ya - yb + 180) % 360 - 180), abs(sa - sb)
 
     def valley_rival(self, yaw, centre, scale, score, grid) -> float:
         """How well (as a share of ``score``) the best pose found by refitting from
@@ -282,7 +297,7 @@ class _Refiner:
         w = self.scan.length_m
         inlier = float(w[ok].sum() / max(w.sum(), 1e-9))
         self.last_sigma = (np.inf, np.inf)
-        self.support_m = 0.0
+        self.support_m, self.support_xy = 0.0, np.zeros((2, 2))
         if ok.sum() < 3:
             return inlier, 0.0
         n = self.ref.normal[j[ok]]
@@ -293,10 +308,11 @@ class _Refiner:
             cols.append(np.einsum("ij,ij->i", n, arm))
         jac = np.column_stack(cols)
         info = (jac * w[ok, None]).T @ jac / w[ok].sum()
-        try:  # metres of outline holding the weakest horizontal direction, heading (and scale) solved for
-            self.support_m = float(w[ok].sum() / np.linalg.eigvalsh(np.linalg.inv(info)[:2, :2])[-1])
+        try:  # metres of outline holding each horizontal direction, heading (and scale) solved for
+            self.support_xy = w[ok].sum() * np.linalg.inv(np.linalg.inv(info)[:2, :2])
+            self.support_m = float(np.linalg.eigvalsh(self.support_xy)[0])  # the weakest
         except np.linalg.LinAlgError:
-            self.support_m = 0.0
+            self.support_m, self.support_xy = 0.0, np.zeros((2, 2))
         _, vecs = np.linalg.eigh(info[:2, :2])
         self.weak_dir = vecs[:, 0]  # the horizontal direction the outline pins least
         # predicted 1-sigma of the reference point and heading: residuals of one wall are
@@ -355,6 +371,7 @@ def match_fast(
     yaws = sorted({round((c + d) % 360, 3) for c in yaw_candidates(scan, ref, p) for d in p.yaw_local_deg})
     hyps: list[_Hypothesis] = []
     surfaces = {}
+
     for yaw in yaws:
         rs = scan.transformed(yaw, -_rot(yaw) @ p0)  # reference point at the origin
         lo, hi = rs.xy_m.min(axis=0), rs.xy_m.max(axis=0)
@@ -432,8 +449,11 @@ def match_fast(
             1 - rigid.contradiction(yaw, centre, scale, scan_heights)
         )
         u = p.scale_uncertainty
+        middle = np.average(scan.xy_m, axis=0, weights=scan.length_m) - p0
         for s0 in (1 - u, 1 - u / 2, 1 + u / 2, 1 + u):
-            y_s, c_s, s_s = rigid.refine(yaw, centre, s0, gates=p.icp_gates_m[-4:])
+            # start with the outline's middle where the fit at scale 1 put it
+            start = centre + (1 - s0) * _rot(yaw) @ middle
+            y_s, c_s, s_s = rigid.refine(yaw, start, s0, gates=p.icp_gates_m[-5:])
             q_s = rigid.quality(y_s, c_s, s_s)[0] * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
             if q_s >= p.scale_sweep_ratio * base_score:
                 scale_spread_m = max(scale_spread_m, float(np.hypot(*(c_s - centre))))
@@ -443,6 +463,7 @@ def match_fast(
         score = inlier * (1 - against)
     judge = fine if scale_observed or not p.estimate_scale else rigid  # the fit the pose came from
     judge.quality(yaw, centre, scale)
+    support_m = judge.support_m  # (the dearer checks below refit, and move the judge)
     rivals = [(r[0], r[4], r[5]) for r in finals[1:]] + [r[:3] for r in refined[p.fine_refine_top :]]
     second = max((q for q, y, c in rivals if _distinct(y, c, yaw, centre, p)), default=0.0)
     surf, valid = surfaces[h.yaw_deg]
@@ -460,8 +481,8 @@ def match_fast(
         (inlier >= p.inlier_min, f"only {inlier:.0%} of the scan's outline lies on the map's"),
         (score >= p.score_min, f"net of contradictions only {score:.0%} of the outline is explained"),
         (
-            judge.support_m >= p.support_min_m,
-            f"the outline does not pin the pose ({judge.support_m:.1f} m of it holds the weakest direction)",
+            support_m >= p.support_min_m,
+            f"the outline does not pin the pose ({support_m:.1f} m of it holds the weakest direction)",
         ),
         (
             against <= p.contradiction_max,
@@ -484,7 +505,7 @@ def match_fast(
         "inlier": inlier,
         "score": score,
         "constraint": constraint,
-        "support_m": judge.support_m,
+        "support_m": support_m,
         "contradiction": against,
         "scale": scale,
         "window_m": float(np.hypot(*(centre - prior))),
@@ -512,7 +533,7 @@ def match_fast(
         )
     failed = [why for ok, why in checks if not ok]
     confidence = float(
-        np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, judge.support_m / (2 * p.support_min_m)), 0, 1)
+        np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, support_m / (2 * p.support_min_m)), 0, 1)
     )
     return MatchResult(
         float(t[0]),
@@ -526,7 +547,7 @@ def match_fast(
         scale=float(scale),
         inlier_fraction=inlier,
         constraint=constraint,
-        support_m=judge.support_m,
+        support_m=support_m,
         contradiction=against,
         scale_observed=bool(scale_observed),
         sigma_xy_m=sigma[0],

@@ -57,12 +57,14 @@ class ContourParams:
     probe_cell_m: float = 0.5
     shadow_max_m: float = 8.0
     # the outline runs through the outermost (thinned) roof points, which lie inside the
-    # true edge by half their spacing on average (the edge falls anywhere in the gap to
-    # the next sample); it is pushed out by this fraction of that spacing, the larger of
-    # thin_cell_m and the measured point spacing, before matching (0: as extracted)
-    edge_offset_spacing_fraction: float = 0.5
+    # true edge; it is pushed out by this fraction of their spacing, the larger of
+    # thin_cell_m and the measured point spacing, before matching (0: as extracted). In
+    # simulated scans of the four synthetic and OSM scenes the raw outline lay 0.048-0.061 m
+    # inside the roof edge (median over 24 scans each), 0.22 of the 0.25 m thinning cell
+    edge_offset_spacing_fraction: float = 0.22
     # where the map's outline lies inside the roof edge a LiDAR sees: 0 for outlines traced
-    # from aerial imagery (OSM), about 0.3 m for cadastral wall lines under eaves (the Dutch
-    # BGT/BAG; the median on the Delft block's own LiDAR is 0.30 m); the map's outline is
-    # pushed out by it before matching (the fast matcher)
+    # from aerial imagery (OSM), about 0.27 m for cadastral wall lines under eaves (the
+    # Dutch BGT/BAG: the median on the Delft block's own LiDAR, measured by
+    # scripts/measure_overhang.py); the map's outline is pushed out by it before matching
+    # (the fast matcher)
     map_overhang_m: float = 0.0

@@ -80,7 +80,7 @@ class Localization:
     reason: str
 
 
-def point_spacing_m(xyz: np.ndarray, sample: int = 20_000) -> float:
+def point_spacing_m(xyz: np.ndarray, sample: int = 2_000) -> float:
     """Median distance from a roof point to its nearest neighbour, in plan (scipy k-d tree)."""
     from scipy.spatial import cKDTree
 
@@ -136,7 +136,9 @@ def localize(
             gap = max(params.contour.thin_cell_m, spacing)
             scan_edges = scan_edges.pushed_out(params.contour.edge_offset_spacing_fraction * gap)
             band = (params.filters.altitude_min_m, params.filters.altitude_max_m)
-            map_edges = from_map(city, window, res, band).pushed_out(params.contour.map_overhang_m)
+            map_edges = from_map(city, window, params.match.map_sample_m, band).pushed_out(
+                params.contour.map_overhang_m
+            )
         counts["map_edge_samples"] = len(map_edges)
         with timer.stage("matching"):
             match = match_fast(

@@ -15,6 +15,7 @@ class ProcedureParams:
     max_altitude_m: float = 400.0  # above home
     zone_side_m: float = 1.5
     max_perches: int = 3  # ranked perches tried before giving up
+    rank_by_localization: bool = True  # perches the map predicts not to localize go last
     recheck_heights_m: tuple[float, ...] = (9.0,)  # above the roof, scanned again on the way down
     zone_tolerance_m: float = 0.5  # a re-check may move the zone this far and still go on
     final_height_m: float = 3.0  # guided target above the zone before the landing command

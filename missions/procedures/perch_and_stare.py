@@ -34,6 +34,7 @@ from missions.procedures.params import ProcedureParams
 from missions.procedures.perch_mission import perch_leg
 from missions.procedures.vehicle_protocol import VehicleLike
 from perception.cloud import read_cloud
+from perception.localizability import predict_localization
 from perception.pipeline import LandingCheckParams, LandingReport, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
@@ -224,7 +225,10 @@ class PerchAndStare:
         p = self.params
         self._go("planning", f"{self.target.kind} target")
         plan = plan_perch(self.city, self.target, self.perch_params)
-        perches = plan.perches[: p.max_perches]
+        perches = plan.perches[: 3 * p.max_perches]  # ~50 ms a prediction
+        perches = (self._ranked_by_localization(perches) if p.rank_by_localization else perches)[
+            : p.max_perches
+        ]
         self._go("planning", f"{len(plan.perches)} perches, trying up to {len(perches)}")
         self._set_origin_if_needed()
         reasons = []
@@ -236,6 +240,23 @@ class PerchAndStare:
                 reasons.append(f"perch {rank}: {exc}")
                 self._go("next_perch", str(exc))
         raise _NoPerch("; ".join(reasons) or "no perch")
+
+    def _ranked_by_localization(self, perches: list[Perch]) -> list[Perch]:
+        """The perches whose scan the map predicts to localize first, in the planner's order,
+        then the others (``perception.localizability``): the vehicle is not flown first to
+        a roof whose outline is one straight wall or has a twin nearby."""
+        good, poor = [], []
+        for rank, perch in enumerate(perches, 1):
+            roof_z = float(self.city.top_m[perch.building_index])
+            hover = np.array([*perch.position_m[:2], roof_z + self.params.scan_height_m])
+            band = (3.0, max(roof_z + 5.0, hover[2] - 1.0))
+            m = predict_localization(
+                self.city, hover, band, self.check_params.search_radius_m, self.check_params.match
+            )
+            (good if m.accepted else poor).append(perch)
+            if not m.accepted:
+                self._go("planning", f"perch {rank} is predicted not to localize ({m.reason}): tried last")
+        return good + poor
 
     def _set_origin_if_needed(self) -> None:
         st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)

@@ -103,3 +103,44 @@ def test_land_check_cli_on_a_delft_patch(delft, tmp_path, capsys):
     assert {"x_m", "y_m", "yaw_deg", "r_pa", "r_fspd", "accepted"} <= set(out["match"])
     assert {"corners_cloud", "inclination_deg", "roughness_mm", "feasible"} <= set(out["zones"][0])
     assert png.stat().st_size > 20_000
+
+
+def test_delft_corners_on_the_3d_model_are_localized_tightly():
+    """With the LoD1 model (roof heights), the eaves' overhang and the vehicle's position
+    in its own frame, patches over roof corners come back within 0.5 m and 1 degree."""
+    from perception.params import ContourParams
+    from perception.pipeline import localize
+    from perception.scan_geometry import ScanGeometry
+
+    city = load_city(DATA / "city3d" / "delft_3dfier_lod1.city.json")
+    cloud = read_cloud(DATA / "lidar" / "delft_ahn3_cropped_2.laz")
+    xyz = ProjectedToLocal("EPSG:28992", frame=city.frame).to_local(*cloud.xyz.T)
+    lo, hi = xyz[:, :2].min(axis=0) + 25, xyz[:, :2].max(axis=0) - 25
+    params = LandingCheckParams(
+        filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0),
+        contour=ContourParams(map_overhang_m=0.27),
+    )
+    errors = []
+    for seed in range(6):
+        rng = np.random.default_rng(100 + seed)
+        while True:  # a corner, 2 m inside, of a roof inside the surveyed strip
+            b = city.buildings[rng.integers(len(city.buildings))]
+            inner = b.footprint.buffer(-2.0, join_style="mitre")
+            if inner.geom_type == "Polygon" and inner.area > 20:
+                corner = np.asarray(inner.exterior.coords)[rng.integers(len(inner.exterior.coords) - 1)]
+                if np.all(lo < corner) and np.all(corner < hi):
+                    break
+        hover = np.array([*corner, b.top_m + 15.0])
+        patch = xyz[np.hypot(*(xyz[:, :2] - corner).T) < 25]
+        drift = Drift(rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(0, 360))
+        sensor = ScanGeometry(tuple(drift.to_vehicle(hover[None])[0]))
+        prior = corner + rng.uniform(-7, 7, 2)
+        m = localize(drift.to_vehicle(patch), city, prior, sensor, params).match
+        if m is None or not m.accepted:
+            continue
+        err_m = float(np.hypot(*(m.to_map(sensor.xy[None])[0] - corner)))
+        err_deg = abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)
+        assert err_m < 1.0 and err_deg < 2.0, f"seed {seed}: accepted {err_m:.2f} m, {err_deg:.2f} deg off"
+        errors.append((err_m, err_deg))
+    assert len(errors) >= 5, f"only {len(errors)} of 6 corners localized"
+    assert max(e for e, _ in errors) < 0.5 and max(d for _, d in errors) < 1.0, errors

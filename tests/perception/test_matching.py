@@ -94,3 +94,47 @@ def test_a_scan_of_somewhere_else_is_refused():
     ref = from_map(CITY, (-60, -60, 60, 60), 0.1, (5, 20))
     m = match_fast(scan, ref, (0.0, 0.0), 10.0, (0.0, 0.0))
     assert not m.accepted, m
+
+
+def _corner_scan(drift, corner_xy, legs_m, reference_xy, scale):
+    """Two walls of one roof meeting at ``corner_xy`` (the roof to the south-west), as a
+    scan in a drifted frame whose scale is off by ``scale`` about ``reference_xy``."""
+    t = np.arange(0.05, legs_m, 0.1)
+    cx, cy = corner_xy
+    xy = np.concatenate(
+        [np.column_stack([cx - t, np.full_like(t, cy)]), np.column_stack([np.full_like(t, cx), cy - t])]
+    )
+    normal = np.concatenate([np.tile([0.0, 1.0], (len(t), 1)), np.tile([1.0, 0.0], (len(t), 1))])
+    to_vehicle = drift.to_vehicle
+    v = to_vehicle(np.column_stack([xy, np.zeros(len(xy))]))[:, :2]
+    ref = to_vehicle(np.array([[*reference_xy, 0.0]]))[0, :2]
+    return OrientedEdges(
+        ref + (v - ref) * scale, rotate_deg(normal, -drift.yaw_deg), np.full(len(xy), 0.1 * scale)
+    ), ref
+
+
+def test_a_corner_pins_the_pose_in_metres_of_wall():
+    """A corner of 8 m walls, 3 m from the reference point: held by metres of wall in every
+    direction, accepted at the right pose (an eigenvalue limit once refused such corners)."""
+    city = city_of([box_building(0, 0, 0, 40, 30, 10.0)])
+    ref = from_map(city, (-50, -50, 50, 50), 0.1, (5, 20))
+    drift = Drift(-7.0, 11.0, 118.0)
+    scan, p0 = _corner_scan(drift, (20.0, 15.0), 8.0, (17.0, 12.0), 1.0)
+    m = match_fast(scan, ref, (15.0, 10.0), 10.0, p0)
+    assert m.accepted, m.reason
+    assert m.support_m > 4.0
+    err_m, err_deg = _pose_error_at((17.0, 12.0, 0.0), drift, m)
+    assert err_m < 0.1 and err_deg < 0.5
+
+
+def test_an_unseen_scale_error_that_moves_the_pose_is_refused():
+    """A corner 10 m from the reference point cannot tell scale: off by 8 %, the reference
+    point is 0.7 m from where a rigid fit puts it, and the scales the vehicle's odometry
+    allows (10 %) fit the corner equally well. The match is refused, not accepted 0.7 m off."""
+    city = city_of([box_building(0, 0, 0, 40, 30, 10.0)])
+    ref = from_map(city, (-50, -50, 50, 50), 0.1, (5, 20))
+    drift = Drift(5.0, -9.0, 31.0)
+    scan, p0 = _corner_scan(drift, (20.0, 15.0), 10.0, (13.0, 8.0), 1.08)
+    m = match_fast(scan, ref, (12.0, 9.0), 10.0, p0)
+    assert not m.accepted
+    assert "cannot fix scale" in m.reason and m.evidence["scale_spread_m"] > 0.5

@@ -1,0 +1,48 @@
+"""The nearest map-outline sample of any point, by table lookup.
+
+ICP pairs every scan sample with the nearest map sample at every iteration, about 90
+times a match. A k-d tree query costs 0.2 ms each (20 of the matcher's 57 ms at the
+thesis's 33.6k points); this is a discrete Voronoi diagram of the map's samples on a
+raster at their own spacing, built once per match by OpenCV's distance transform with
+pixel labels (2.5 ms), after which a query is an array lookup. The sample found is the
+nearest or one at most two cells farther (two samples rounded into one cell keep the
+first); its distance is then computed exactly, so the gate is exact. Along a wall the
+neighbours of the nearest sample lie on its line, so point-to-line ICP is unchanged.
+Written here because neither scipy nor OpenCV offers a nearest-neighbour lookup of this
+kind; OpenCV provides the Voronoi diagram it rests on.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+
+class NearestSample:
+    """Answers ``query(points, distance_upper_bound)`` as ``scipy.spatial.cKDTree`` does:
+    (distance, index), with ``inf`` and ``len(samples)`` where nothing is within the bound."""
+
+    def __init__(self, xy_m: np.ndarray, cell_m: float, reach_m: float):
+        self.xy_m = np.asarray(xy_m, float)
+        self.cell_m = cell_m
+        self.lo = self.xy_m.min(axis=0) - reach_m
+        cols, rows = np.ceil((self.xy_m.max(axis=0) + reach_m - self.lo) / cell_m).astype(int) + 1
+        self.shape = (int(rows), int(cols))
+        c = np.floor((self.xy_m - self.lo) / cell_m).astype(np.int64)
+        flat = c[:, 1] * cols + c[:, 0]
+        cells, first = np.unique(flat, return_index=True)  # one sample per cell (the first)
+        src = np.full(self.shape, 255, np.uint8)
+        src.flat[cells] = 0
+        _, labels = cv2.distanceTransformWithLabels(src, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL)
+        # OpenCV numbers the zero cells 1, 2, ... in row-major order, the order of ``cells``
+        self.sample_at = first[labels.ravel() - 1]
+
+    def query(self, points: np.ndarray, distance_upper_bound: float = np.inf):
+        q = np.asarray(points, float)
+        c = np.floor((q - self.lo) / self.cell_m).astype(np.int64)
+        rows, cols = self.shape
+        inside = (c[:, 0] >= 0) & (c[:, 0] < cols) & (c[:, 1] >= 0) & (c[:, 1] < rows)
+        j = self.sample_at[np.where(inside, c[:, 1] * cols + c[:, 0], 0)]
+        d = np.hypot(*(q - self.xy_m[j]).T)
+        far = ~inside | (d > distance_upper_bound)
+        return np.where(far, np.inf, d), np.where(far, len(self.xy_m), j)
