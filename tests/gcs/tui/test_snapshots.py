@@ -11,7 +11,7 @@ from gcs.tui.app import VantageApp
 from gcs.tui.cloud_view import CloudView
 from missions.procedures.landing_zone import zone_for_perch
 from missions.procedures.procedure_file import load_procedure
-from perception.pipeline import LandingCheckParams, check_landing
+from perception.pipeline import check_landing
 from planning.perch.planner import plan_perch
 from tests.conftest import DATA
 
@@ -42,7 +42,7 @@ def test_landing_screen_with_a_checked_scan(snap_compare, singapore, tmp_path):
     scan = simulate_scan(singapore, hover, drift, LidarParams(range_noise_m=0.005), seed=3, heading_deg=20.0)
     from dataclasses import replace
 
-    params = LandingCheckParams()
+    params = SPEC.check  # the procedure's, as the TUI runs it
     params = replace(params, filters=replace(params.filters, altitude_min_m=3.0, altitude_max_m=hover[2] - 1))
     report = check_landing(scan.xyz_vehicle, singapore, [zone], hover[:2], scan.geometry, params)
     app = VantageApp(singapore, SPEC, out_dir=tmp_path)
