@@ -321,10 +321,9 @@ class _Refiner:
         n_eff = max(float(w[ok].sum()) / self.p.correlation_m, 1.0)
         try:
             cov = var_r * np.linalg.inv(info) / n_eff
-            self.last_sigma = (
-                float(np.sqrt(np.linalg.eigvalsh(cov[:2, :2])[-1])),
-                float(np.degrees(np.sqrt(cov[2, 2]) / self.p.lever_m)),
-            )
+            # (rounding can make a near-singular one's variances negative)
+            var_xy, var_yaw = max(np.linalg.eigvalsh(cov[:2, :2])[-1], 0.0), max(cov[2, 2], 0.0)
+            self.last_sigma = (float(np.sqrt(var_xy)), float(np.degrees(np.sqrt(var_yaw) / self.p.lever_m)))
         except np.linalg.LinAlgError:
             pass
         return inlier, float(np.linalg.eigvalsh(info)[0])
