@@ -17,6 +17,7 @@ from scipy.spatial import Delaunay, QhullError
 from perception.height_grid import HeightGrid
 from perception.params import ContourParams
 from perception.scan_geometry import ScanGeometry
+from perception.shadow_rays import on_shadow_rays
 from planning.city.raster import RasterFrame
 
 
@@ -71,7 +72,9 @@ def real_edges(
     from the sensor, a roof hides the ground behind it for d * roof height / sensor height
     over the roof, so the probe reaches past that shadow). Where the scan's field of
     regard is known, an edge whose outside the beams swept but found nothing is real too
-    (the drop went out of range), and an edge whose outside no beam reached is not.
+    (the drop went out of range), unless it lies on a ray from the sensor
+    (``perception.shadow_rays``: the edge of a region the scan lost), and an edge whose
+    outside no beam reached is not.
     Without a field of regard, an edge near the maximum range is not.
     """
     if grid is None:
@@ -96,6 +99,8 @@ def real_edges(
     if geometry.yaw_deg is None:
         return stepped & swept
     nothing = ~(np.isfinite(z_lo) & within).any(axis=1)
+    if p.drop_shadow_rays:  # nothing beyond an edge along a ray from the sensor: a shadow's edge
+        nothing &= ~on_shadow_rays(edges, geometry.xy)
     return swept & (stepped | nothing)
 
 

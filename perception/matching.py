@@ -27,7 +27,12 @@ moment-based matcher lacks; it removes the 180-degree twin and most false matche
    straight wall, which could slide along it, is refused. Measured in metres of wall,
    not as a unitless eigenvalue, the test does not depend on how the outline is spread
    around the reference point: an earlier normalized-eigenvalue limit refused well-pinned
-   corners whose heading and scale happened to correlate with position.
+   corners whose heading and scale happened to correlate with position. Then the dearer
+   tests: where the outline cannot fix scale, rigid fits across the vehicle's scale
+   uncertainty that fit nearly as well must agree with the fit at scale 1 (within
+   ``scale_spread_max_m`` and ``scale_spread_max_deg``); the outline's two halves,
+   refitted apart, must agree where both pin the pose; and no pose along the weakest
+   direction may fit nearly as well (the valley test).
 """
 
 from __future__ import annotations
@@ -83,14 +88,16 @@ class MatchParams:
     r_fspd_min: float = 0.20
     inlier_min: float = 0.30
     score_min: float = 0.28  # the outline's share on the map's times (1 - contradiction)
-    support_min_m: float = 2.0  # metres of matched outline holding the weakest direction
+    support_min_m: float = 2.5  # metres of matched outline holding the weakest direction
     scale_constraint_min: float = 0.06  # below it the outline cannot fix scale: fit rigidly
     # how far the vehicle frame's scale may be off (its odometry's specification): where the
     # outline cannot fix scale, rigid fits at 1 -+ this and half of it that fit at least
     # scale_sweep_ratio as well as the fit at 1 must put the pose within scale_spread_max_m
+    # and scale_spread_max_deg
     scale_uncertainty: float = 0.10
     scale_sweep_ratio: float = 0.9
     scale_spread_max_m: float = 0.5
+    scale_spread_max_deg: float = 1.0
     full_evidence: bool = False  # compute the dearer checks even after a cheap one failed (benchmarks)
 
 
@@ -434,7 +441,7 @@ def match_fast(
     fine.quality(yaw, centre, scale)
     sigma = fine.last_sigma
     scale_observed = p.estimate_scale and constraint >= p.scale_constraint_min
-    scale_spread_m = 0.0  # how far apart the poses of equally good scales lie
+    scale_spread_m, scale_spread_deg = 0.0, 0.0  # how far apart the poses of equally good scales lie
     if p.estimate_scale and not scale_observed:
         # the outline cannot fix scale and position together (one corner, say): fit it
         # rigidly at scale 1; at the outline the pose stays right, away from it a scale
@@ -456,6 +463,7 @@ def match_fast(
             q_s = rigid.quality(y_s, c_s, s_s)[0] * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
             if q_s >= p.scale_sweep_ratio * base_score:
                 scale_spread_m = max(scale_spread_m, float(np.hypot(*(c_s - centre))))
+                scale_spread_deg = max(scale_spread_deg, abs((y_s - yaw + 180) % 360 - 180))
         inlier, constraint = rigid.quality(yaw, centre, scale)
         sigma = rigid.last_sigma
         against = rigid.contradiction(yaw, centre, scale, scan_heights)
@@ -489,8 +497,9 @@ def match_fast(
         ),
         (abs(scale - 1) <= p.scale_max_error, f"scale {scale:.3f} is implausible"),
         (
-            scale_spread_m <= p.scale_spread_max_m,
-            f"the outline cannot fix scale, and scales that fit as well move the pose {scale_spread_m:.1f} m",
+            scale_spread_m <= p.scale_spread_max_m and scale_spread_deg <= p.scale_spread_max_deg,
+            f"the outline cannot fix scale, and scales that fit as well move the pose {scale_spread_m:.1f} m"
+            f" and turn it {scale_spread_deg:.1f} deg",
         ),
         (
             np.hypot(*(centre - prior)) <= search_radius_m + p.window_slack_m,
@@ -510,6 +519,7 @@ def match_fast(
         "window_m": float(np.hypot(*(centre - prior))),
         "scale_observed": float(scale_observed),
         "scale_spread_m": scale_spread_m,
+        "scale_spread_deg": scale_spread_deg,
     }
     if p.full_evidence or all(
         ok for ok, _ in checks

@@ -56,6 +56,9 @@ class ContourParams:
     probe_step_m: float = 0.4
     probe_cell_m: float = 0.5
     shadow_max_m: float = 8.0
+    # an edge with nothing beyond it that lies on a straight run along a ray from the
+    # sensor bounds a region the scan lost (a shadow, a sector not swept), not a roof
+    drop_shadow_rays: bool = True
     # the outline runs through the outermost (thinned) roof points, which lie inside the
     # true edge; it is pushed out by this fraction of their spacing, the larger of
     # thin_cell_m and the measured point spacing, before matching (0: as extracted). In
