@@ -103,7 +103,7 @@ def from_map(
     raw = np.concatenate(normals)
     if not len(xy):
         return OrientedEdges(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
-    normal = _smoothed_normals(xy, raw, frame)
+    normal = _smoothed_normals(xy, raw, resolution_m)
     # OpenCV fills a pixel when its centre is within half a pixel of the polygon (a span's
     # ends are rounded outward), so the filled outline lies half a pixel outside the
     # footprint on average (0.046 m measured at 0.1 m, for random placements): move back
@@ -112,13 +112,13 @@ def from_map(
 
 
 def _smoothed_normals(
-    xy: np.ndarray, raw: np.ndarray, frame: RasterFrame, sigma_m: float = 0.2
+    xy: np.ndarray, raw: np.ndarray, resolution_m: float, sigma_m: float = 0.2
 ) -> np.ndarray:
     """Pixel-step normals (four directions) averaged over ``sigma_m``, so a diagonal wall
     reads as diagonal, not as a staircase. The average is taken on a raster of cells
     ``sigma_m`` wide (a quarter of the pixels of the edge raster at 0.1 m, the same
     directions), blurred by one cell."""
-    cell = max(sigma_m, frame.resolution_m)
+    cell = max(sigma_m, resolution_m)
     origin = xy.min(axis=0) - 3 * cell
     cr = np.floor((xy - origin) / cell).astype(int)
     cols, rows = cr.max(axis=0) + 4

@@ -32,16 +32,21 @@ def predicted_outline(
     city: City,
     hover_xyz,
     band_m: tuple[float, float],
-    sample_m: float = 0.15,
+    sample_m: float = 0.1,
     tilt_max_deg: float = TILT_MAX_DEG,
     range_max_m: float = RANGE_MAX_M,
 ) -> OrientedEdges:
     """The map's roof-edge samples a LiDAR at ``hover_xyz`` sees whatever its heading."""
-    x, y, z = (float(v) for v in hover_xyz)
+    x, y, _ = (float(v) for v in hover_xyz)
     r = range_max_m
     edges = from_map(city, (x - r, y - r, x + r, y + r), sample_m, band_m)
+    return _seen_from(city, edges, hover_xyz, sample_m, tilt_max_deg, range_max_m)
+
+
+def _seen_from(city, edges, hover_xyz, sample_m, tilt_max_deg, range_max_m) -> OrientedEdges:
     if not len(edges):
         return edges
+    x, y, z = (float(v) for v in hover_xyz)
     # the roof each sample bounds: the highest footprint just inside it
     inside = shapely.points(edges.xy_m - edges.normal * sample_m)
     point_i, building_i = city.tree.query(inside, predicate="within")
@@ -63,7 +68,7 @@ def predict_localization(
 ) -> MatchResult:
     """The match a scan from ``hover_xyz`` would get if it saw exactly what the map predicts."""
     x, y, _ = (float(v) for v in hover_xyz)
-    scan = predicted_outline(city, hover_xyz, band_m, params.map_sample_m)
     r = search_radius_m + RANGE_MAX_M + 2.0
     ref = from_map(city, (x - r, y - r, x + r, y + r), params.map_sample_m, band_m)
+    scan = _seen_from(city, ref, hover_xyz, params.map_sample_m, TILT_MAX_DEG, RANGE_MAX_M)
     return match_fast(scan, ref, (x, y), search_radius_m, (x, y), params)

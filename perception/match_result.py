@@ -35,7 +35,9 @@ class MatchResult:
     evidence: dict = field(default_factory=dict)  # every acceptance test's value, by name
 
     def as_dict(self) -> dict:
-        return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}
+        out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}
+        out["evidence"] = {k: round(float(v), 4) for k, v in self.evidence.items()}
+        return out
 
     def to_map(self, xy_cloud: np.ndarray) -> np.ndarray:
         """(N, 2) cloud points -> map."""

@@ -98,7 +98,6 @@ class MatchParams:
     scale_sweep_ratio: float = 0.9
     scale_spread_max_m: float = 0.5
     scale_spread_max_deg: float = 1.0
-    full_evidence: bool = False  # compute the dearer checks even after a cheap one failed (benchmarks)
 
 
 def _rot(yaw_deg: float) -> np.ndarray:
@@ -159,11 +158,11 @@ def _surface_peaks(surface, valid, count, t0, res):
 class _Refiner:
     """Point-to-line ICP of the scan's samples onto the map's, similarity or rigid."""
 
-    def __init__(self, scan: OrientedEdges, ref: OrientedEdges, p0: np.ndarray, p: MatchParams, tree=None):
+    def __init__(self, scan: OrientedEdges, ref: OrientedEdges, p0: np.ndarray, p: MatchParams, nearest=None):
         self.scan, self.ref, self.p0, self.p = scan, ref, p0, p
-        if tree is None:  # the map's samples sit one raster cell apart
-            tree = NearestSample(ref.xy_m, float(np.median(ref.length_m)), max(p.icp_gates_m) + 0.5)
-        self.tree = tree
+        if nearest is None:  # the map's samples sit one raster cell apart
+            nearest = NearestSample(ref.xy_m, float(np.median(ref.length_m)), max(p.icp_gates_m) + 0.5)
+        self.nearest = nearest
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
         self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
@@ -172,7 +171,7 @@ class _Refiner:
     def _pairs(self, yaw, scale, centre, gate):
         q = scale * self.local @ _rot(yaw).T + centre
         nq = self.scan.normal @ _rot(yaw).T
-        d, j = self.tree.query(q, distance_upper_bound=gate)
+        d, j = self.nearest.query(q, distance_upper_bound=gate)
         ok = np.isfinite(d)
         jj = np.where(ok, j, 0)
         ok &= np.einsum("ij,ij->i", nq, self.ref.normal[jj]) > self.cos_agree
@@ -249,7 +248,7 @@ class _Refiner:
         along = (q - q[ok].mean(axis=0)) @ axis
         poses, supports = [], []
         for half in (along < 0, along >= 0):
-            sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.rigid_p, self.tree)
+            sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.rigid_p, self.nearest)
             pose = sub.refine(yaw, centre, scale, gates=self.p.icp_gates_m[-3:])
             sub.quality(*pose)
             poses.append(pose)
@@ -411,7 +410,7 @@ def match_fast(
     sparse = scan.subset(np.arange(len(scan)) % p.icp_sparse_every == 0)
     sparse = OrientedEdges(sparse.xy_m, sparse.normal, sparse.length_m * p.icp_sparse_every)
     fine = _Refiner(scan, ref, p0, p)
-    coarse = _Refiner(sparse, ref, p0, p, fine.tree)
+    coarse = _Refiner(sparse, ref, p0, p, fine.nearest)
 
     def sparse_fit(h, s0):
         yaw, centre, scale = coarse.refine(h.yaw_deg, h.centre_m, s0, gates=p.icp_gates_m[:-3])
@@ -438,8 +437,7 @@ def match_fast(
         finals.append((inlier * (1 - against), inlier, constraint, against, yaw, centre, scale, h))
     finals.sort(key=lambda r: -r[0])
     score, inlier, constraint, against, yaw, centre, scale, h = finals[0]
-    fine.quality(yaw, centre, scale)
-    sigma = fine.last_sigma
+    fine.quality(yaw, centre, scale)  # the winner's support and sigma
     scale_observed = p.estimate_scale and constraint >= p.scale_constraint_min
     scale_spread_m, scale_spread_deg = 0.0, 0.0  # how far apart the poses of equally good scales lie
     if p.estimate_scale and not scale_observed:
@@ -449,7 +447,7 @@ def match_fast(
         # nearly as well must put the pose close by, or an unseen scale error moves it.
         # (The best-scoring scale is no estimate: a wrong scale often catches more map
         # edges within the gate; on seeds 0-3199 picking it made two false acceptances.)
-        rigid = _Refiner(scan, ref, p0, replace(p, estimate_scale=False), fine.tree)
+        rigid = _Refiner(scan, ref, p0, fine.rigid_p, fine.nearest)
         yaw, centre, scale = rigid.refine(yaw, centre, 1.0, gates=p.icp_gates_m[-4:])
         base_score = rigid.quality(yaw, centre, scale)[0] * (
             1 - rigid.contradiction(yaw, centre, scale, scan_heights)
@@ -465,12 +463,10 @@ def match_fast(
                 scale_spread_m = max(scale_spread_m, float(np.hypot(*(c_s - centre))))
                 scale_spread_deg = max(scale_spread_deg, abs((y_s - yaw + 180) % 360 - 180))
         inlier, constraint = rigid.quality(yaw, centre, scale)
-        sigma = rigid.last_sigma
         against = rigid.contradiction(yaw, centre, scale, scan_heights)
         score = inlier * (1 - against)
     judge = fine if scale_observed or not p.estimate_scale else rigid  # the fit the pose came from
-    judge.quality(yaw, centre, scale)
-    support_m = judge.support_m  # (the dearer checks below refit, and move the judge)
+    support_m, sigma = judge.support_m, judge.last_sigma  # (the dearer checks below move the judge)
     rivals = [(r[0], r[4], r[5]) for r in finals[1:]] + [r[:3] for r in refined[p.fine_refine_top :]]
     second = max((q for q, y, c in rivals if _distinct(y, c, yaw, centre, p)), default=0.0)
     surf, valid = surfaces[h.yaw_deg]
@@ -521,9 +517,7 @@ def match_fast(
         "scale_spread_m": scale_spread_m,
         "scale_spread_deg": scale_spread_deg,
     }
-    if p.full_evidence or all(
-        ok for ok, _ in checks
-    ):  # the dearer checks only for a pose that passed the rest
+    if all(ok for ok, _ in checks):  # the dearer checks only for a pose that passed the rest
         d_m, d_deg, d_scale = judge.split_disagreement(yaw, centre, scale)
         evidence.update(split_m=d_m, split_deg=d_deg, split_scale=d_scale)
         checks.append(

@@ -43,18 +43,20 @@ def on_shadow_rays(
     cand = np.flatnonzero(radial)
     if len(cand) < 2:
         return out
-    bearing = np.arctan2(mid[cand, 1], mid[cand, 0])
-    for theta in np.radians(np.arange(-180.0, 180.0, BEARING_STEP_DEG)):
-        u = np.array([np.cos(theta), np.sin(theta)])
-        along = mid[cand] @ u
-        lateral = np.abs(mid[cand, 0] * u[1] - mid[cand, 1] * u[0])
-        near = (lateral < lateral_m) & (along > 0) & (np.cos(bearing - theta) > 0)
-        if length[cand[near]].sum() < min_length_m or np.ptp(along[near]) < min_length_m:
-            continue
-        pts = mid[cand[near]]
-        centre = pts.mean(axis=0)
-        axis = np.linalg.eigh((pts - centre).T @ (pts - centre))[1][:, -1]
+    # every ray (rows) against every candidate (columns) at once: the candidates near it
+    theta = np.radians(np.arange(-180.0, 180.0, BEARING_STEP_DEG))
+    u = np.column_stack([np.cos(theta), np.sin(theta)])
+    pts = mid[cand]
+    along = u @ pts.T
+    lateral = np.abs(np.outer(u[:, 1], pts[:, 0]) - np.outer(u[:, 0], pts[:, 1]))
+    near = (lateral < lateral_m) & (along > 0)
+    run_m = near @ length[cand]
+    extent = np.where(near, along, -np.inf).max(axis=1) - np.where(near, along, np.inf).min(axis=1)
+    for k in np.flatnonzero((run_m >= min_length_m) & (extent >= min_length_m)):
+        run = pts[near[k]]
+        centre = run.mean(axis=0)
+        axis = np.linalg.eigh((run - centre).T @ (run - centre))[1][:, -1]
         miss = abs(centre[0] * axis[1] - centre[1] * axis[0])  # the sensor (origin) from the run's line
         if miss < sensor_m:
-            out[cand[near]] = True
+            out[cand[near[k]]] = True
     return out

@@ -121,6 +121,12 @@ class ProcedureResult:
         }
 
 
+def roof_band_m(roof_z_m: float, sensor_z_m: float) -> tuple[float, float]:
+    """The altitude band of the roofs a scan over a perch should outline: every roof below
+    the LiDAR can be in it, the perch's and its neighbours' (one frame for both heights)."""
+    return 3.0, max(roof_z_m + 5.0, sensor_z_m - 1.0)
+
+
 def local_enu(state) -> np.ndarray:
     n, e, d = state.local_ned_m
     return np.array([e, n, -d], float)
@@ -249,7 +255,7 @@ class PerchAndStare:
         for rank, perch in enumerate(perches, 1):
             roof_z = float(self.city.top_m[perch.building_index])
             hover = np.array([*perch.position_m[:2], roof_z + self.params.scan_height_m])
-            band = (3.0, max(roof_z + 5.0, hover[2] - 1.0))
+            band = roof_band_m(roof_z, hover[2])
             m = predict_localization(
                 self.city, hover, band, self.check_params.search_radius_m, self.check_params.match
             )
@@ -378,9 +384,8 @@ class PerchAndStare:
         )
         self._go("checking", f"{len(cloud)} points downloaded ({files.cloud.name})")
         roof_local = roof_z - self.frame.home_z_m
-        # every roof below the LiDAR can be in the outline: the perch's and its neighbours'
-        top = max(roof_local + 5.0, sensor.sensor_xyz[2] - 1.0)
-        filters = replace(self.check_params.filters, altitude_min_m=3.0, altitude_max_m=top)
+        low, top = roof_band_m(roof_local, sensor.sensor_xyz[2])
+        filters = replace(self.check_params.filters, altitude_min_m=low, altitude_max_m=top)
         params = replace(self.check_params, filters=filters)
         prior = self.frame.to_map(np.asarray(sensor.sensor_xyz))[:2]
         report = check_landing(cloud.xyz, self.city, [zone], prior, sensor, params)

@@ -76,6 +76,24 @@ def _footprint_and_heights(geometry: dict, vertices: np.ndarray):
     return footprint, base, top
 
 
+def _vertices(doc: dict, path) -> np.ndarray:
+    """The file's vertices in metres: CityJSON stores integers with a scale and translation."""
+    try:
+        vertices = np.asarray(doc.get("vertices", []), float)
+        if vertices.ndim != 2 or vertices.shape[1] != 3:
+            raise ValueError
+        transform = doc.get("transform")
+        if transform:
+            vertices = vertices * np.asarray(transform["scale"], float) + np.asarray(
+                transform["translate"], float
+            )
+    except (ValueError, TypeError, KeyError):
+        raise InputError(
+            f"{path}: vertices must be [x, y, z] triples; a transform needs a 3-number scale and translate"
+        ) from None
+    return vertices
+
+
 def load_cityjson(
     path: Path, frame: LocalFrame | None = None, crs: str | None = None, rules: HeightRules = HeightRules()
 ) -> City:
@@ -85,23 +103,30 @@ def load_cityjson(
         raise InputError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
     if not isinstance(doc, dict) or doc.get("type") != "CityJSON":
         raise InputError(f'{path}: not a CityJSON file (no "type": "CityJSON")')
-    vertices = np.asarray(doc.get("vertices", []), float).reshape(-1, 3)
-    transform = doc.get("transform")
-    if transform:  # CityJSON stores integer vertices with a scale and translation
-        scale, shift = np.asarray(transform["scale"], float), np.asarray(transform["translate"], float)
-        vertices = vertices * scale + shift
+    vertices = _vertices(doc, path)
     report = LoadReport(source=str(path))
     raws = []
-    for oid, obj in (doc.get("CityObjects") or {}).items():
-        if obj.get("type") not in BUILDING_TYPES:
+    objects = doc.get("CityObjects") or {}
+    if not isinstance(objects, dict):
+        raise InputError(f"{path}: CityObjects must be an object of id -> city object")
+    for oid, obj in objects.items():
+        if not isinstance(obj, dict) or obj.get("type") not in BUILDING_TYPES:
             continue
-        geoms = [g for g in obj.get("geometry", []) if g.get("boundaries")]
+        geometry = obj.get("geometry", [])
+        geoms = (
+            [g for g in geometry if isinstance(g, dict) and g.get("boundaries")]
+            if isinstance(geometry, list)
+            else []
+        )
         if not geoms:
             report.features_read += 1
             report.drop("building without geometry")
             continue
-        lowest = min(geoms, key=lambda g: float(g.get("lod", 0)))
-        found = _footprint_and_heights(lowest, vertices)
+        try:
+            lowest = min(geoms, key=lambda g: float(g.get("lod", 0)))
+            found = _footprint_and_heights(lowest, vertices)
+        except (IndexError, ValueError, TypeError) as exc:
+            raise InputError(f"{path}: building {oid}: malformed geometry ({exc})") from None
         if found is None:
             report.features_read += 1
             report.drop("building without a footprint")

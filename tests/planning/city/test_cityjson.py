@@ -72,6 +72,14 @@ def test_bad_cityjson_is_named(tmp_path, two_boxes):
     doc["CityObjects"] = {"t": {"type": "PlantCover", "geometry": []}}
     with pytest.raises(InputError, match="no Building"):
         load_city(_write(tmp_path, doc, "none.city.json"), crs="EPSG:28992")
+    bad = json.loads(two_boxes.read_text())
+    del bad["transform"]["translate"]
+    with pytest.raises(InputError, match="transform needs"):
+        load_city(_write(tmp_path, bad, "transform.city.json"))
+    bad = json.loads(two_boxes.read_text())
+    bad["CityObjects"]["tall"]["geometry"][0]["boundaries"][0][0][0][0] = 999
+    with pytest.raises(InputError, match="building tall: malformed geometry"):
+        load_city(_write(tmp_path, bad, "index.city.json"))
 
 
 def test_the_delft_model_lifts_the_bgt_footprints():
