@@ -8,9 +8,10 @@ with clutter and range noise) of the synthetic block and of the three bundled OS
 (Singapore CBD, Moscow Danilovsky, Helsinki centre), and patches of the real Delft AHN3
 LiDAR. The vehicle hovers 15 m above a perch spot, 2 m inside a corner of a roof (the
 footprints that touch and share a height merged into one roof) whose top is in the
-altitude band, as the perch-and-stare procedure puts it; for Delft, a 25 m patch around
-such a spot, with the vehicle's own position in its frame but no field of regard, and
-the map's footprints pushed out by the eaves' overhang measured on the block. Each trial
+altitude band, as the perch-and-stare procedure puts it, with its altitude band (every
+roof below the LiDAR); for Delft, a 25 m patch around such a spot, with the vehicle's own
+position in its frame but no field of regard, and the map's footprints pushed out by the
+eaves' overhang measured on the block. Each trial
 draws a heading uniform in 0-360 degrees, a drift of up to 50 m, a prior error of up to
 10 m, a partial scan (a 90-degree sector removed, a third of the trials; the scan's
 geometry is not told) and a scale error up to ±10 % (a third). A success is an accepted
@@ -33,6 +34,7 @@ import shapely
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gcs.sim.lidar import Drift, simulate_scan
+from missions.procedures.perch_and_stare import roof_band_m
 from perception.cloud import read_cloud
 from perception.localizability import predict_localization
 from perception.params import ContourParams, FilterParams
@@ -113,7 +115,8 @@ def _spot(city, candidates, rng, at_corner):
     else:
         p = inner.exterior.interpolate(rng.uniform(0, inner.exterior.length))
         x, y = p.x, p.y
-    return np.array([x, y, b.top_m + HOVER_ABOVE_ROOF_M]), (3.0, b.top_m + 5.0)
+    hover_z = b.top_m + HOVER_ABOVE_ROOF_M
+    return np.array([x, y, hover_z]), roof_band_m(b.top_m, hover_z)
 
 
 def trial_scan(kind, rng, scenes, spots="corners"):

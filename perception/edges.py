@@ -12,6 +12,7 @@ levels gives an edge on each, facing opposite ways, exactly as the scan sees it.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import cv2
@@ -90,7 +91,7 @@ def from_map(
     cand = cv2.dilate(f, np.ones((3, 3), np.uint8)) != cv2.erode(f, np.ones((3, 3), np.uint8))
     rows, cols = np.nonzero(cand & roof)
     n_rows, n_cols = labels.shape
-    pts, normals = [], []
+    pts, normals, sides = [], [], []
     for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
         qr, qc = rows + dr, cols + dc
         inside = (qr >= 0) & (qr < n_rows) & (qc >= 0) & (qc < n_cols)
@@ -99,11 +100,12 @@ def from_map(
         edge = (lp != lq) & (~roof[qr, qc] | (np.abs(height[r, c] - height[qr, qc]) > step_m))
         pts.append(frame.to_metric(np.column_stack([c[edge] + dc / 2, r[edge] + dr / 2])))  # between p and q
         normals.append(np.tile([dc, -dr], (int(edge.sum()), 1)).astype(float))  # rows grow southward
+        sides.append(lp[edge])
     xy = np.concatenate(pts)
     raw = np.concatenate(normals)
     if not len(xy):
         return OrientedEdges(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
-    normal = _smoothed_normals(xy, raw, resolution_m)
+    normal = _smoothed_normals(xy, raw, resolution_m, np.concatenate(sides))
     # OpenCV fills a pixel when its centre is within half a pixel of the polygon (a span's
     # ends are rounded outward), so the filled outline lies half a pixel outside the
     # footprint on average (0.046 m measured at 0.1 m, for random placements): move back
@@ -112,12 +114,24 @@ def from_map(
 
 
 def _smoothed_normals(
-    xy: np.ndarray, raw: np.ndarray, resolution_m: float, sigma_m: float = 0.2
+    xy: np.ndarray, raw: np.ndarray, resolution_m: float, side: np.ndarray, sigma_m: float = 0.2
 ) -> np.ndarray:
     """Pixel-step normals (four directions) averaged over ``sigma_m``, so a diagonal wall
     reads as diagonal, not as a staircase. The average is taken on a raster of cells
     ``sigma_m`` wide (a quarter of the pixels of the edge raster at 0.1 m, the same
-    directions), blurred by one cell."""
+    directions), blurred by one cell, for each roof (``side``, the label of the roof a
+    sample bounds) on its own: where two roofs of different heights meet, each has a
+    sample facing the other, and averaged together the two cancel to noise."""
+    out = np.empty_like(raw)
+    order = np.argsort(side, kind="stable")
+    starts = np.flatnonzero(np.r_[True, np.diff(side[order]) != 0, True])
+    for a, b in itertools.pairwise(starts):
+        idx = order[a:b]
+        out[idx] = _smoothed(xy[idx], raw[idx], resolution_m, sigma_m)
+    return out
+
+
+def _smoothed(xy: np.ndarray, raw: np.ndarray, resolution_m: float, sigma_m: float) -> np.ndarray:
     cell = max(sigma_m, resolution_m)
     origin = xy.min(axis=0) - 3 * cell
     cr = np.floor((xy - origin) / cell).astype(int)

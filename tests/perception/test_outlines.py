@@ -59,6 +59,30 @@ def test_map_edges_join_equal_roofs_and_face_both_ways_at_a_step():
     assert np.allclose(np.linalg.norm(e.normal, axis=1), 1.0)
 
 
+def test_map_normals_at_a_diagonal_step_stay_square_to_it():
+    # two blocks at 30 degrees sharing a wall, 10 m and 14 m high: each roof's samples on
+    # the shared wall face the other roof; smoothed together, the two sides had cancelled
+    # to noise (the Helsinki scan that saw "no step" at 84 % of the map's edges it saw)
+    yaw = 30.0
+    u = np.array([np.cos(np.radians(yaw)), np.sin(np.radians(yaw))])  # from block 0 to block 1
+    c1 = 10 * u
+    city = city_of(
+        [
+            box_building(0, 0, 0, 10, 10, 10.0, yaw_deg=yaw),
+            box_building(1, c1[0], c1[1], 10, 10, 14.0, yaw_deg=yaw),
+        ]
+    )
+    e = from_map(city, (-12, -12, 22, 18), 0.1, (5, 20))
+    along = (e.xy_m - 5 * u) @ np.array([-u[1], u[0]])
+    on_wall = (np.abs((e.xy_m - 5 * u) @ u) < 0.15) & (np.abs(along) < 4)
+    assert on_wall.sum() > 80
+    cos = e.normal[on_wall] @ u
+    off_deg = np.degrees(np.arccos(np.clip(np.abs(cos), 0, 1)))
+    # a 0.1 m staircase smoothed over 0.2 m: within 9 degrees (mixed, it was 30 at the median)
+    assert np.median(off_deg) < 4 and off_deg.max() < 12
+    assert (cos > 0).sum() > 30 and (cos < 0).sum() > 30  # the low roof faces the high, and back
+
+
 def test_field_of_regard_is_the_tilting_fan():
     g = ScanGeometry((0.0, 0.0, 20.0), yaw_deg=90.0, tilt_max_deg=40.0, range_max_m=30.0)
     # heading north: along-track is y; the fan spans x
