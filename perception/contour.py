@@ -75,7 +75,9 @@ def real_edges(
     (the drop went out of range), unless it lies on a ray from the sensor
     (``perception.shadow_rays``: the edge of a region the scan lost), and an edge whose
     outside no beam reached is not.
-    Without a field of regard, an edge near the maximum range is not.
+    Without a field of regard, an edge near the maximum range is not. Nor, given where
+    the sensor was, is the edge of a taller neighbour's shadow on the roof
+    (``_in_a_taller_shadow``).
     """
     if grid is None:
         return np.ones(len(edges), bool)
@@ -94,14 +96,38 @@ def real_edges(
     stepped = (((z_lo < roof_z_m - p.edge_step_m) | (z_hi > roof_z_m + p.edge_step_m)) & within).any(axis=1)
     if geometry is None:
         return stepped
+    shadowed = _in_a_taller_shadow(mid, normal, steps, z_lo, z_hi, roof_z_m, geometry, p)
     outside = np.column_stack([mid + normal * p.probe_step_m, np.full(len(mid), roof_z_m)])
     swept = geometry.covers(outside, p.coverage_margin_m)
     if geometry.yaw_deg is None:
-        return stepped & swept
+        return stepped & swept & ~shadowed
     nothing = ~(np.isfinite(z_lo) & within).any(axis=1)
     if p.drop_shadow_rays:  # nothing beyond an edge along a ray from the sensor: a shadow's edge
         nothing &= ~on_shadow_rays(edges, geometry.xy)
-    return swept & (stepped | nothing)
+    return swept & (stepped | nothing) & ~shadowed
+
+
+def _in_a_taller_shadow(mid, normal, steps, z_lo, z_hi, roof_z_m, geometry: ScanGeometry, p: ContourParams):
+    """True for edges that face the sensor, beyond which the first surface seen is taller
+    and lies past an unseen gap no longer than the shadow it casts on the roof: the roof
+    goes on under the neighbour (the sensor looked over it), and the edge is the shadow's,
+    metres off the roof's (a Helsinki scan fitted 2.5 degrees off on one). A taller wall
+    facing the sensor is seen at its foot, within ``shadow_gap_m``."""
+    seen = np.isfinite(z_lo)
+    first = np.argmax(seen, axis=1)
+    gap = steps[first]
+    z_first = np.where(seen.any(axis=1), z_hi[np.arange(len(mid)), first], roof_z_m)  # (unseen: no shadow)
+    occluder = mid + normal * gap[:, None]
+    over = np.maximum(float(geometry.sensor_xyz[2]) - z_first, 0.1)
+    cast = np.hypot(*(occluder - geometry.xy).T) * (z_first - roof_z_m) / over
+    toward = np.einsum("ij,ij->i", normal, geometry.xy - mid) > 0
+    return (
+        seen.any(axis=1)
+        & toward
+        & (z_first > roof_z_m + p.edge_step_m)
+        & (gap > p.shadow_gap_m)
+        & (gap <= cast + p.probe_m)
+    )
 
 
 def roof_boundaries(

@@ -13,7 +13,7 @@ levels gives an edge on each, facing opposite ways, exactly as the scan sees it.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -27,6 +27,8 @@ class OrientedEdges:
     xy_m: np.ndarray  # (N, 2) sample points
     normal: np.ndarray  # (N, 2) unit outward normals of the roof
     length_m: np.ndarray  # (N,) outline length each sample stands for
+    # (N,) map samples on the lower roof of a step, facing the taller one (None: unknown)
+    below_step: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.xy_m)
@@ -39,17 +41,21 @@ class OrientedEdges:
         return np.arctan2(self.normal[:, 1], self.normal[:, 0])
 
     def subset(self, mask: np.ndarray) -> OrientedEdges:
-        return OrientedEdges(self.xy_m[mask], self.normal[mask], self.length_m[mask])
+        below = self.below_step[mask] if self.below_step is not None else None
+        return OrientedEdges(self.xy_m[mask], self.normal[mask], self.length_m[mask], below)
 
     def pushed_out(self, distance_m: float) -> OrientedEdges:
         """The samples moved ``distance_m`` along their outward normals."""
-        return OrientedEdges(self.xy_m + self.normal * distance_m, self.normal, self.length_m)
+        return replace(self, xy_m=self.xy_m + self.normal * distance_m)
 
     def transformed(self, yaw_deg: float, t_m=(0.0, 0.0), scale: float = 1.0) -> OrientedEdges:
         c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
         rot = np.array([[c, -s], [s, c]])
         return OrientedEdges(
-            scale * self.xy_m @ rot.T + np.asarray(t_m, float), self.normal @ rot.T, scale * self.length_m
+            scale * self.xy_m @ rot.T + np.asarray(t_m, float),
+            self.normal @ rot.T,
+            scale * self.length_m,
+            self.below_step,
         )
 
 
@@ -91,7 +97,7 @@ def from_map(
     cand = cv2.dilate(f, np.ones((3, 3), np.uint8)) != cv2.erode(f, np.ones((3, 3), np.uint8))
     rows, cols = np.nonzero(cand & roof)
     n_rows, n_cols = labels.shape
-    pts, normals, sides = [], [], []
+    pts, normals, sides, below = [], [], [], []
     for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
         qr, qc = rows + dr, cols + dc
         inside = (qr >= 0) & (qr < n_rows) & (qc >= 0) & (qc < n_cols)
@@ -101,6 +107,7 @@ def from_map(
         pts.append(frame.to_metric(np.column_stack([c[edge] + dc / 2, r[edge] + dr / 2])))  # between p and q
         normals.append(np.tile([dc, -dr], (int(edge.sum()), 1)).astype(float))  # rows grow southward
         sides.append(lp[edge])
+        below.append(roof[qr, qc][edge] & (height[qr, qc][edge] > height[r, c][edge]))
     xy = np.concatenate(pts)
     raw = np.concatenate(normals)
     if not len(xy):
@@ -110,7 +117,7 @@ def from_map(
     # ends are rounded outward), so the filled outline lies half a pixel outside the
     # footprint on average (0.046 m measured at 0.1 m, for random placements): move back
     xy = xy - normal * (0.5 * resolution_m)
-    return OrientedEdges(xy, normal, np.full(len(xy), resolution_m))
+    return OrientedEdges(xy, normal, np.full(len(xy), resolution_m), np.concatenate(below))
 
 
 def _smoothed_normals(

@@ -367,7 +367,11 @@ def match_fast(
     mframe = RasterFrame.covering((prior[0] - half, prior[1] - half, prior[0] + half, prior[1] + half), res)
     sigma_px = p.blur_sigma_m / res
     line_peak = res / (np.sqrt(2 * np.pi) * sigma_px)  # a blurred line of unit density
-    m_img = cv2.GaussianBlur(_complex_image(ref, mframe), (0, 0), sigma_px) / line_peak
+    # where two roofs meet at a step, their samples face each other a tenth of a metre
+    # apart and would cancel in the sum of e^{i phi}: the correlation sees the taller roof's
+    # edge (the one a LiDAR above always sees: it is the occluder); ICP pairs with both
+    coarse_ref = ref.subset(~ref.below_step) if ref.below_step is not None else ref
+    m_img = cv2.GaussianBlur(_complex_image(coarse_ref, mframe), (0, 0), sigma_px) / line_peak
     m_img = (m_img / np.maximum(np.linalg.norm(m_img, axis=2), 1.0)[..., None]).astype(
         np.float32
     )  # overlaps once

@@ -56,6 +56,10 @@ class ContourParams:
     probe_step_m: float = 0.4
     probe_cell_m: float = 0.5
     shadow_max_m: float = 8.0
+    # beyond a roof edge, a taller surface first seen past this unseen gap casts the
+    # shadow the edge bounds: a taller neighbour's wall that faces the sensor is seen at
+    # its foot, within a probe step or two
+    shadow_gap_m: float = 1.0
     # an edge with nothing beyond it that lies on a straight run along a ray from the
     # sensor bounds a region the scan lost (a shadow, a sector not swept), not a roof
     drop_shadow_rays: bool = True

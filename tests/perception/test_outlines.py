@@ -52,6 +52,10 @@ def test_map_edges_join_equal_roofs_and_face_both_ways_at_a_step():
     assert at_step.sum() > 60
     facing = np.sign(e.normal[at_step, 0])
     assert (facing > 0).any() and (facing < 0).any()  # the low roof's edge faces east, the high one's west
+    # the low roof's samples at the step are marked: the coarse correlation leaves them out,
+    # or the two faces, a tenth of a metre apart, would cancel in it
+    assert e.below_step[at_step][facing > 0].all() and not e.below_step[at_step][facing < 0].any()
+    assert not e.below_step[~at_step & ~wall_at(e, 15.0)].any()
     total = from_map(city, (-10, -10, 30, 10), 0.1, (5, 12))  # 14 m is outside the band: no roof there
     assert not (wall_at(total, 15.0) & (total.normal[:, 0] < 0)).any()
     assert (wall_at(total, 15.0) & (total.normal[:, 0] > 0)).sum() > 60
@@ -106,6 +110,27 @@ def test_coverage_edges_are_dropped_and_roof_edges_kept():
     assert on_roof_edge.mean() > 0.9
     mid_raw = drift.to_map(np.column_stack([raw.mean(axis=1), np.zeros(len(raw))]))[:, :2]
     assert (shapely.distance(footprint, shapely.points(mid_raw)) >= 0.5).sum() > 20  # there were some
+
+
+def test_a_taller_neighbours_shadow_on_a_roof_is_not_its_edge():
+    """Over an 18 m roof, looking north across its edge at a 10 m roof beyond: the tall
+    block hides the low roof's first 3.7 m, so the low roof's outline there is a shadow's
+    edge, not the roof's; the tall roof's own edge, the occluder, is exact."""
+    city = city_of([box_building(0, 0, 0, 24, 10, 18.0), box_building(1, 0, 10, 24, 10, 10.0)])
+    drift = Drift(0.0, 0.0, 0.0)
+    scan = simulate_scan(city, (0.0, -2.0, 33.0), drift, seed=2, clutter=False, heading_deg=0.0)
+    xyz = scan.xyz_vehicle
+    f = filter_roofs(xyz, FilterParams(altitude_min_m=5, altitude_max_m=30))
+    edges = roof_boundaries(xyz[f.keep], f.cluster[f.keep], geometry=scan.geometry, scan_xyz=xyz)
+    mid = edges.mean(axis=1)
+    d = edges[:, 1] - edges[:, 0]
+    # the roof is on an edge's left: running east, it faces south
+    facing_south = d[:, 0] > 0.5 * np.linalg.norm(d, axis=1)
+    facing_north = d[:, 0] < -0.5 * np.linalg.norm(d, axis=1)
+    # no low-roof edge along the shadow's line, 8.7 m north (the low roof is seen from y = 8.7)
+    assert not (facing_south & (mid[:, 1] > 6) & (mid[:, 1] < 11) & (np.abs(mid[:, 0]) < 10)).any()
+    tall_north = facing_north & (np.abs(mid[:, 1] - 5.0) < 0.5) & (np.abs(mid[:, 0]) < 10)
+    assert np.linalg.norm(d[tall_north], axis=1).sum() > 15  # the tall roof's north edge stays
 
 
 def test_height_grid_reads_lowest_and_highest():
