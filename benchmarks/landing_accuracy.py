@@ -120,6 +120,9 @@ def _spot(city, candidates, rng, at_corner):
 
 
 def trial_scan(kind, rng, scenes, spots="corners"):
+    """(city, cloud, hover, drift, sensor, band, look_again): ``look_again`` takes a second
+    scan from the same hover, the vehicle turned 90 degrees (None for Delft's airborne
+    patches, which have no sweep to turn)."""
     drift = Drift(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(0, 360))
     if kind == "delft":
         city, candidates, xyz = scenes["delft"]
@@ -128,7 +131,7 @@ def trial_scan(kind, rng, scenes, spots="corners"):
         # the vehicle knows where it hovers in its own frame, not how the airborne survey
         # swept: a sensor position without a field of regard
         sensor = ScanGeometry(tuple(float(v) for v in drift.to_vehicle(centre[None])[0]))
-        return city, drift.to_vehicle(pts), centre, drift, sensor, (2.0, 20.0)
+        return city, drift.to_vehicle(pts), centre, drift, sensor, (2.0, 20.0), None
     if kind == "synthetic":
         city, band = CITY, (5.0, 20.0)
         hover = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), 24.0])
@@ -136,32 +139,70 @@ def trial_scan(kind, rng, scenes, spots="corners"):
         city, candidates = scenes[kind]
         hover, band = perch_spot(city, candidates, rng, spots)
     scan = simulate_scan(city, hover, drift, seed=int(rng.integers(1 << 30)))
-    return city, scan.xyz_vehicle, hover, drift, scan.geometry, band
+    # the sweep's compass heading (its along-track axis), from its yaw in the vehicle frame
+    compass = (90.0 - scan.geometry.yaw_deg - drift.yaw_deg) % 360
+
+    def look_again(seed: int):
+        again = simulate_scan(city, hover, drift, seed=seed, heading_deg=(compass + 90.0) % 360)
+        return again.xyz_vehicle, again.geometry
+
+    return city, scan.xyz_vehicle, hover, drift, scan.geometry, band, look_again
+
+
+def lose_sector(xyz, sensor, rng):
+    """A third of the time, a 90-degree sector of the scan lost (the scan's geometry not told)."""
+    if rng.random() >= 1 / 3:
+        return xyz, False
+    c = sensor.xy
+    ang = np.arctan2(xyz[:, 1] - c[1], xyz[:, 0] - c[0])
+    start = rng.uniform(-np.pi, np.pi)
+    return xyz[((ang - start) % (2 * np.pi)) > np.pi / 2], True
+
+
+def scaled(xyz, sensor, s, centre):
+    """The vehicle frame's scale error: plan positions scaled by ``s`` about ``centre``."""
+    xyz = xyz.copy()
+    xyz[:, :2] = centre + (xyz[:, :2] - centre) * s
+    x, y = centre + (sensor.xy - centre) * s
+    return xyz, replace(sensor, sensor_xyz=(x, y, sensor.sensor_xyz[2]))
 
 
 def perturb(xyz, sensor, rng):
-    """A partial scan and a scale error (about the scan's centre, the sensor with it)."""
-    notes = []
-    if rng.random() < 1 / 3:
-        c = sensor.xy
-        ang = np.arctan2(xyz[:, 1] - c[1], xyz[:, 0] - c[0])
-        start = rng.uniform(-np.pi, np.pi)
-        xyz = xyz[((ang - start) % (2 * np.pi)) > np.pi / 2]
+    """A partial scan and, a third of the time, a scale error up to 10 % (about the scan's
+    centre, the sensor with it); the scale and its centre are returned for a second scan
+    in the same frame."""
+    notes, frame_scale = [], None
+    xyz, lost = lose_sector(xyz, sensor, rng)
+    if lost:
         notes.append("partial")
     if rng.random() < 1 / 3:
-        s = rng.uniform(0.9, 1.1)
-        c = xyz[:, :2].mean(axis=0)
-        xyz = xyz.copy()
-        xyz[:, :2] = c + (xyz[:, :2] - c) * s
-        x, y = c + (sensor.xy - c) * s
-        sensor = replace(sensor, sensor_xyz=(x, y, sensor.sensor_xyz[2]))
-        notes.append(f"scale {s:.2f}")
-    return xyz, sensor, notes
+        frame_scale = (rng.uniform(0.9, 1.1), xyz[:, :2].mean(axis=0))
+        xyz, sensor = scaled(xyz, sensor, *frame_scale)
+        notes.append(f"scale {frame_scale[0]:.2f}")
+    return xyz, sensor, notes, frame_scale
 
 
-def run_trial(kind, rng, scenes, matchers, spots="corners"):
-    city, xyz, hover, drift, sensor, band = trial_scan(kind, rng, scenes, spots)
-    xyz, sensor, notes = perturb(xyz, sensor, rng)
+def _judge(m, loc, probe, hover, drift, dt, notes):
+    if m is None:
+        return (False, np.inf, np.inf, dt, loc.reason, notes)
+    est = m.to_map(probe[:2])[0]
+    return (
+        m.accepted,
+        float(np.hypot(*(est - hover[:2]))),
+        float(abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)),
+        dt,
+        m.reason,
+        notes,
+    )
+
+
+def run_trial(kind, rng, scenes, matchers, spots="corners", second_look=False, seed=0):
+    """Each matcher's verdict on one scan; with ``second_look``, also the fast matcher's
+    after the procedure's second look: a scan it refuses is followed by one turned 90
+    degrees (its own lost sector drawn anew, the frame's scale error the same), and the
+    two are checked as one."""
+    city, xyz, hover, drift, sensor, band, look_again = trial_scan(kind, rng, scenes, spots)
+    xyz, sensor, notes, frame_scale = perturb(xyz, sensor, rng)
     probe = sensor.xy  # where the truth is read: the sensor (scaled with the frame)
     prior = hover[:2] + rng.uniform(-1, 1, 2) * 10 / np.sqrt(2)
     out = {}
@@ -173,19 +214,22 @@ def run_trial(kind, rng, scenes, matchers, spots="corners"):
         )
         t = time.perf_counter()
         loc = localize(xyz, city, prior, sensor, params)
-        dt = time.perf_counter() - t
-        m = loc.match
-        if m is None:
-            out[name] = (False, np.inf, np.inf, dt, loc.reason, notes)
+        out[name] = _judge(loc.match, loc, probe, hover, drift, time.perf_counter() - t, notes)
+        if name != "fast" or not second_look:
             continue
-        est = m.to_map(probe[:2])[0]
-        out[name] = (
-            m.accepted,
-            float(np.hypot(*(est - hover[:2]))),
-            float(abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)),
-            dt,
-            m.reason,
-            notes,
+        out[LOOKED] = out["fast"]
+        if out["fast"][0] or look_again is None:
+            continue
+        rng2 = np.random.default_rng((seed, 2))  # the first look's draws stay as they were
+        xyz2, sensor2 = look_again(int(rng2.integers(1 << 30)))
+        xyz2, _ = lose_sector(xyz2, sensor2, rng2)
+        if frame_scale is not None:
+            xyz2, sensor2 = scaled(xyz2, sensor2, *frame_scale)
+        both = ScanGeometry.merged([sensor, sensor2])
+        t = time.perf_counter()
+        loc = localize(np.vstack([xyz, xyz2]), city, prior, both, params)
+        out[LOOKED] = _judge(
+            loc.match, loc, both.xy, hover, drift, time.perf_counter() - t, [*notes, "2nd look"]
         )
     return out
 
@@ -199,13 +243,14 @@ def summarize(name, rows):
     yaw = np.array([r[2] for r in good]) if good else np.array([np.nan])
     t = np.median([r[3] for r in rows])
     print(
-        f"{name:<13} {n:6d} {len(good) / n:8.1%} {false:6d} {np.percentile(pos, 50):7.2f} "
+        f"{name:<15} {n:6d} {len(good) / n:8.1%} {false:6d} {np.percentile(pos, 50):7.2f} "
         f"{np.percentile(pos, 95):7.2f} {np.percentile(yaw, 50):8.2f} {np.percentile(yaw, 95):8.2f} {t:8.3f}"
     )
 
 
+LOOKED = "fast, 2nd look"  # the fast matcher after the procedure's second look
 HEADER = (
-    f"{'':<13} {'trials':>6} {'success':>8} {'false':>6} {'pos p50':>7} {'pos p95':>7} "
+    f"{'':<15} {'trials':>6} {'success':>8} {'false':>6} {'pos p50':>7} {'pos p95':>7} "
     f"{'yaw p50':>8} {'yaw p95':>8} {'s/trial':>8}"
 )
 
@@ -262,38 +307,45 @@ def main() -> None:
         default="lod1",
         help="Delft's map: the LoD1 3D model (footprints with roof heights) or the bare BGT footprints",
     )
+    ap.add_argument(
+        "--no-second-look",
+        action="store_true",
+        help="only the one scan (by default a refused scan is followed by the procedure's second look)",
+    )
     args = ap.parse_args()
     scenes = load_scenes(args.delft_map)
     kinds = ["synthetic", "singapore", "moscow", "helsinki", "delft"]
-    rows = {"fast": [], "thesis": []}
-    per_kind = {k: [] for k in kinds}
+    looks = ["fast"] + ([] if args.no_second_look else [LOOKED])
+    rows = {name: [] for name in [*looks, "thesis"]}
+    per_kind = {look: {k: [] for k in kinds} for look in looks}
     for i in range(args.trials):
-        rng = np.random.default_rng(args.first_seed + i)
+        seed = args.first_seed + i
+        rng = np.random.default_rng(seed)
         kind = kinds[i % len(kinds)]
         matchers = ["fast"] + (["thesis"] if i < args.thesis_trials else [])
-        res = run_trial(kind, rng, scenes, matchers, args.spots)
+        res = run_trial(kind, rng, scenes, matchers, args.spots, not args.no_second_look, seed)
         for name, r in res.items():
             rows[name].append(r)
             if args.verbose and not (r[0] and r[1] <= 1 and r[2] <= 2):
                 verdict = "FALSE ACCEPT" if r[0] else "rejected"
                 print(f"  trial {i} {kind} {name}: {verdict} {r[1]:.2f} m {r[2]:.2f} deg {r[5]} - {r[4]}")
-        per_kind[kind].append(res["fast"])
+        for look in looks:
+            per_kind[look][kind].append(res[look])
     last = args.first_seed + args.trials - 1
     print(f"hover spots: {args.spots}; Delft map: {args.delft_map}; seeds {args.first_seed}-{last}")
     print(HEADER)
     for name, r in rows.items():
         if r:
             summarize(name, r)
-    print("\nfast matcher by scene:")
-    for kind, r in per_kind.items():
-        summarize(kind, r)
-    print(
-        "\nfast matcher by perturbation (partial: a 90-degree sector missing, the scan's geometry not told):"
-    )
-    for cond in ("clean", "partial", "scale", "partial+scale"):
-        picked = [r for r in rows["fast"] if _condition(r[5]) == cond]
-        if picked:
-            summarize(cond, picked)
+    for look in looks:
+        print(f"\n{look}, by scene:")
+        for kind, r in per_kind[look].items():
+            summarize(kind, r)
+        print(f"\n{look}, by perturbation (partial: a 90-degree sector lost, the scan's geometry not told):")
+        for cond in ("clean", "partial", "scale", "partial+scale"):
+            picked = [r for r in rows[look] if _condition(r[5]) == cond]
+            if picked:
+                summarize(cond, picked)
 
 
 def _condition(notes) -> str:

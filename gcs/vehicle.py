@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -128,9 +129,11 @@ class Vehicle:
     def mission_start(self) -> CommandAck:
         return self.commands.mission_start()
 
-    def goto_local(self, north_m: float, east_m: float, down_m: float) -> None:
-        """A guided position target in the vehicle's own local frame (LOCAL_NED; no ACK exists)."""
-        ignore = 0b0000_1111_1111_1000  # use position only (ignore velocity, acceleration, yaw, yaw rate)
+    def goto_local(self, north_m: float, east_m: float, down_m: float, yaw_deg: float | None = None) -> None:
+        """A guided position target in the vehicle's own local frame (LOCAL_NED; no ACK
+        exists), facing ``yaw_deg`` (clockwise from the frame's north) if given."""
+        # use position (and yaw) only: ignore velocity, acceleration, force, yaw rate
+        ignore = 0b0000_1111_1111_1000 if yaw_deg is None else 0b0000_1011_1111_1000
         self.link.send(
             self.link.mav.set_position_target_local_ned_encode(
                 0,
@@ -147,7 +150,7 @@ class Vehicle:
                 0,
                 0,
                 0,
-                0,
+                math.radians(yaw_deg) if yaw_deg is not None else 0,
                 0,
             )
         )

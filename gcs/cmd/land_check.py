@@ -19,13 +19,14 @@ from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.city import load_city
+from planning.errors import InputError
 from planning.geo import ProjectedToLocal
 from planning.params import load_params
 
 
 def run(args: argparse.Namespace) -> int:
     city = load_city(args.map, crs=args.map_crs)
-    cloud = read_cloud(args.cloud)
+    clouds = [read_cloud(c) for c in args.cloud]
     crs = city.report.source_crs
     to_local = ProjectedToLocal(crs, frame=city.frame) if crs else None
 
@@ -38,17 +39,22 @@ def run(args: argparse.Namespace) -> int:
     params = LandingCheckParams(filters=filters, search_radius_m=args.search_radius_m, matcher=args.matcher)
     sensor = None
     if args.sensor:
-        parts = args.sensor.split(",")
-        xyz_yaw = floats(args.sensor, 4 if len(parts) == 4 else 3, "--sensor")
-        sensor = ScanGeometry(tuple(xyz_yaw[:3]), xyz_yaw[3] if len(xyz_yaw) == 4 else None)
+        if len(args.sensor) != len(clouds):
+            raise InputError(f"one --sensor per cloud: {len(clouds)} clouds, {len(args.sensor)} --sensor")
+        sensor = ScanGeometry.merged([_sensor(text) for text in args.sensor])
+    xyz = np.vstack([c.xyz for c in clouds])
     city.tree  # noqa: B018 - indexes belong to loading
-    report = check_landing(cloud.xyz, city, zones, prior, sensor, params)
+    report = check_landing(xyz, city, zones, prior, sensor, params)
     out = report.as_dict()
-    out["cloud"] = {"file": args.cloud, "points": len(cloud), "non_finite_dropped": cloud.dropped_non_finite}
+    out["cloud"] = {
+        "file": args.cloud[0] if len(clouds) == 1 else list(args.cloud),
+        "points": len(xyz),
+        "non_finite_dropped": sum(c.dropped_non_finite for c in clouds),
+    }
     if args.png:
         from perception.picture import draw_landing_report
 
-        draw_landing_report(cloud.xyz, report, city, args.png)
+        draw_landing_report(xyz, report, city, args.png)
     if args.json:
         print_json(out)
     else:
@@ -70,9 +76,19 @@ def run(args: argparse.Namespace) -> int:
     return 0 if report.land else 3
 
 
+def _sensor(text: str) -> ScanGeometry:
+    xyz_yaw = floats(text, 4 if len(text.split(",")) == 4 else 3, "--sensor")
+    return ScanGeometry(tuple(xyz_yaw[:3]), xyz_yaw[3] if len(xyz_yaw) == 4 else None)
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("land-check", help="localize the landing zone in a LiDAR scan and vet it")
-    p.add_argument("cloud", help=".ply, .pcd, .las, .laz, .npz or .xyz, in the vehicle's frame")
+    p.add_argument(
+        "cloud",
+        nargs="+",
+        help=".ply, .pcd, .las, .laz, .npz or .xyz, in the vehicle's frame; several scans from one hover"
+        " (the vehicle turned between them) are checked as one",
+    )
     p.add_argument("--map", required=True)
     p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one")
     p.add_argument(
@@ -87,8 +103,10 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--sensor",
+        action="append",
         metavar="X,Y,Z[,YAW]",
-        help="the LiDAR's position and the vehicle's heading (deg), cloud frame; drops coverage edges",
+        help="the LiDAR's position and its sweep's heading (deg), cloud frame, one per cloud; drops"
+        " coverage edges",
     )
     p.add_argument(
         "--matcher", choices=["fast", "thesis"], default="fast", help="fast (default) or the thesis baseline"

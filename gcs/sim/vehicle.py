@@ -98,6 +98,7 @@ class SimVehicle:
         self.hold_point: np.ndarray = home.copy()
         self.guided_target: np.ndarray | None = None
         self.guided_speed: float | None = None
+        self.guided_yaw_deg: float | None = None  # compass heading (map) a guided target asks for
         self.land_target: np.ndarray | None = None
         self.takeoff_alt_m: float | None = None
         self.rtl_phase = ""
@@ -298,7 +299,12 @@ class SimVehicle:
             if self.takeoff_alt_m is not None:
                 return Goal("takeoff", (k.position_m[0], k.position_m[1], self.takeoff_alt_m))
             if self.guided_target is not None:
-                return Goal("hover", tuple(self.guided_target), speed_m_s=self.guided_speed)
+                return Goal(
+                    "hover",
+                    tuple(self.guided_target),
+                    speed_m_s=self.guided_speed,
+                    yaw_deg=self.guided_yaw_deg,
+                )
             return Goal("idle") if k.on_ground else Goal("hover", tuple(self.hold_point))
         if b == fm.LAND:
             return Goal("land", tuple(self.land_target if self.land_target is not None else k.position_m))
@@ -397,7 +403,7 @@ class SimVehicle:
         if mode.behaviour == fm.LAND and why != "land at":
             self.land_target = None
         if mode.behaviour != fm.GUIDED:
-            self.guided_target = None
+            self.guided_target, self.guided_yaw_deg = None, None
         if mode.behaviour == fm.TAKEOFF and self.takeoff_alt_m is None and self.armed:
             self.takeoff_alt_m = self.estimate.home_m[2] + (
                 self.config.rtl_altitude_m if self.model.is_plane else 2.5
@@ -563,6 +569,7 @@ class SimVehicle:
             self._set_mode("GUIDED", "reposition")
             self.guided_target = target
             self.guided_speed = p[0] if p[0] > 0 else None
+            self.guided_yaw_deg = None
             return M.MAV_RESULT_ACCEPTED, ""
         if command == M.MAV_CMD_DO_PAUSE_CONTINUE:
             if int(p[0]) == 0:
@@ -654,6 +661,9 @@ class SimVehicle:
             return
         self.guided_target = self.estimate.map_from_local(local)
         self.guided_speed = None
+        # bit 10 clear: the target's yaw (radians from the local frame's north) is to be flown
+        use_yaw = not msg.type_mask & 0x400 and math.isfinite(msg.yaw)
+        self.guided_yaw_deg = self.estimate.map_heading_deg(math.degrees(msg.yaw)) if use_yaw else None
 
     def _on_target_global(self, msg) -> None:
         if self.mode.behaviour != fm.GUIDED or not self.armed or msg.type_mask & 0b111:

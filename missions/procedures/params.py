@@ -16,6 +16,10 @@ class ProcedureParams:
     zone_side_m: float = 1.5
     max_perches: int = 3  # ranked perches tried before giving up
     rank_by_localization: bool = True  # perches the map predicts not to localize go last
+    # a scan that does not localize is followed by one after turning this far in the hover,
+    # the two merged: the fan's strip turns with the vehicle and sees what the first missed
+    # (0: no second look)
+    second_look_deg: float = 90.0
     recheck_heights_m: tuple[float, ...] = (9.0,)  # above the roof, scanned again on the way down
     zone_tolerance_m: float = 0.5  # a re-check may move the zone this far and still go on
     final_height_m: float = 3.0  # guided target above the zone before the landing command
@@ -35,6 +39,10 @@ class ProcedureParams:
         if not 3.0 <= self.scan_height_m <= 28.0:
             raise InputError(
                 f"procedure scan_height_m {self.scan_height_m} must be within 3..28 m: the LiDAR reaches 30 m"
+            )
+        if not 0.0 <= self.second_look_deg < 360.0:
+            raise InputError(
+                f"procedure second_look_deg {self.second_look_deg} must be within 0..360 (0: none)"
             )
         if self.max_perches < 1:
             raise InputError("procedure max_perches must be at least 1")

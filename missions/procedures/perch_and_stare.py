@@ -5,7 +5,9 @@ and point the camera at the target.
 
 States, in order: planning, origin, uploading, arming, takeoff, approach, scanning,
 checking, approval, descending, rechecking, landing, pointing, perching. Every wait has
-a timeout and a failure transition. A rejected match, an infeasible zone or a verdict
+a timeout and a failure transition. A scan that does not localize is followed by a
+second look (turning, second_look): the vehicle turns in the hover, scans again, and the
+two scans are checked as one. A rejected match, an infeasible zone or a verdict
 that flips on the way down moves on to the next ranked perch (flown to in guided mode,
 on the frame the last accepted match gave). A re-check that moves the zone beyond
 tolerance, or one that cannot localize from lower down, stops in a hold and asks again
@@ -38,7 +40,7 @@ from perception.localizability import predict_localization
 from perception.pipeline import LandingCheckParams, LandingReport, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
-from planning.errors import VantageError
+from planning.errors import InputError, VantageError
 from planning.geo import LocalFrame
 from planning.perch.params import PerchParams
 from planning.perch.planner import plan_perch
@@ -47,6 +49,8 @@ from planning.perch.result import Perch
 PERCHING, ABORTED, FAILED, LINK_LOST = "perching", "aborted", "failed", "link_lost"
 ARRIVED_SPEED_M_S = 0.3
 SETPOINT_RESEND_S = 0.2  # PX4 leaves OFFBOARD when setpoints come slower than 2 Hz
+ORIGIN_RESEND_S = 1.0
+YAW_TOLERANCE_DEG = 3.0  # facing the asked heading, for a scan whose sweep turns with the vehicle
 
 
 class LinkLost(VantageError):
@@ -271,7 +275,14 @@ class PerchAndStare:
             self._go("origin", "no global position (GPS-denied): setting the EKF origin at home")
             self.vehicle.set_origin(lat, lon, alt)
             self._origin = LocalFrame(lat, lon, alt)
-            self._wait("waiting for the origin", lambda s: math.isfinite(s.lat_deg), 10)
+            sent = [time.monotonic()]
+
+            def resend() -> None:  # SET_GPS_GLOBAL_ORIGIN has no answer: a lost one is sent again
+                if time.monotonic() - sent[0] > ORIGIN_RESEND_S:
+                    self.vehicle.set_origin(lat, lon, alt)
+                    sent[0] = time.monotonic()
+
+            self._wait("waiting for the origin", lambda s: math.isfinite(s.lat_deg), 10, resend)
 
     def _try_perch(self, rank: int, perch: Perch) -> None:
         p = self.params
@@ -291,6 +302,8 @@ class PerchAndStare:
         else:
             self._fly_guided(leg)
         report, centre_local = self._scan_and_check(perch, zone, roof_z, "scanning")
+        if (report.match is None or not report.match.accepted) and p.second_look_deg:
+            report, centre_local = self._second_look(perch, zone, roof_z, report)
         if not report.land:
             raise NextPerch(report.reason)
         self._go("approval", f"zone {report.reason}; waiting for the operator")
@@ -343,18 +356,23 @@ class PerchAndStare:
             time.sleep(SETPOINT_RESEND_S / 2)
         self.vehicle.set_behaviour("guided")
 
-    def _goto(self, target_local: np.ndarray, what: str, timeout_s: float) -> None:
+    def _goto(
+        self, target_local: np.ndarray, what: str, timeout_s: float, yaw_deg: float | None = None
+    ) -> None:
         last = [0.0]
+        n, e, d = target_local[1], target_local[0], -target_local[2]
 
         def resend() -> None:  # a setpoint may be lost; PX4 offboard also wants a stream
             if time.monotonic() - last[0] > SETPOINT_RESEND_S:
-                self.vehicle.goto_local(target_local[1], target_local[0], -target_local[2])
+                self.vehicle.goto_local(n, e, d, yaw_deg=yaw_deg)
                 last[0] = time.monotonic()
 
         resend()
-        self._wait_at(target_local, what, timeout_s, resend)
+        self._wait_at(target_local, what, timeout_s, resend, yaw_deg)
 
-    def _wait_at(self, target_local: np.ndarray, what: str, timeout_s: float, tick=None) -> None:
+    def _wait_at(
+        self, target_local: np.ndarray, what: str, timeout_s: float, tick=None, yaw_deg: float | None = None
+    ) -> None:
         tol = self.params.arrive_tolerance_m
 
         def there(s) -> bool:
@@ -363,12 +381,30 @@ class PerchAndStare:
                 if all(map(math.isfinite, s.velocity_ned_m_s))
                 else 9
             )
-            return float(np.linalg.norm(local_enu(s) - target_local)) < tol and speed < ARRIVED_SPEED_M_S
+            facing = yaw_deg is None or abs((s.yaw_deg - yaw_deg + 180) % 360 - 180) < YAW_TOLERANCE_DEG
+            return (
+                float(np.linalg.norm(local_enu(s) - target_local)) < tol
+                and speed < ARRIVED_SPEED_M_S
+                and facing
+            )
 
         self._wait(what, there, timeout_s, tick)
 
     # --- sensing ---------------------------------------------------------------------------
-    def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: str):
+    def _second_look(self, perch: Perch, zone: np.ndarray, roof_z: float, first: LandingReport):
+        """Turn in the hover by ``second_look_deg`` and scan again; check the two scans as one."""
+        p = self.params
+        st = self.vehicle.state
+        yaw = (st.yaw_deg + p.second_look_deg) % 360
+        self._go(
+            "turning", f"the scan did not localize ({first.reason}); turning to {yaw:.0f} deg to look again"
+        )
+        here = local_enu(st)
+        self._enter_guided(here)  # the first perch is reached in a mission (AUTO)
+        self._goto(here, "turning for the second look", p.approach_timeout_s, yaw_deg=yaw)
+        return self._scan_and_check(perch, zone, roof_z, "second_look", merge_with=self._last_scan)
+
+    def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: str, merge_with=None):
         self._go(state, "LiDAR scan requested")
         self._scans += 1
         files = self.vehicle.capture_scan(
@@ -383,18 +419,28 @@ class PerchAndStare:
             float(meta.get("range_max_m", 30.0)),
         )
         self._go("checking", f"{len(cloud)} points downloaded ({files.cloud.name})")
+        xyz, merged = cloud.xyz, False
+        self._last_scan = (xyz, sensor)
+        if merge_with is not None:
+            try:
+                sensor = ScanGeometry.merged([merge_with[1], sensor])
+                xyz, merged = np.vstack([merge_with[0], xyz]), True
+                self._go("checking", f"checking the two scans as one ({len(xyz)} points)")
+            except InputError as exc:  # the vehicle moved between them: the new scan alone
+                self._go("checking", f"not merged with the first scan: {exc}")
         roof_local = roof_z - self.frame.home_z_m
         low, top = roof_band_m(roof_local, sensor.sensor_xyz[2])
         filters = replace(self.check_params.filters, altitude_min_m=low, altitude_max_m=top)
         params = replace(self.check_params, filters=filters)
         prior = self.frame.to_map(np.asarray(sensor.sensor_xyz))[:2]
-        report = check_landing(cloud.xyz, self.city, [zone], prior, sensor, params)
-        self.last_check = (cloud.xyz, report)  # for pictures; the result keeps plain data
+        report = check_landing(xyz, self.city, [zone], prior, sensor, params)
+        self.last_check = (xyz, report)  # for pictures; the result keeps plain data
         check = report.as_dict()
         check["scan"] = {
             "file": str(files.cloud),
             "points": len(cloud),
             "sensor_local_m": meta["sensor_local_m"],
+            "merged_with_previous": merged,
         }
         self.result.checks.append(check)
         # the result shows the check the descent rests on: the latest accepted match (an
@@ -407,8 +453,8 @@ class PerchAndStare:
             return report, None
         self.frame = FrameEstimate.from_match(report.match, self.frame.home_z_m)
         corners = report.zones[0].corners_cloud
-        inside = shapely.contains_xy(shapely.Polygon(corners), cloud.xyz[:, 0], cloud.xyz[:, 1])
-        z = float(np.median(cloud.xyz[inside, 2])) if inside.any() else roof_local
+        inside = shapely.contains_xy(shapely.Polygon(corners), xyz[:, 0], xyz[:, 1])
+        z = float(np.median(xyz[inside, 2])) if inside.any() else roof_local
         centre = np.array([*corners.mean(axis=0), z])
         return report, centre
 

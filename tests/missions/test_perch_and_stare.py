@@ -108,6 +108,13 @@ def test_a_rejected_match_never_descends(singapore, tmp_path):
         assert r.outcome == FAILED
         assert r.reason.count("match rejected") == 2  # both perches tried
         assert "descending" not in states(r) and "approval" not in states(r)
+        # each perch was looked at twice: turned in the hover, scanned again, checked as one
+        looked_twice = ["scanning", "turning", "second_look", "next_perch", "scanning", "turning"]
+        assert in_order(states(r), looked_twice)
+        assert len(r.checks) == 4
+        first, second = r.checks[0], r.checks[1]
+        assert not first["scan"]["merged_with_previous"] and second["scan"]["merged_with_previous"]
+        assert second["counts"]["input"] > 1.5 * first["counts"]["input"]
         assert states(r)[-2] == "hold"
         wait_until(lambda: held(s.sim), 5, "the hold")
         assert s.sim.kin.position_m[2] > home[2] + 10  # it stayed up

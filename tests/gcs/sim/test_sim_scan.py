@@ -60,10 +60,23 @@ def test_gps_denied_scan_announced_downloaded_and_in_the_drifted_frame(singapore
         as_if_map = cloud.xyz + home
         inside_naive = shapely.contains_xy(roof, as_if_map[:, 0], as_if_map[:, 1])
         assert (inside_naive & (np.abs(as_if_map[:, 2] - top) < 0.3)).sum() < on_roof.sum()
+        # a target with a yaw turns the hovering vehicle, and the scanner's sweep with it
+        turned = (v.state.yaw_deg + 90.0) % 360
+        v.goto_local(aim[1], aim[0], -aim[2], yaw_deg=turned)
+        wait_until(lambda: abs((v.state.yaw_deg - turned + 180) % 360 - 180) < 1.0, 10, "the turn")
+        again = v.capture_scan(tmp_path / "second", timeout_s=30)
+        sweep = (again.meta["scanner_yaw_deg"] - scan.meta["scanner_yaw_deg"]) % 360
+        assert abs(sweep - 270.0) < 2.0  # compass clockwise +90 is counter-clockwise -90
+        assert np.allclose(again.meta["sensor_local_m"], scan.meta["sensor_local_m"], atol=0.5)
         # once the GCS sets the origin a global position appears, carrying the drift
         lat0, lon0, alt0 = singapore.frame.to_geodetic(home)
-        v.set_origin(float(lat0), float(lon0), float(alt0))
-        wait_until(lambda: math.isfinite(v.state.lat_deg), 5, "a global position")
+
+        # SET_GPS_GLOBAL_ORIGIN has no answer and the link drops 5 %: sent until it shows
+        def origin_known() -> bool:
+            v.set_origin(float(lat0), float(lon0), float(alt0))
+            return math.isfinite(v.state.lat_deg)
+
+        wait_until(origin_known, 5, "a global position")
         st = v.state
         believed = singapore.frame.to_local(st.lat_deg, st.lon_deg)
         error = np.hypot(*(believed[:2] - sim.true_position_m[:2]))
