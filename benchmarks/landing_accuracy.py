@@ -1,7 +1,7 @@
 """Landing-zone localization accuracy over seeded trials, fast matcher beside the thesis's.
 
 Run: .venv/bin/python benchmarks/landing_accuracy.py [--trials 200] [--thesis-trials 20]
-     [--spots corners|edges|vetted] [--delft-map lod1|bgt] [--first-seed N]
+     [--spots corners|edges|vetted] [--delft-map lod1|bgt] [--first-seed N] [--no-second-look]
 
 Trials cycle through five scenes: simulated scans (gcs.sim.lidar: the tilting 2D LiDAR
 with clutter and range noise) of the synthetic block and of the three bundled OSM cities
@@ -14,9 +14,13 @@ position in its frame but no field of regard, and the map's footprints pushed ou
 eaves' overhang measured on the block. Each trial
 draws a heading uniform in 0-360 degrees, a drift of up to 50 m, a prior error of up to
 10 m, a partial scan (a 90-degree sector removed, a third of the trials; the scan's
-geometry is not told) and a scale error up to ±10 % (a third). A success is an accepted
-match within 1 m and 2 degrees at the sensor; a false acceptance is an accepted match
-outside that. Goal: false acceptance 0, success over 95 %, position p95 under 0.3 m and
+geometry is not told) and a scale error up to ±10 % (a third). Each trial is judged on
+the one scan and, unless --no-second-look, after the procedure's second look: a scan the
+check refuses is followed by one from the same hover with the vehicle turned 90 degrees
+(its own lost sector drawn anew, the frame's scale error the same), checked together with
+the first (Delft's airborne patches have no sweep to turn: one look). A success is an
+accepted match within 1 m and 2 degrees at the sensor; a false acceptance is an accepted
+match outside that. Goal: false acceptance 0, success over 95 %, position p95 under 0.3 m and
 heading p95 under 1 degree among accepted.
 """
 
