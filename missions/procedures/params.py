@@ -20,6 +20,7 @@ class ProcedureParams:
     # the two merged: the fan's strip turns with the vehicle and sees what the first missed
     # (0: no second look)
     second_look_deg: float = 90.0
+    turn_timeout_s: float = 30.0  # for the turn; a vehicle that does not turn gets one look
     recheck_heights_m: tuple[float, ...] = (9.0,)  # above the roof, scanned again on the way down
     zone_tolerance_m: float = 0.5  # a re-check may move the zone this far and still go on
     final_height_m: float = 3.0  # guided target above the zone before the landing command

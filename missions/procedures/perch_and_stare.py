@@ -167,6 +167,7 @@ class PerchAndStare:
         self._state_started = self._t0
         self._origin: LocalFrame | None = None
         self._scans = 0
+        self._last_scan: tuple[np.ndarray, ScanGeometry] | None = None  # (cloud, geometry)
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
 
     # --- control ---------------------------------------------------------------------------
@@ -401,7 +402,11 @@ class PerchAndStare:
         )
         here = local_enu(st)
         self._enter_guided(here)  # the first perch is reached in a mission (AUTO)
-        self._goto(here, "turning for the second look", p.approach_timeout_s, yaw_deg=yaw)
+        try:
+            self._goto(here, "turning for the second look", p.turn_timeout_s, yaw_deg=yaw)
+        except StateTimeout as exc:  # a vehicle that does not fly a target's yaw: one look only
+            self._go("turning", f"no second look: {exc}")
+            return first, None
         return self._scan_and_check(perch, zone, roof_z, "second_look", merge_with=self._last_scan)
 
     def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: str, merge_with=None):

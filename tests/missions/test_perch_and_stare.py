@@ -120,6 +120,20 @@ def test_a_rejected_match_never_descends(singapore, tmp_path):
         assert s.sim.kin.position_m[2] > home[2] + 10  # it stayed up
 
 
+def test_a_vehicle_that_does_not_turn_gets_one_look(singapore, tmp_path):
+    strict = replace(SPEC.check, match=replace(SPEC.check.match, support_min_m=1e6))
+    session, home = flight(singapore)
+    with session as s:
+        goto = s.vehicle.goto_local
+        s.vehicle.goto_local = lambda n, e, d, yaw_deg=None: goto(n, e, d)  # the yaw is not flown
+        params = replace(SPEC.procedure, max_perches=1, turn_timeout_s=2.0)
+        r = procedure(s, singapore, home, tmp_path, check=strict, params=params).run()
+        assert r.outcome == FAILED and "match rejected" in r.reason
+        assert any(t.state == "turning" and "no second look" in t.reason for t in r.log)
+        assert "second_look" not in states(r) and len(r.checks) == 1
+        assert "descending" not in states(r)
+
+
 def test_an_infeasible_zone_falls_over_to_the_next_perch(singapore, tmp_path):
     session, home = flight(singapore)
     with session as s:
