@@ -7,6 +7,7 @@ degrees, and only the simulator's truth (which the GCS never reads) can say wher
 from __future__ import annotations
 
 import threading
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -185,15 +186,21 @@ def test_link_loss_on_the_approach_ends_in_a_hold(singapore, tmp_path):
     session, home = flight(singapore, failsafe_s=1.5)
     with session as s:
 
-        def cut(t):
-            if t.state == "takeoff":  # on the way up and over to the perch
-                threading.Timer(0.3, cut_both_ways).start()
-
-        def cut_both_ways():
+        def cut_in_the_climb():
+            # on the way up and over to the perch, by the simulator's own altitude: a
+            # wall-clock delay after "takeoff" was not enough (a MISSION_START whose ACK was
+            # lost is sent again a second later, 30 s of simulated flight, and the vehicle
+            # had reached the scan point before the cut)
+            deadline = time.monotonic() + 60
+            while s.sim.kin.position_m[2] < home[2] + 3.0 and time.monotonic() < deadline:
+                time.sleep(0.005)
             s.link.conn.set_faults(FaultModel(drop=1.0))
             s.sim.conn.set_faults(FaultModel(drop=1.0))
 
-        r = procedure(s, singapore, home, tmp_path, on_transition=cut).run()
+        watcher = threading.Thread(target=cut_in_the_climb, daemon=True)
+        watcher.start()
+        r = procedure(s, singapore, home, tmp_path).run()
+        watcher.join(5)
         assert r.outcome == LINK_LOST, r.reason
         assert "scanning" not in states(r) and "descending" not in states(r)
         wait_until(lambda: held(s.sim), 5, "the vehicle's own failsafe hold")
