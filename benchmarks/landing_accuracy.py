@@ -45,7 +45,7 @@ from perception.params import ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams, localize
 from perception.scan_geometry import ScanGeometry
 from planning.city import load_city
-from planning.geo import ProjectedToLocal
+from planning.geo import ProjectedToLocal, wrap_deg
 from tests.perception.test_matching import CITY
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -186,14 +186,16 @@ def perturb(xyz, sensor, rng):
     return xyz, sensor, notes, frame_scale
 
 
-def _judge(m, loc, probe, hover, drift, dt, notes):
+def _judge(loc, probe, hover, drift, dt, notes):
+    """(accepted, position error m, heading error deg, seconds, reason, notes) of a localization."""
+    m = loc.match
     if m is None:
         return (False, np.inf, np.inf, dt, loc.reason, notes)
     est = m.to_map(probe[:2])[0]
     return (
         m.accepted,
         float(np.hypot(*(est - hover[:2]))),
-        float(abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)),
+        float(abs(wrap_deg(m.yaw_deg - drift.yaw_deg))),
         dt,
         m.reason,
         notes,
@@ -218,7 +220,7 @@ def run_trial(kind, rng, scenes, matchers, spots="corners", second_look=False, s
         )
         t = time.perf_counter()
         loc = localize(xyz, city, prior, sensor, params)
-        out[name] = _judge(loc.match, loc, probe, hover, drift, time.perf_counter() - t, notes)
+        out[name] = _judge(loc, probe, hover, drift, time.perf_counter() - t, notes)
         if name != "fast" or not second_look:
             continue
         out[LOOKED] = out["fast"]
@@ -232,9 +234,7 @@ def run_trial(kind, rng, scenes, matchers, spots="corners", second_look=False, s
         both = ScanGeometry.merged([sensor, sensor2])
         t = time.perf_counter()
         loc = localize(np.vstack([xyz, xyz2]), city, prior, both, params)
-        out[LOOKED] = _judge(
-            loc.match, loc, both.xy, hover, drift, time.perf_counter() - t, [*notes, "2nd look"]
-        )
+        out[LOOKED] = _judge(loc, both.xy, hover, drift, time.perf_counter() - t, [*notes, "2nd look"])
     return out
 
 

@@ -114,15 +114,16 @@ def _in_a_taller_shadow(mid, normal, steps, z_lo, z_hi, roof_z_m, geometry: Scan
     metres off the roof's (a Helsinki scan fitted 2.5 degrees off on one). A taller wall
     facing the sensor is seen at its foot, within ``shadow_gap_m``."""
     seen = np.isfinite(z_lo)
+    any_seen = seen.any(axis=1)
     first = np.argmax(seen, axis=1)
     gap = steps[first]
-    z_first = np.where(seen.any(axis=1), z_hi[np.arange(len(mid)), first], roof_z_m)  # (unseen: no shadow)
+    z_first = np.where(any_seen, z_hi[np.arange(len(mid)), first], roof_z_m)  # (unseen: no shadow)
     occluder = mid + normal * gap[:, None]
     over = np.maximum(float(geometry.sensor_xyz[2]) - z_first, 0.1)
     cast = np.hypot(*(occluder - geometry.xy).T) * (z_first - roof_z_m) / over
     toward = np.einsum("ij,ij->i", normal, geometry.xy - mid) > 0
     return (
-        seen.any(axis=1)
+        any_seen
         & toward
         & (z_first > roof_z_m + p.edge_step_m)
         & (gap > p.shadow_gap_m)

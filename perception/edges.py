@@ -103,11 +103,12 @@ def from_map(
         inside = (qr >= 0) & (qr < n_rows) & (qc >= 0) & (qc < n_cols)
         r, c, qr, qc = rows[inside], cols[inside], qr[inside], qc[inside]
         lp, lq = labels[r, c], labels[qr, qc]
-        edge = (lp != lq) & (~roof[qr, qc] | (np.abs(height[r, c] - height[qr, qc]) > step_m))
+        hp, hq, q_roof = height[r, c], height[qr, qc], roof[qr, qc]
+        edge = (lp != lq) & (~q_roof | (np.abs(hp - hq) > step_m))
         pts.append(frame.to_metric(np.column_stack([c[edge] + dc / 2, r[edge] + dr / 2])))  # between p and q
         normals.append(np.tile([dc, -dr], (int(edge.sum()), 1)).astype(float))  # rows grow southward
         sides.append(lp[edge])
-        below.append(roof[qr, qc][edge] & (height[qr, qc][edge] > height[r, c][edge]))
+        below.append((q_roof & (hq > hp))[edge])
     xy = np.concatenate(pts)
     raw = np.concatenate(normals)
     if not len(xy):

@@ -22,10 +22,12 @@ import shapely
 from perception.edges import OrientedEdges, from_map
 from perception.match_result import MatchResult
 from perception.matching import MatchParams, match_fast
+from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
 
-TILT_MAX_DEG = 40.0  # the scanner nods this far either way along the track
-RANGE_MAX_M = 30.0
+# the thesis's scanner, as a scan's geometry describes it: nodding this far either way
+TILT_MAX_DEG = ScanGeometry.tilt_max_deg
+RANGE_MAX_M = ScanGeometry.range_max_m
 
 
 def predicted_outline(

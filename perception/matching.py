@@ -47,6 +47,7 @@ from perception.height_grid import HeightGrid
 from perception.match_result import MatchResult, rejected
 from perception.nearest_sample import NearestSample
 from planning.city.raster import RasterFrame
+from planning.geo import wrap_deg
 
 
 @dataclass(frozen=True)
@@ -120,7 +121,7 @@ def yaw_candidates(scan: OrientedEdges, ref: OrientedEdges, p: MatchParams) -> l
     order = np.argsort(-corr)
     out: list[float] = []
     for k in order:
-        if all(abs((k - c + 180) % 360 - 180) > p.yaw_nms_deg for c in out):
+        if all(abs(wrap_deg(k - c)) > p.yaw_nms_deg for c in out):
             out.append(float(k))
         if len(out) == p.yaw_candidates:
             break
@@ -258,7 +259,7 @@ class _Refiner:
         for u in np.linalg.eigh(supports[0] + supports[1])[1].T:  # drop what a half cannot see
             if min(u @ supports[0] @ u, u @ supports[1] @ u) < self.p.support_min_m:
                 shift = shift - (shift @ u) * u
-        return float(np.hypot(*shift)), abs((ya - yb + 180) % 360 - 180), abs(sa - sb)
+        return float(np.hypot(*shift)), abs(wrap_deg(ya - yb)), abs(sa - sb)
 
     def valley_rival(self, yaw, centre, scale, score, grid) -> float:
         """How well (as a share of ``score``) the best pose found by refitting from
@@ -336,7 +337,7 @@ class _Refiner:
 
 
 def _distinct(a_yaw, a_centre, b_yaw, b_centre, p: MatchParams) -> bool:
-    dyaw = abs((a_yaw - b_yaw + 180) % 360 - 180)
+    dyaw = abs(wrap_deg(a_yaw - b_yaw))
     return dyaw > p.distinct_deg or float(np.hypot(*(a_centre - b_centre))) > p.distinct_m
 
 
@@ -465,7 +466,7 @@ def match_fast(
             q_s = rigid.quality(y_s, c_s, s_s)[0] * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
             if q_s >= p.scale_sweep_ratio * base_score:
                 scale_spread_m = max(scale_spread_m, float(np.hypot(*(c_s - centre))))
-                scale_spread_deg = max(scale_spread_deg, abs((y_s - yaw + 180) % 360 - 180))
+                scale_spread_deg = max(scale_spread_deg, abs(wrap_deg(y_s - yaw)))
         inlier, constraint = rigid.quality(yaw, centre, scale)
         against = rigid.contradiction(yaw, centre, scale, scan_heights)
         score = inlier * (1 - against)

@@ -97,6 +97,12 @@ class ProjectedToLocal:
         return np.stack([x, y, geo[..., 2]], axis=-1)
 
 
+def wrap_deg(a):
+    """An angle (or array of them) in degrees brought into [-180, 180): ``abs(wrap_deg(a - b))``
+    is how far apart two headings are."""
+    return (a + 180.0) % 360.0 - 180.0
+
+
 def rotate_deg(xy, yaw_deg: float) -> np.ndarray:
     """(N, 2) points turned counter-clockwise (east towards north) by ``yaw_deg``."""
     xy = np.atleast_2d(np.asarray(xy, float))

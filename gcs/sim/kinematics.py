@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planning.geo import wrap_deg
+
 
 @dataclass(frozen=True)
 class Goal:
@@ -46,10 +48,6 @@ class Kinematics:
 def bearing_deg(dx: float, dy: float) -> float:
     """Compass bearing of an ENU offset."""
     return math.degrees(math.atan2(dx, dy)) % 360
-
-
-def wrap_deg(a: float) -> float:
-    return (a + 180.0) % 360.0 - 180.0
 
 
 def turn_towards(heading_deg: float, target_deg: float, max_step_deg: float) -> float:

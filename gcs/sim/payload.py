@@ -21,10 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from gcs.sim.estimate import Estimate
-from gcs.sim.kinematics import bearing_deg, wrap_deg
+from gcs.sim.kinematics import bearing_deg
 from gcs.sim.lidar import LidarParams, simulate_scan
 from gcs.sim.world import SimWorld
 from perception.cloud import PointCloud, write_cloud
+from planning.geo import wrap_deg
 
 SCAN_DIR = "scans"
 

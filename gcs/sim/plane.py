@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcs.sim.kinematics import Goal, Kinematics, bearing_deg, turn_towards, wrap_deg
+from gcs.sim.kinematics import Goal, Kinematics, bearing_deg, turn_towards
+from planning.geo import wrap_deg
 
 
 @dataclass(frozen=True)

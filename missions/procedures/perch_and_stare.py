@@ -41,7 +41,7 @@ from perception.pipeline import LandingCheckParams, LandingReport, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
 from planning.errors import InputError, VantageError
-from planning.geo import LocalFrame
+from planning.geo import LocalFrame, wrap_deg
 from planning.perch.params import PerchParams
 from planning.perch.planner import plan_perch
 from planning.perch.result import Perch
@@ -382,7 +382,7 @@ class PerchAndStare:
                 if all(map(math.isfinite, s.velocity_ned_m_s))
                 else 9
             )
-            facing = yaw_deg is None or abs((s.yaw_deg - yaw_deg + 180) % 360 - 180) < YAW_TOLERANCE_DEG
+            facing = yaw_deg is None or abs(wrap_deg(s.yaw_deg - yaw_deg)) < YAW_TOLERANCE_DEG
             return (
                 float(np.linalg.norm(local_enu(s) - target_local)) < tol
                 and speed < ARRIVED_SPEED_M_S

@@ -11,6 +11,7 @@ from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, localize
 from perception.scan_geometry import ScanGeometry
 from planning.errors import InputError
+from planning.geo import wrap_deg
 from tests.planning.synthetic import box_building, city_of
 
 
@@ -35,7 +36,7 @@ def test_a_long_roof_seen_along_then_across_localizes_only_from_both_scans():
     assert m.accepted, m.reason
     est = m.to_map(both.xy[None])[0]
     assert np.hypot(*(est - hover[:2])) < 0.3
-    assert abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180) < 0.5
+    assert abs(wrap_deg(m.yaw_deg - drift.yaw_deg)) < 0.5
 
 
 def test_merged_field_of_regard_is_the_union_of_the_sweeps():

@@ -14,6 +14,7 @@ from gcs.sim.config import SimConfig
 from gcs.sim.estimate import DriftParams
 from gcs.sim.in_process import start_simulated
 from perception.cloud import read_cloud
+from planning.geo import wrap_deg
 from tests.gcs.sim.conftest import wait_until
 
 
@@ -63,7 +64,7 @@ def test_gps_denied_scan_announced_downloaded_and_in_the_drifted_frame(singapore
         # a target with a yaw turns the hovering vehicle, and the scanner's sweep with it
         turned = (v.state.yaw_deg + 90.0) % 360
         v.goto_local(aim[1], aim[0], -aim[2], yaw_deg=turned)
-        wait_until(lambda: abs((v.state.yaw_deg - turned + 180) % 360 - 180) < 1.0, 10, "the turn")
+        wait_until(lambda: abs(wrap_deg(v.state.yaw_deg - turned)) < 1.0, 10, "the turn")
         again = v.capture_scan(tmp_path / "second", timeout_s=30)
         sweep = (again.meta["scanner_yaw_deg"] - scan.meta["scanner_yaw_deg"]) % 360
         assert abs(sweep - 270.0) < 2.0  # compass clockwise +90 is counter-clockwise -90
