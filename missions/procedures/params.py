@@ -45,6 +45,8 @@ class ProcedureParams:
             raise InputError(
                 f"procedure second_look_deg {self.second_look_deg} must be within 0..360 (0: none)"
             )
+        if self.turn_timeout_s <= 0:
+            raise InputError(f"procedure turn_timeout_s {self.turn_timeout_s} must be above 0 s")
         if self.max_perches < 1:
             raise InputError("procedure max_perches must be at least 1")
         for h in self.recheck_heights_m:

@@ -220,7 +220,16 @@ def test_abort_at_the_approval_holds_over_the_perch(singapore, tmp_path):
         assert s.sim.kin.position_m[2] > roof + SPEC.procedure.scan_height_m - 1.0
 
 
-@pytest.mark.parametrize("bad", ["scan_height_m = 40.0", 'on_abort = "land"', "recheck_heights_m = [2.0]"])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        "scan_height_m = 40.0",
+        'on_abort = "land"',
+        "recheck_heights_m = [2.0]",
+        "second_look_deg = 400.0",
+        "turn_timeout_s = 0.0",
+    ],
+)
 def test_bad_procedure_files_are_named(tmp_path, bad):
     from planning.errors import InputError
 
