@@ -11,10 +11,12 @@ result but ACCEPTED raises ``CommandError`` naming the command and the result in
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from gcs.conventions import Autopilot, Conventions
 from gcs.flight_modes import FlightMode
 from gcs.link import Link
 from gcs.mavlink import enum_name, mavlink
@@ -57,8 +59,10 @@ class CommandClient:
         timeout_s: float = 1.0,
         retries: int = 4,
         in_progress_timeout_s: float = 30.0,
+        conventions: Conventions | None = None,
     ) -> None:
         self.link, self.sysid, self.compid = link, target_system, target_component
+        self.conv = conventions or Conventions.of(Autopilot.OTHER)
         self.timeout_s, self.retries, self.in_progress_timeout_s = timeout_s, retries, in_progress_timeout_s
 
     def _wait(self, sub, command: int, send: Callable[[int], None], progress) -> CommandAck:
@@ -103,7 +107,7 @@ class CommandClient:
     def long(self, command: int, *params: float, progress=None, component: int | None = None) -> CommandAck:
         """COMMAND_LONG to the vehicle's autopilot, or to another of its ``component``s."""
         compid = self.compid if component is None else component
-        p = [float(v) for v in params] + [0.0] * (7 - len(params))
+        p = self._params([float(v) for v in params] + [0.0] * (7 - len(params)))
         if len(p) != 7:
             raise ValueError("COMMAND_LONG takes at most 7 parameters")
         sub = self.link.subscribe({"COMMAND_ACK"})
@@ -117,6 +121,11 @@ class CommandClient:
             return self._wait(sub, command, send, progress)
         finally:
             self.link.unsubscribe(sub)
+
+    def _params(self, values: list[float]) -> list[float]:
+        if self.conv.commands_take_nan:
+            return values
+        return [0.0 if math.isnan(v) else v for v in values]
 
     def int_(
         self,
@@ -133,11 +142,12 @@ class CommandClient:
     ) -> CommandAck:
         sub = self.link.subscribe({"COMMAND_ACK"})
         try:
+            q1, q2, q3, q4, qz = self._params([p1, p2, p3, p4, z])
 
             def send(_attempt: int) -> None:
                 self.link.send(
                     self.link.mav.command_int_encode(
-                        self.sysid, self.compid, frame, command, 0, 0, p1, p2, p3, p4, x, y, z
+                        self.sysid, self.compid, frame, command, 0, 0, q1, q2, q3, q4, x, y, qz
                     )
                 )
 

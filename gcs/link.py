@@ -16,6 +16,7 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from gcs.conventions import Autopilot
 from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavlink, mavutil
 from planning.errors import InputError, VantageError
 
@@ -38,12 +39,8 @@ class VehicleInfo:
     mav_type: int
 
     @property
-    def autopilot_name(self) -> str:
-        if self.autopilot == mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA:
-            return "ardupilot"
-        if self.autopilot == mavlink.MAV_AUTOPILOT_PX4:
-            return "px4"
-        return "other"
+    def autopilot_name(self) -> Autopilot:
+        return Autopilot.from_heartbeat(self.autopilot)
 
 
 def open_connection(url: str, system_id: int = GCS_SYSTEM_ID, component_id: int = GCS_COMPONENT_ID):

@@ -3,22 +3,28 @@
 Built for lossy telemetry radios: every wait has a timeout that follows the measured
 round trip (``gcs.rtt``; the spec's 1500 ms / 250 ms are the ceilings), every lost
 packet is re-sent (after a timeout, go-back-N from the last requested item to one past
-the last sent, so that a lost request costs no vehicle-side timeout either),
-out-of-sequence and stale replies are recognised and ignored, and
-the retry count is bounded per step (25, not the spec's 5: at 30 % loss each way five
-retries lose about 2 % of steps, which ends almost every 1000-item upload).
+the last sent, so that a lost request costs no vehicle-side timeout either), and
+out-of-sequence and stale replies are recognised and ignored. The retry budget is time,
+not a count: a transfer fails only when nothing has moved for ``stall_timeout_s``
+(30 s), so at 30 % loss a slow exchange finishes where five or twenty-five quick
+retries would have given up; a failure still reports the retries and seconds it spent.
 
 An upload succeeds only on the vehicle's final MISSION_ACK ACCEPTED followed, by
-default, by a download that compares equal within the autopilot's storage rounding.
-One case is handled differently on purpose: when every item was delivered but the final
-ACK itself is lost (MAVSDK and PX4 do not repeat it), the download decides; without
-verification the whole upload is repeated. Nothing is reported successful that the
-vehicle does not hold. On failure or cancellation the vehicle is told
-(MAV_MISSION_OPERATION_CANCELLED), so that it keeps its previous mission.
+default, by a download that compares equal within the autopilot's storage rounding
+(``gcs.conventions``). When every item was delivered but the final ACK itself is lost
+(MAVSDK and PX4 do not repeat it; an ArduPilot answers a repeated last item with
+MAV_MISSION_ERROR), the vehicle is asked: its item count, and if that matches, a
+download, decide; the mission is uploaded again only if the vehicle does not hold it.
+Nothing is reported successful that the vehicle does not hold. On failure or
+cancellation the vehicle is told (MAV_MISSION_OPERATION_CANCELLED), so that it keeps its
+previous mission.
 
-Conventions: ArduPilot keeps home at seq 0 of the mission (an item is sent there and
-stripped on download) and stores values rounded; PX4 and others store items as sent.
-They are picked from the HEARTBEAT's autopilot field unless forced.
+ArduPilot keeps home at seq 0 of the flight plan: the mission's planned home (or the
+vehicle's own, asked for with MAV_CMD_GET_HOME_POSITION) is sent there, and seq 0 is
+never compared, because the vehicle returns its own home whatever it was sent. A vehicle
+that refuses fences or rally points in the mission protocol (ArduPlane 4.0 answers
+MAV_MISSION_UNSUPPORTED) gets them through the older FENCE_POINT / RALLY_POINT protocol
+(``gcs.point_protocol``), chosen by that answer, as MAVProxy and Mission Planner do.
 """
 
 from __future__ import annotations
@@ -29,19 +35,30 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
+from gcs.conventions import Autopilot, Conventions
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import enum_description, enum_name, mavlink
 from gcs.mission_wire import item_from_message, item_message
+from gcs.point_protocol import PointClient
 from gcs.rtt import RttEstimator
+from gcs.transfer_errors import (
+    TransferCancelled,
+    TransferError,
+    TransferRejected,
+    TransferTimeout,
+    VerificationFailed,
+)
 from missions.items import Mission, MissionItem, deg_e7
-from planning.errors import VantageError
 
-MAX_RETRIES_PER_STEP = 25
 DEFAULT_TIMEOUT_S = 1.5
 ITEM_TIMEOUT_S = 0.25
-MAX_UPLOAD_ATTEMPTS = 3
+STALL_TIMEOUT_S = 30.0
+# a download whose next item does not come for this long starts again from the list
+# (MAVSDK's server abandons a transfer after a few re-requests of one item)
+RESTART_AFTER_S = 5.0
 FINAL_ACK_RETRIES = 10
 LOOKAHEAD_MAX = 8
+HOME_WAIT_S = 1.0
 # MISSION_ACK carries no transaction id: an error ACK may be a late answer to a duplicate
 # of an earlier packet. A rejection counts only if it comes at least half a round trip
 # after our latest send (a reply cannot be faster) and only when it repeats.
@@ -54,81 +71,63 @@ def _is_reply(est: RttEstimator, sent_at: float) -> bool:
 
 Progress = Callable[[str, int, int], None]  # (phase, done, total)
 
-_FRAME_NORMAL = {
-    mavlink.MAV_FRAME_GLOBAL_INT: mavlink.MAV_FRAME_GLOBAL,
-    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
-    mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
-}
-
-
-class TransferError(VantageError):
-    exit_code = 5
-
-
-class TransferTimeout(TransferError):
-    exit_code = 5
-
-
-class TransferRejected(TransferError):
-    exit_code = 6
-
-
-class VerificationFailed(TransferError):
-    exit_code = 7
-
-
-class TransferCancelled(TransferError):
-    exit_code = 130
-
 
 @dataclass
 class TransferResult:
-    ok: bool
+    """A completed transfer (failures raise ``TransferError`` instead)."""
+
     items: int
     seconds: float
     retries: int
-    error: str | None = None
     verified: bool = False
     final_ack_lost: bool = False
     attempts: int = 1
     rtt_ms: float | None = None
     opaque_id: int | None = None
+    protocol: str = "mission"  # or the legacy "FENCE_POINT" / "RALLY_POINT"
     phases_s: dict[str, float] = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return {
-            "ok": self.ok,
             "items": self.items,
             "seconds": round(self.seconds, 3),
             "retries": self.retries,
-            "error": self.error,
             "verified": self.verified,
             "final_ack_lost": self.final_ack_lost,
             "attempts": self.attempts,
             "rtt_ms": None if self.rtt_ms is None else round(self.rtt_ms, 1),
+            "protocol": self.protocol,
         }
 
 
-def conventions_for(vehicle: VehicleInfo, forced: str | None = None) -> str:
-    return forced or vehicle.autopilot_name
+def conventions_for(vehicle: VehicleInfo, forced: str | None = None) -> Conventions:
+    return Conventions.of(forced or vehicle.autopilot_name)
+
+
+def _as_conventions(conventions: Conventions | str) -> Conventions:
+    return conventions if isinstance(conventions, Conventions) else Conventions.of(conventions)
 
 
 def _item_message(link: Link, target: VehicleInfo, seq: int, item: MissionItem, mission_type: int):
     return item_message(link.mav, target.system_id, target.component_id, seq, item, mission_type)
 
 
-def _home_item(mission: Mission) -> MissionItem:
-    lat, lon, alt = mission.planned_home
+def home_item(home: tuple[float, float, float]) -> MissionItem:
+    lat, lon, alt = home
     return MissionItem(
         mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_FRAME_GLOBAL, x=deg_e7(lat), y=deg_e7(lon), z=float(alt)
     )
 
 
-def wire_items(mission: Mission, conventions: str) -> list[MissionItem]:
-    """The items as sent: with ArduPilot's home at seq 0 for a flight plan."""
+def wire_items(
+    mission: Mission, conventions: Conventions | str, home: tuple[float, float, float] | None = None
+) -> list[MissionItem]:
+    """The items as sent: with ArduPilot's home at seq 0 of a flight plan (``home``, else the
+    mission's planned home) and every DO_JUMP target moved one on to match."""
+    conv = _as_conventions(conventions)
     items = list(mission.items)
-    if conventions == "ardupilot" and mission.type_name == "mission":
-        items = [_home_item(mission), *_shift_jumps(items, +1)]
+    if conv.home_at_seq0 and mission.type_name == "mission":
+        items = [home_item(home or mission.planned_home), *_shift_jumps(items, +1)]
     return items
 
 
@@ -147,25 +146,34 @@ def _close(a: float, b: float, tol: float) -> bool:
     return abs(a - b) <= tol + 1e-6 * abs(a)
 
 
-def same_items(sent: list[MissionItem], got: list[MissionItem], conventions: str) -> str | None:
-    """None if the vehicle holds what was sent (within its rounding), else what differs."""
+def same_items(
+    sent: list[MissionItem],
+    got: list[MissionItem],
+    conventions: Conventions | str,
+    mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION,
+) -> str | None:
+    """None if the vehicle holds what was sent (within its rounding), else what differs.
+
+    On an autopilot that keeps its home at seq 0 of the flight plan, seq 0 is not compared:
+    the vehicle returns its own home there whatever it was sent."""
+    conv = _as_conventions(conventions)
     if len(sent) != len(got):
         return f"vehicle holds {len(got)} items, {len(sent)} were sent"
-    rounding = conventions == "ardupilot"
-    z_tol, p_tol = (0.011, 0.011) if rounding else (1e-4, 1e-5)
+    rounding = conv.stores_rounded
+    skip_home = conv.home_at_seq0 and mission_type == mavlink.MAV_MISSION_TYPE_MISSION
     for seq, (a, b) in enumerate(zip(sent, got, strict=True)):
+        if seq == 0 and skip_home:
+            continue
         if a.command != b.command:
             return f"item {seq}: command {a.name} sent, {b.name} stored"
-        if _FRAME_NORMAL.get(a.frame, a.frame) != _FRAME_NORMAL.get(b.frame, b.frame) and not (
-            rounding and a.frame == mavlink.MAV_FRAME_MISSION
-        ):
+        if a.frame != b.frame and not (rounding and a.frame == mavlink.MAV_FRAME_MISSION):
             return f"item {seq}: frame {a.frame} sent, {b.frame} stored"
         if (a.x, a.y) != (b.x, b.y) and (a.is_global or not rounding):
             return f"item {seq}: position ({a.x}, {a.y}) sent, ({b.x}, {b.y}) stored"
-        if not _close(a.z, b.z, z_tol):
+        if not _close(a.z, b.z, conv.z_tolerance_m()):
             return f"item {seq}: z {a.z} sent, {b.z} stored"
         for k, (pa, pb) in enumerate(zip(a.params(), b.params(), strict=True), 1):
-            if not _close(pa, pb, p_tol * max(1.0, abs(pa))):
+            if not _close(pa, pb, conv.param_tolerance(pa)):
                 return f"item {seq}: param{k} {pa} sent, {pb} stored"
     return None
 
@@ -173,14 +181,28 @@ def same_items(sent: list[MissionItem], got: list[MissionItem], conventions: str
 class MissionClient:
     """Mission protocol client for one vehicle on a ``Link``."""
 
-    def __init__(self, link: Link, target: VehicleInfo, conventions: str | None = None) -> None:
+    def __init__(
+        self,
+        link: Link,
+        target: VehicleInfo,
+        conventions: str | None = None,
+        stall_timeout_s: float = STALL_TIMEOUT_S,
+    ) -> None:
         self.link = link
         self.target = target
-        self.conventions = conventions_for(target, conventions)
+        self.conv = conventions_for(target, conventions)
+        self.stall_timeout_s = stall_timeout_s
+        self.restart_after_s = RESTART_AFTER_S
         # one estimate of the link serves every exchange; the spec's values are where an
         # unmeasured exchange starts and what no timeout exceeds
         self.rtt = RttEstimator(ITEM_TIMEOUT_S, DEFAULT_TIMEOUT_S)
         self._lock = threading.Lock()
+        self._retries = 0  # re-sends of the operation in progress
+        self._legacy: set[int] = set()  # mission types this vehicle takes only as FENCE_POINT/RALLY_POINT
+
+    @property
+    def conventions(self) -> Autopilot:
+        return self.conv.autopilot
 
     # --- filtering ----------------------------------------------------------------------
     def _ours(self, msg, mission_type: int) -> bool:
@@ -200,6 +222,18 @@ class MissionClient:
             )
         )
 
+    def _run(self, op: Callable[[], TransferResult | Mission]):
+        """Run one public operation: serialised, its retries counted, a failure stamped with
+        the retries and seconds it spent."""
+        with self._lock:
+            self._retries = 0
+            started = time.monotonic()
+            try:
+                return op()
+            except TransferError as exc:
+                exc.retries, exc.seconds = self._retries, time.monotonic() - started
+                raise
+
     # --- upload -------------------------------------------------------------------------
     def upload(
         self,
@@ -210,50 +244,82 @@ class MissionClient:
         cancel: threading.Event | None = None,
     ) -> TransferResult:
         """Upload ``mission`` (replacing the vehicle's one of the same type); raises on failure."""
-        with self._lock:
-            started = time.monotonic()
-            items = wire_items(mission, self.conventions)
-            retries_total, attempts, final_ack_lost = 0, 0, False
-            phases: dict[str, float] = {}
-            verified = False
-            while True:
-                attempts += 1
-                t0 = time.monotonic()
-                accepted, retries, opaque = self._upload_once(items, mission.mission_type, progress, cancel)
-                phases["upload"] = phases.get("upload", 0.0) + time.monotonic() - t0
-                retries_total += retries
-                final_ack_lost = not accepted
-                if verify:
-                    t0 = time.monotonic()
-                    self._settle()
-                    got, dl_retries = self._download_items(mission.mission_type, progress, cancel)
-                    phases["verify"] = phases.get("verify", 0.0) + time.monotonic() - t0
-                    retries_total += dl_retries
-                    diff = same_items(items, got, self.conventions)
-                    if diff is None:
-                        verified = True
-                        break
-                    if accepted:
-                        raise VerificationFailed(f"upload verification failed: {diff}")
-                elif accepted:
-                    break
-                if attempts >= MAX_UPLOAD_ATTEMPTS:
-                    raise TransferTimeout(
-                        f"upload of {len(mission)} items: the vehicle's final acknowledgement never "
-                        f"arrived in {attempts} attempts"
+        return self._run(lambda: self._upload(mission, verify, progress, cancel))
+
+    def _upload(self, mission: Mission, verify: bool, progress, cancel) -> TransferResult:
+        if mission.mission_type in self._legacy:
+            return self._upload_legacy(mission, verify, progress, cancel)
+        started = time.monotonic()
+        home = None
+        if self.conv.home_at_seq0 and mission.type_name == "mission" and mission.home is None:
+            home = self.vehicle_home()
+        items = wire_items(mission, self.conv, home)
+        phases: dict[str, float] = {}
+        attempts, final_ack_lost, verified, opaque = 0, False, False, None
+        while True:
+            attempts += 1
+            t0 = time.monotonic()
+            try:
+                accepted, opaque = self._upload_once(items, mission.mission_type, progress, cancel)
+            except TransferRejected as exc:
+                if exc.result == mavlink.MAV_MISSION_UNSUPPORTED and mission.type_name != "mission":
+                    self._legacy.add(mission.mission_type)
+                    return self._upload_legacy(mission, verify, progress, cancel)
+                raise
+            phases["upload"] = phases.get("upload", 0.0) + time.monotonic() - t0
+            final_ack_lost = final_ack_lost or not accepted
+            if accepted and not verify:
+                break
+            t0 = time.monotonic()
+            self._settle()
+            if not accepted and self._count_on_vehicle(mission.mission_type, cancel) != len(items):
+                phases["settle"] = phases.get("settle", 0.0) + time.monotonic() - t0
+                continue  # the vehicle did not take it: upload again
+            got = self._download_items(mission.mission_type, progress, cancel)
+            phases["verify"] = phases.get("verify", 0.0) + time.monotonic() - t0
+            diff = same_items(items, got, self.conv, mission.mission_type)
+            if diff is None:
+                verified = verify
+                break
+            if accepted:
+                raise VerificationFailed(f"upload verification failed: {diff}")
+        return TransferResult(
+            len(mission),
+            time.monotonic() - started,
+            self._retries,
+            verified=verified,
+            final_ack_lost=final_ack_lost,
+            attempts=attempts,
+            rtt_ms=self._rtt_ms(),
+            opaque_id=opaque,
+            phases_s=phases,
+        )
+
+    def vehicle_home(self) -> tuple[float, float, float] | None:
+        """The vehicle's home (lat, lon, alt AMSL), asked for with MAV_CMD_GET_HOME_POSITION;
+        None if it has none or does not answer within a second."""
+        sub = self.link.subscribe({"HOME_POSITION"})
+        try:
+            for _ in range(2):
+                self.link.send(
+                    self.link.mav.command_long_encode(
+                        self.target.system_id,
+                        self.target.component_id,
+                        mavlink.MAV_CMD_GET_HOME_POSITION,
+                        0,
+                        *[0.0] * 7,
                     )
-            return TransferResult(
-                True,
-                len(mission),
-                time.monotonic() - started,
-                retries_total,
-                verified=verified,
-                final_ack_lost=final_ack_lost,
-                attempts=attempts,
-                rtt_ms=self._rtt_ms(),
-                opaque_id=opaque,
-                phases_s=phases,
-            )
+                )
+                deadline = time.monotonic() + HOME_WAIT_S / 2
+                while (left := deadline - time.monotonic()) > 0:
+                    msg = sub.get(left)
+                    if msg is not None and msg.get_srcSystem() == self.target.system_id:
+                        if msg.latitude == 0 and msg.longitude == 0:
+                            return None
+                        return (msg.latitude / 1e7, msg.longitude / 1e7, msg.altitude / 1000)
+            return None
+        finally:
+            self.link.unsubscribe(sub)
 
     def _settle(self) -> None:
         """Let the answers to our last re-sends drain before the next exchange: an ArduPilot
@@ -271,9 +337,17 @@ class MissionClient:
         request early is harmless: it restarts a transfer that has not begun."""
         return self.rtt.timeout_for(ITEM_TIMEOUT_S, DEFAULT_TIMEOUT_S if opening else ITEM_TIMEOUT_S)
 
-    def _upload_once(self, items, mission_type, progress, cancel) -> tuple[bool, int, int | None]:
-        """One MISSION_COUNT ... MISSION_ACK exchange. True if ACCEPTED arrived; False if every
-        item went out but the final ACK did not come back."""
+    def _check_cancel(self, cancel, mission_type: int, what: str) -> None:
+        if cancel is not None and cancel.is_set():
+            self._cancel_on_vehicle(mission_type)
+            raise TransferCancelled(f"{what} cancelled by the operator; the vehicle keeps its mission")
+
+    def _upload_once(self, items, mission_type, progress, cancel) -> tuple[bool, int | None]:
+        """One MISSION_COUNT ... MISSION_ACK exchange: (True, opaque id) if ACCEPTED arrived;
+        (False, None) if every item went out but the final ACK did not come back.
+
+        Long because it is one state machine over one subscription: what was requested,
+        what went out, when, how often; split, its state would travel in a bag."""
         link, tgt, n = self.link, self.target, len(items)
         sub = link.subscribe({"MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"})
         try:
@@ -281,29 +355,28 @@ class MissionClient:
             link.send(count_msg)
             # what went out last (-1: MISSION_COUNT), when it first went, how often
             last_seq, last_msg, last_sent_at, sends_of_last = -1, count_msg, time.monotonic(), 1
-            last_any_send_at = last_sent_at
+            last_any_send_at = progress_at = last_sent_at
             highest = -1  # highest seq the vehicle has requested
             sent_through = -1  # highest seq sent (a look-ahead may run one past ``highest``)
-            retries = step_retries = rejections = 0
+            final_retries = rejections = 0
             while True:
-                if cancel is not None and cancel.is_set():
-                    self._cancel_on_vehicle(mission_type)
-                    raise TransferCancelled("upload cancelled by the operator; the vehicle keeps its mission")
+                self._check_cancel(cancel, mission_type, "upload")
                 est = self.rtt
                 timeout_s = self._timeout(opening=highest < 0)
                 msg = sub.get(timeout_s)
                 if msg is None:
-                    if sent_through == n - 1 and step_retries >= FINAL_ACK_RETRIES:
-                        return False, retries, None
-                    retries += 1
-                    step_retries += 1
-                    if step_retries > MAX_RETRIES_PER_STEP:
+                    if sent_through == n - 1:
+                        final_retries += 1
+                        if final_retries > FINAL_ACK_RETRIES:
+                            return False, None
+                    if time.monotonic() - progress_at > self.stall_timeout_s:
                         self._cancel_on_vehicle(mission_type)
                         where = "MISSION_COUNT" if highest < 0 else f"item {highest}"
                         raise TransferTimeout(
-                            f"upload timed out: no reply to {where} after {MAX_RETRIES_PER_STEP} retries "
-                            f"(timeout {timeout_s * 1000:.0f} ms)"
+                            f"upload timed out: no reply to {where} for {self.stall_timeout_s:g} s "
+                            f"({self._retries} retries)"
                         )
+                    self._retries += 1
                     est.on_timeout()
                     if highest < 0:
                         link.send(last_msg)  # MISSION_COUNT again
@@ -326,19 +399,23 @@ class MissionClient:
                     result = msg.type
                     if result == mavlink.MAV_MISSION_ACCEPTED:
                         if sent_through == n - 1 or n == 0:
-                            return True, retries, getattr(msg, "opaque_id", None)
+                            return True, getattr(msg, "opaque_id", None)
                         continue  # a stale ACK of an earlier transfer
                     if result == mavlink.MAV_MISSION_INVALID_SEQUENCE:
                         continue  # out-of-sequence is recoverable (spec); ArduPilot sends it often
-                    if sent_through == n - 1 and sends_of_last > 1:
+                    if sent_through == n - 1 and sends_of_last > 1 and result == mavlink.MAV_MISSION_ERROR:
                         # the vehicle had finished and now refuses our repeat of the last item
-                        return False, retries, None
+                        return False, None
                     if not _is_reply(est, last_any_send_at):
                         continue
                     rejections += 1
-                    if rejections >= REJECTIONS_TO_FAIL:
+                    if rejections >= REJECTIONS_TO_FAIL or result == mavlink.MAV_MISSION_UNSUPPORTED:
+                        self._cancel_on_vehicle(mission_type)
+                        where = "MISSION_COUNT" if highest < 0 else f"item {max(highest, 0)}"
                         raise TransferRejected(
-                            f"vehicle rejected the upload: {enum_description('MAV_MISSION_RESULT', result)}"
+                            f"vehicle rejected the upload at {where}: "
+                            f"{enum_description('MAV_MISSION_RESULT', result)}",
+                            result,
                         )
                     link.send(last_msg)
                     last_any_send_at = time.monotonic()
@@ -352,7 +429,7 @@ class MissionClient:
                     # Karn's rule: time only exchanges whose request went out once
                     self.rtt.sample(now - last_sent_at)
                 if seq > highest:
-                    highest, step_retries = seq, 0
+                    highest, progress_at = seq, now
                     est.backoff = 1.0  # progress shows the link works; losses are noise
                     if progress is not None:
                         progress("upload", seq, n)
@@ -371,6 +448,21 @@ class MissionClient:
         finally:
             link.unsubscribe(sub)
 
+    def _upload_legacy(self, mission: Mission, verify: bool, progress, cancel) -> TransferResult:
+        started = time.monotonic()
+        client = PointClient(self.link, self.target, mission.mission_type, self.stall_timeout_s)
+        try:
+            verified = client.upload(mission, verify=verify, progress=progress, cancel=cancel)
+        finally:
+            self._retries += client.retries
+        return TransferResult(
+            len(mission),
+            time.monotonic() - started,
+            self._retries,
+            verified=verified,
+            protocol=client.protocol_name,
+        )
+
     # --- download -----------------------------------------------------------------------
     def download(
         self,
@@ -379,9 +471,14 @@ class MissionClient:
         progress: Progress | None = None,
         cancel: threading.Event | None = None,
     ) -> Mission:
-        with self._lock:
-            items, _ = self._download_items(mission_type, progress, cancel)
-        if self.conventions == "ardupilot" and mission_type == mavlink.MAV_MISSION_TYPE_MISSION and items:
+        return self._run(lambda: self._download(mission_type, progress, cancel))
+
+    def _download(self, mission_type: int, progress, cancel) -> Mission:
+        if mission_type in self._legacy:
+            client = PointClient(self.link, self.target, mission_type, self.stall_timeout_s)
+            return client.download(progress=progress, cancel=cancel)
+        items = self._download_items(mission_type, progress, cancel)
+        if self.conv.home_at_seq0 and mission_type == mavlink.MAV_MISSION_TYPE_MISSION and items:
             home = items[0]
             return Mission(
                 tuple(_shift_jumps(items[1:], -1)), mission_type, home=(home.lat_deg, home.lon_deg, home.z)
@@ -389,62 +486,56 @@ class MissionClient:
         return Mission(tuple(items), mission_type)
 
     def _exchange(
-        self, sub, request, accept: Callable, opening: bool, what: str, mission_type: int, cancel
-    ) -> tuple[object, int]:
-        """Send ``request`` until a message ``accept`` takes arrives; (message, retries)."""
+        self,
+        sub,
+        request,
+        accept: Callable,
+        opening: bool,
+        what: str,
+        mission_type: int,
+        cancel,
+        give_up_s: float | None = None,
+    ):
+        """Send ``request`` until a message ``accept`` takes arrives, re-sending after each
+        timeout; ``TransferTimeout`` after ``give_up_s`` (the stall timeout) without it."""
         est = self.rtt
+        give_up_s = self.stall_timeout_s if give_up_s is None else give_up_s
         self.link.send(request)
-        sent_at, sends, retries, _rejections = time.monotonic(), 1, 0, 0
+        sent_at = time.monotonic()
+        sends = 1
         while True:
-            if cancel is not None and cancel.is_set():
-                self._cancel_on_vehicle(mission_type)
-                raise TransferCancelled("download cancelled by the operator")
+            self._check_cancel(cancel, mission_type, "transfer")
             msg = sub.get(self._timeout(opening))
             if msg is None:
-                retries += 1
-                if retries > MAX_RETRIES_PER_STEP:
+                if time.monotonic() - sent_at > give_up_s:
                     raise TransferTimeout(
-                        f"download timed out waiting for {what} after {MAX_RETRIES_PER_STEP} retries"
+                        f"timed out waiting for {what} for {give_up_s:g} s ({self._retries} retries)"
                     )
+                self._retries += 1
                 est.on_timeout()
                 self.link.send(request)
                 sends += 1
                 continue
             if not self._ours(msg, mission_type):
                 continue
-            if msg.get_type() == "MISSION_ACK":
+            if msg.get_type() == "MISSION_ACK" and not accept(msg):
                 if msg.type in (mavlink.MAV_MISSION_ACCEPTED, mavlink.MAV_MISSION_INVALID_SEQUENCE):
                     continue
                 raise TransferRejected(
-                    f"vehicle refused the download: {enum_description('MAV_MISSION_RESULT', msg.type)}"
+                    f"vehicle refused {what}: {enum_description('MAV_MISSION_RESULT', msg.type)}", msg.type
                 )
             if accept(msg):
                 if sends == 1:
                     est.sample(time.monotonic() - sent_at)
-                return msg, retries
+                return msg
 
-    def _download_items(self, mission_type, progress, cancel) -> tuple[list[MissionItem], int]:
-        """All items of ``mission_type``. A download that stalls (the vehicle abandoned the
-        transfer: MAVSDK's server does after a few re-requests of one item) restarts from
-        MISSION_REQUEST_LIST and item 0, as the spec's in-order requests require, up to
-        ``MAX_UPLOAD_ATTEMPTS`` times."""
-        retries = 0
-        for attempt in range(1, MAX_UPLOAD_ATTEMPTS + 1):
-            got: dict[int, MissionItem] = {}
-            try:
-                n, r = self._download_pass(mission_type, got, progress, cancel)
-                return [got[k] for k in range(n)], retries + r
-            except TransferTimeout:
-                if attempt == MAX_UPLOAD_ATTEMPTS:
-                    raise
-                retries += MAX_RETRIES_PER_STEP
-
-    def _download_pass(self, mission_type, got: dict[int, MissionItem], progress, cancel) -> tuple[int, int]:
+    def _count_on_vehicle(self, mission_type: int, cancel) -> int:
+        """How many items of ``mission_type`` the vehicle holds (a MISSION_COUNT, no download)."""
         link, tgt = self.link, self.target
-        sub = link.subscribe({"MISSION_COUNT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"})
+        sub = link.subscribe({"MISSION_COUNT", "MISSION_ACK"})
         try:
             req = link.mav.mission_request_list_encode(tgt.system_id, tgt.component_id, mission_type)
-            count, retries = self._exchange(
+            count = self._exchange(
                 sub,
                 req,
                 lambda m: m.get_type() == "MISSION_COUNT",
@@ -453,10 +544,50 @@ class MissionClient:
                 mission_type,
                 cancel,
             )
+            # a count opens a download on the vehicle; end it at once
+            self._cancel_on_vehicle(mission_type)
+            return int(count.count)
+        finally:
+            link.unsubscribe(sub)
+
+    def _download_items(self, mission_type, progress, cancel) -> list[MissionItem]:
+        """All items of ``mission_type``. A download that stalls for ``restart_after_s`` (the
+        vehicle abandoned the transfer: MAVSDK's server does after a few re-requests of one
+        item) restarts from MISSION_REQUEST_LIST and item 0, as the spec's in-order requests
+        require, until nothing new has arrived for ``stall_timeout_s``."""
+        best, progress_at = 0, time.monotonic()
+        while True:
+            got: dict[int, MissionItem] = {}
+            try:
+                n = self._download_pass(mission_type, got, progress, cancel)
+                return [got[k] for k in range(n)]
+            except TransferTimeout:
+                now = time.monotonic()
+                if len(got) > best:
+                    best, progress_at = len(got), now
+                if now - progress_at > self.stall_timeout_s:
+                    raise
+
+    def _download_pass(self, mission_type, got: dict[int, MissionItem], progress, cancel) -> int:
+        link, tgt = self.link, self.target
+        sub = link.subscribe({"MISSION_COUNT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"})
+        give_up = min(self.restart_after_s, self.stall_timeout_s)
+        try:
+            req = link.mav.mission_request_list_encode(tgt.system_id, tgt.component_id, mission_type)
+            count = self._exchange(
+                sub,
+                req,
+                lambda m: m.get_type() == "MISSION_COUNT",
+                True,
+                "MISSION_COUNT",
+                mission_type,
+                cancel,
+                give_up,
+            )
             n = count.count
             for seq in range(n):
                 req = link.mav.mission_request_int_encode(tgt.system_id, tgt.component_id, seq, mission_type)
-                msg, r = self._exchange(
+                msg = self._exchange(
                     sub,
                     req,
                     lambda m, s=seq: m.get_type() in ("MISSION_ITEM_INT", "MISSION_ITEM") and m.seq == s,
@@ -464,8 +595,8 @@ class MissionClient:
                     f"item {seq}",
                     mission_type,
                     cancel,
+                    give_up,
                 )
-                retries += r
                 got[seq] = item_from_message(msg)
                 if progress is not None:
                     progress("download", seq + 1, n)
@@ -474,36 +605,31 @@ class MissionClient:
                     tgt.system_id, tgt.component_id, mavlink.MAV_MISSION_ACCEPTED, mission_type
                 )
             )
-            return n, retries
+            return n
         finally:
             link.unsubscribe(sub)
 
     # --- clear --------------------------------------------------------------------------
     def clear(self, mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION) -> TransferResult:
-        with self._lock:
-            started = time.monotonic()
-            sub = self.link.subscribe({"MISSION_ACK"})
-            try:
-                req = self.link.mav.mission_clear_all_encode(
-                    self.target.system_id, self.target.component_id, mission_type
+        return self._run(lambda: self._clear(mission_type))
+
+    def _clear(self, mission_type: int) -> TransferResult:
+        started = time.monotonic()
+        if mission_type in self._legacy:
+            PointClient(self.link, self.target, mission_type, self.stall_timeout_s).clear()
+            return TransferResult(0, time.monotonic() - started, self._retries)
+        sub = self.link.subscribe({"MISSION_ACK"})
+        try:
+            req = self.link.mav.mission_clear_all_encode(
+                self.target.system_id, self.target.component_id, mission_type
+            )
+            ack = self._exchange(
+                sub, req, lambda m: True, True, "the clear's MISSION_ACK", mission_type, None
+            )
+            if ack.type != mavlink.MAV_MISSION_ACCEPTED:
+                raise TransferRejected(
+                    f"vehicle refused to clear: {enum_name('MAV_MISSION_RESULT', ack.type)}", ack.type
                 )
-                self.link.send(req)
-                retries = 0
-                while True:
-                    msg = sub.get(self._timeout(opening=True))
-                    if msg is None:
-                        retries += 1
-                        if retries > MAX_RETRIES_PER_STEP:
-                            raise TransferTimeout("clear timed out: no MISSION_ACK")
-                        self.rtt.on_timeout()
-                        self.link.send(req)
-                        continue
-                    if not self._ours(msg, mission_type):
-                        continue
-                    if msg.type == mavlink.MAV_MISSION_ACCEPTED:
-                        return TransferResult(True, 0, time.monotonic() - started, retries, verified=False)
-                    raise TransferRejected(
-                        f"vehicle refused to clear: {enum_name('MAV_MISSION_RESULT', msg.type)}"
-                    )
-            finally:
-                self.link.unsubscribe(sub)
+            return TransferResult(0, time.monotonic() - started, self._retries)
+        finally:
+            self.link.unsubscribe(sub)

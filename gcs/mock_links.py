@@ -141,7 +141,10 @@ class UdpRelay:
     """A lossy UDP hop: clients send to ``front_port``; the relay forwards to ``back``.
 
     The relay learns the client's address from its first datagram. Both directions meet
-    their ``FaultModel``. ``stop()`` closes the sockets and joins the threads.
+    their ``FaultModel``. ``stop()`` closes the sockets and joins the threads. With
+    ``back_sends=True`` the vehicle is the one that sends first (ArduPilot SITL's
+    ``--uartA udpclient:HOST:PORT``): the relay listens on ``back`` and answers whoever
+    sent there.
     """
 
     def __init__(
@@ -150,13 +153,14 @@ class UdpRelay:
         faults: FaultModel = FaultModel(),
         faults_back: FaultModel | None = None,
         host: str = "127.0.0.1",
+        back_sends: bool = False,
     ) -> None:
-        self.back = back
+        self.back: tuple[str, int] | None = None if back_sends else back
         self.front = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.front.bind((host, 0))
         self.front_port = self.front.getsockname()[1]
         self.rear = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.rear.bind((host, 0))
+        self.rear.bind(back if back_sends else (host, 0))
         self.client: tuple[str, int] | None = None
         self._to_back = _Scheduler(faults, 1)
         self._to_front = _Scheduler(faults_back or faults, 2)
@@ -189,6 +193,8 @@ class UdpRelay:
                 continue
             if from_client:
                 self.client = addr
+            elif self.back is None:
+                self.back = addr
             sched.push(data)
 
     def _deliver(self, sched: _Scheduler, sock: socket.socket, to_back: bool) -> None:

@@ -17,6 +17,7 @@ import time
 from collections import deque
 from dataclasses import dataclass, field, replace
 
+from gcs.conventions import Autopilot
 from gcs.flight_modes import mode_of
 from gcs.link import Link
 from gcs.mavlink import enum_name, mavlink
@@ -132,7 +133,7 @@ class Telemetry:
             pass  # a camera, gimbal or GCS on the same system: not the autopilot's state
         elif kind == "HEARTBEAT" and msg.type != mavlink.MAV_TYPE_GCS:
             self._last_heartbeat = time.monotonic()
-            autopilot = "px4" if msg.autopilot == mavlink.MAV_AUTOPILOT_PX4 else "ardupilot"
+            autopilot = Autopilot.from_heartbeat(msg.autopilot)
             mode = mode_of(autopilot, msg.type, msg.custom_mode)
             s = replace(
                 s,

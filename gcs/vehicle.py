@@ -49,8 +49,8 @@ class Vehicle:
     ) -> None:
         self.link, self.info, self._owns_link = link, info, owns_link
         self.telemetry = Telemetry(link, info.system_id)
-        self.commands = CommandClient(link, info.system_id, info.component_id)
         self.missions = MissionClient(link, info, autopilot)
+        self.commands = CommandClient(link, info.system_id, info.component_id, conventions=self.missions.conv)
         self.ftp = FtpClient(link, info.system_id, info.component_id)
 
     @classmethod

@@ -26,6 +26,15 @@ from planning.errors import InputError
 
 DEG_E7 = 1e7
 INT32_MAX = 2**31 - 1
+# The _INT frames are deprecated (MISSION_ITEM_INT always carries degE7 integers in a
+# global frame); ArduPilot 4.0 refuses them with MAV_MISSION_UNSUPPORTED_FRAME, and QGC
+# sends and saves 0/3/10. Items given the old numbers (older files, some vehicles'
+# downloads) are converted on construction, so one frame number means one thing.
+FRAME_OF_DEPRECATED_INT = {
+    mavlink.MAV_FRAME_GLOBAL_INT: mavlink.MAV_FRAME_GLOBAL,
+    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT: mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT,
+}
 
 
 def deg_e7(value_deg: float) -> int:
@@ -35,7 +44,7 @@ def deg_e7(value_deg: float) -> int:
 @dataclass(frozen=True)
 class MissionItem:
     command: int
-    frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT
     param1: float = 0.0
     param2: float = 0.0
     param3: float = 0.0
@@ -50,6 +59,8 @@ class MissionItem:
             raise InputError(f"mission item: unknown MAV_CMD {self.command}")
         if self.frame not in FRAME_NAME:
             raise InputError(f"mission item {self.name}: unknown MAV_FRAME {self.frame}")
+        if self.frame in FRAME_OF_DEPRECATED_INT:
+            object.__setattr__(self, "frame", FRAME_OF_DEPRECATED_INT[self.frame])
         for name in ("param1", "param2", "param3", "param4", "z"):
             v = getattr(self, name)
             if not isinstance(v, int | float) or (math.isinf(v)):
@@ -96,7 +107,7 @@ def _global(
     lon: float,
     alt: float,
     *params: float,
-    frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    frame: int = mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT,
 ) -> MissionItem:
     p = [*params, 0.0, 0.0, 0.0, 0.0][:4]
     if not (math.isfinite(lat) and math.isfinite(lon) and math.isfinite(alt)):
@@ -222,7 +233,7 @@ def fence_polygon_vertex(lat: float, lon: float, vertex_count: int, inclusion: b
         if inclusion
         else mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION
     )
-    return _global(cmd, lat, lon, 0.0, float(vertex_count), frame=mavlink.MAV_FRAME_GLOBAL_INT)
+    return _global(cmd, lat, lon, 0.0, float(vertex_count), frame=mavlink.MAV_FRAME_GLOBAL)
 
 
 def fence_circle(lat: float, lon: float, radius_m: float, inclusion: bool = True) -> MissionItem:
@@ -233,7 +244,7 @@ def fence_circle(lat: float, lon: float, radius_m: float, inclusion: bool = True
         if inclusion
         else mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION
     )
-    return _global(cmd, lat, lon, 0.0, float(radius_m), frame=mavlink.MAV_FRAME_GLOBAL_INT)
+    return _global(cmd, lat, lon, 0.0, float(radius_m), frame=mavlink.MAV_FRAME_GLOBAL)
 
 
 def rally_point(lat: float, lon: float, alt_m: float) -> MissionItem:

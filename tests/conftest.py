@@ -32,3 +32,56 @@ def singapore():
     from planning.city import load_city
 
     return load_city(DATA / "osm" / "singapore_cbd_buildings.geojson")
+
+
+# --- real ArduPilot SITL (gcs.sitl): skipped with the reason where no binary is found -----
+
+
+def _start_sitl(vehicle: str, **kwargs):
+    from gcs.sitl import Sitl, missing_reason
+
+    reason = missing_reason(vehicle)
+    if reason is not None:
+        pytest.skip(reason)
+    sitl = Sitl.start(vehicle, **kwargs)
+    try:
+        sitl.wait_ready()
+        yield sitl
+    finally:
+        sitl.stop()
+
+
+@pytest.fixture(scope="module")
+def sitl_copter():
+    """ArduCopter SITL (speedup 5) for a whole test module; SERIAL0 over UDP (``sitl.url``)."""
+    yield from _start_sitl("copter", speedup=5)
+
+
+@pytest.fixture(scope="module")
+def sitl_plane():
+    """ArduPlane SITL (speedup 5) for a whole test module; SERIAL0 over UDP (``sitl.url``)."""
+    yield from _start_sitl("plane", speedup=5)
+
+
+@pytest.fixture()
+def fresh_sitl_copter():
+    """ArduCopter SITL of this test alone (for tests that change its parameters or fly it)."""
+    yield from _start_sitl("copter", speedup=5)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A test that failed while its SITL had died is reported as SITL's death, with its log."""
+    outcome = yield
+    report = outcome.get_result()
+    if not report.failed:
+        return
+    from gcs.sitl import Sitl
+
+    for value in getattr(item, "funcargs", {}).values():
+        if isinstance(value, Sitl) and not value.alive():
+            report.longrepr = (
+                f"SITL {value.vehicle} died during the test (exit code {value.process.returncode}); "
+                f"this is the autopilot's failure, not Vantage's. Its log ends:\n{value.log_tail()}"
+            )
+            report.sections.append(("SITL", "died"))

@@ -13,6 +13,8 @@ from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
 from gcs.link import Link
 from gcs.mission_transfer import MissionClient
+from gcs.point_protocol import inclusion_only
+from gcs.transfer_errors import TransferError
 from missions.formats import read_mission_file, write_mission_file
 from missions.items import Mission
 from missions.mavlink_enums import FRAME_NAME, MISSION_TYPES
@@ -35,22 +37,31 @@ def _connect(args) -> tuple[Link, MissionClient]:
 
 
 def _types(name: str) -> list[str]:
-    return list(MISSION_TYPES) if name == "all" else [name]
+    # fence and rally before the flight plan: a fence the vehicle cannot hold is refused
+    # while the vehicle still flies its old mission, not after the new one replaced it
+    return ["fence", "rally", "mission"] if name == "all" else [name]
 
 
 def run_upload(args: argparse.Namespace) -> int:
     missions = read_mission_file(args.file)
     kinds = [k for k in _types(args.type) if args.type != "all" or len(missions[k])]
+    if args.fence_inclusion_only and "fence" in missions:
+        missions["fence"] = inclusion_only(missions["fence"])
     started = time.monotonic()
-    totals = {"ok": False, "items": 0, "seconds": 0.0, "retries": 0, "error": None}
+    totals = {"ok": False, "items": 0, "seconds": 0.0, "retries": 0, "error": None, "protocols": {}}
     progress = ProgressPrinter(enabled=not args.json)
     try:
         link, client = _connect(args)
         with link:
             for kind in kinds:
-                r = client.upload(missions[kind], verify=not args.no_verify, progress=progress)
+                try:
+                    r = client.upload(missions[kind], verify=not args.no_verify, progress=progress)
+                except TransferError as exc:
+                    totals["retries"] += exc.retries
+                    raise
                 totals["items"] += r.items
                 totals["retries"] += r.retries
+                totals["protocols"][kind] = r.protocol
                 totals.setdefault("verified", True)
                 totals["verified"] = totals["verified"] and r.verified
                 totals["rtt_ms"] = r.rtt_ms
@@ -67,9 +78,10 @@ def run_upload(args: argparse.Namespace) -> int:
         print_json(totals)
     else:
         check = "verified by download" if not args.no_verify else "not verified (--no-verify)"
+        legacy = [f"{k} as {p}s" for k, p in totals["protocols"].items() if p != "mission"]
         print(
             f"uploaded {totals['items']} items ({', '.join(kinds)}) in {totals['seconds']:.1f} s, "
-            f"{totals['retries']} retries, {check}"
+            f"{totals['retries']} retries, {check}" + (f" ({', '.join(legacy)})" if legacy else "")
         )
     return 0
 
@@ -145,6 +157,11 @@ def add_parser(sub) -> None:
     p = sub.add_parser("upload", help="upload a .plan or .waypoints file, verified by download")
     p.add_argument("file")
     p.add_argument("--no-verify", action="store_true", help="trust the final ACK; skip the download check")
+    p.add_argument(
+        "--fence-inclusion-only",
+        action="store_true",
+        help="upload the fence's inclusion polygon alone (all a FENCE_POINT firmware, ArduPlane 4.0, holds)",
+    )
     _common(p)
     p.set_defaults(func=run_upload)
     p = sub.add_parser("download", help="download the vehicle's mission into a file")

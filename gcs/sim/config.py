@@ -34,6 +34,9 @@ class SimConfig:
     gcs_failsafe_s: float | None = None  # None: off (ArduPilot's FS_GCS_ENABLE=0)
     physics_step_s: float = 0.05
     seed: int = 0
+    # ArduPlane 4.0 and older keep the fence as FENCE_POINTs and refuse it in the mission
+    # protocol; ArduPilot 4.1+ and PX4 take it in the mission protocol (the default)
+    legacy_fence: bool = False
 
     def __post_init__(self) -> None:
         if self.vehicle not in ("copter", "plane"):

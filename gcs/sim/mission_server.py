@@ -5,8 +5,12 @@ the stored mission until an upload completes (a failed or cancelled upload leave
 old one), re-requests an item after its own timeout, ignores duplicates of items it
 holds and re-requests after a gap. With ArduPilot conventions it asks with the legacy
 MISSION_REQUEST, acknowledges gaps with MAV_MISSION_INVALID_SEQUENCE, answers items that
-arrive after a finished transfer with MAV_MISSION_ERROR, and stores altitudes rounded to
-centimetres (and NaN as 0), as ArduPilot does; item 0 of its flight plan is home.
+arrive after a finished transfer with MAV_MISSION_ERROR, refuses the deprecated _INT frames
+(MAV_MISSION_UNSUPPORTED_FRAME, as ArduPilot 4.0 does), stores altitudes truncated to
+centimetres (and NaN as 0), and keeps its own home at item 0 of the flight plan whatever
+is uploaded there, as ArduCopter and ArduPlane 4.0.7 SITL were seen to do. With
+``legacy_fence`` it refuses fences (MAV_MISSION_UNSUPPORTED), as ArduPlane 4.0 does; the
+simulator then serves them as FENCE_POINTs (``gcs.sim.fence_points``).
 """
 
 from __future__ import annotations
@@ -15,9 +19,10 @@ import math
 import time
 from dataclasses import dataclass, field
 
+from gcs.conventions import centimetres_truncated
 from gcs.mavlink import mavlink
 from gcs.mission_wire import item_from_message, item_message
-from missions.items import MissionItem
+from missions.items import FRAME_OF_DEPRECATED_INT, MissionItem, deg_e7
 
 REQUEST_TIMEOUT_S = 0.25
 MAX_REQUEST_RETRIES = 30
@@ -36,10 +41,20 @@ class _Receiving:
 class MissionStore:
     """Stored missions per type, and the protocol state machine that changes them."""
 
-    def __init__(self, conn, conventions: str = "px4", capacity: int = 10_000) -> None:
+    def __init__(
+        self,
+        conn,
+        conventions: str = "px4",
+        capacity: int = 10_000,
+        home=None,
+        legacy_fence: bool = False,
+    ) -> None:
+        """``home``: a callable giving the vehicle's (lat, lon, alt AMSL), or None for none yet."""
         self.conn = conn
         self.conventions = conventions
         self.capacity = capacity
+        self.home = home
+        self.legacy_fence = legacy_fence
         self.missions: dict[int, list[MissionItem]] = {t: [] for t in (0, 1, 2)}
         self.uploads_completed = 0
         self._rx: _Receiving | None = None
@@ -98,6 +113,9 @@ class MissionStore:
 
     def _on_count(self, msg) -> None:
         mtype = getattr(msg, "mission_type", 0)
+        if self.legacy_fence and mtype == mavlink.MAV_MISSION_TYPE_FENCE:
+            self._ack(self._src(msg), mavlink.MAV_MISSION_UNSUPPORTED, mtype)
+            return
         if msg.count > self.capacity:
             self._ack(self._src(msg), mavlink.MAV_MISSION_NO_SPACE, mtype)
             return
@@ -124,6 +142,10 @@ class MissionStore:
                 self._ack(rx.gcs, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype)
             self._request(expected)
             return
+        if self.conventions == "ardupilot" and msg.frame in FRAME_OF_DEPRECATED_INT:
+            self._rx = None
+            self._ack(rx.gcs, mavlink.MAV_MISSION_UNSUPPORTED_FRAME, mtype)
+            return
         rx.items.append(self._stored(msg))
         rx.retries = 0
         if len(rx.items) < rx.count:
@@ -138,7 +160,7 @@ class MissionStore:
         item = item_from_message(msg)
         if self.conventions != "ardupilot":
             return item
-        # ArduPilot stores altitude in centimetres and cannot store NaN
+        # ArduPilot stores altitude as int32 centimetres (truncated) and cannot store NaN
         params = [0.0 if math.isnan(p) else p for p in item.params()]
         return MissionItem(
             item.command,
@@ -146,8 +168,16 @@ class MissionStore:
             *params,
             x=item.x,
             y=item.y,
-            z=round(item.z * 100) / 100,
+            z=centimetres_truncated(item.z),
             autocontinue=item.autocontinue,
+        )
+
+    def _home_item(self) -> MissionItem:
+        """What ArduPilot returns at seq 0: its own home (0, 0 before it has one)."""
+        home = self.home() if self.home is not None else None
+        lat, lon, alt = home if home is not None else (0.0, 0.0, 0.0)
+        return MissionItem(
+            mavlink.MAV_CMD_NAV_WAYPOINT, mavlink.MAV_FRAME_GLOBAL, x=deg_e7(lat), y=deg_e7(lon), z=alt
         )
 
     def _store(self, mission_type: int, items: list[MissionItem]) -> None:
@@ -167,7 +197,10 @@ class MissionStore:
         if not 0 <= msg.seq < len(items):
             self._ack(gcs, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype)
             return
-        self.conn.mav.send(item_message(self.conn.mav, gcs[0], gcs[1], msg.seq, items[msg.seq], mtype))
+        item = items[msg.seq]
+        if self.conventions == "ardupilot" and msg.seq == 0 and mtype == mavlink.MAV_MISSION_TYPE_MISSION:
+            item = self._home_item()
+        self.conn.mav.send(item_message(self.conn.mav, gcs[0], gcs[1], msg.seq, item, mtype))
 
     def _on_clear(self, msg) -> None:
         mtype = getattr(msg, "mission_type", 0)

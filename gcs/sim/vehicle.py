@@ -33,10 +33,12 @@ from gcs.sim.components import CAMERA_COMPONENT, LIDAR_COMPONENT
 from gcs.sim.config import SimConfig
 from gcs.sim.copter import CopterModel
 from gcs.sim.estimate import Estimate
+from gcs.sim.fence_points import FencePointStore
 from gcs.sim.ftp_server import FtpServer
 from gcs.sim.kinematics import Goal, Kinematics
 from gcs.sim.mission_runner import MissionRunner
 from gcs.sim.mission_server import MissionStore
+from gcs.sim.param_server import ParamServer, sim_parameters
 from gcs.sim.payload import Gimbal, Lidar, Photos
 from gcs.sim.plane import PlaneModel
 from gcs.sim.signing_gate import SigningGate
@@ -82,7 +84,11 @@ class SimVehicle:
             files_dir = Path(cfg.files_dir)
             files_dir.mkdir(parents=True, exist_ok=True)
         self.files_dir = files_dir
-        self.missions = MissionStore(conn, cfg.autopilot)
+        self.params = ParamServer(conn, sim_parameters(cfg))
+        self.fence_points = FencePointStore(conn, self.params)
+        self.missions = MissionStore(
+            conn, cfg.autopilot, home=self._home_global, legacy_fence=cfg.legacy_fence
+        )
         self.missions.on_mission_changed = self._mission_changed
         self.ftp = FtpServer(conn, files_dir, cfg.autopilot, cfg.ftp_bytes_per_s)
         self.gimbal = Gimbal()
@@ -206,7 +212,9 @@ class SimVehicle:
                 self.last_gcs_heartbeat_s = time.monotonic()
                 self.failsafe = False
             return
-        if self.missions.handle(msg) or self.ftp.handle(msg):
+        if self.missions.handle(msg) or self.ftp.handle(msg) or self.params.handle(msg):
+            return
+        if self.config.legacy_fence and self.fence_points.handle(msg):
             return
         target = getattr(msg, "target_system", None)
         if target not in (None, 0, self.sysid):
@@ -483,6 +491,10 @@ class SimVehicle:
         self._retry = getattr(msg, "confirmation", 0) > 0
         if component in (CAMERA_COMPONENT, LIDAR_COMPONENT):
             result, text = self._payload_command(component, command, params)
+        elif component in (0, 1) and self.autopilot == "ardupilot" and any(math.isnan(v) for v in params):
+            # ArduCopter 4.0.7 SITL dies on a NAV_TAKEOFF with NaN params; the simulator
+            # refuses instead of dying, so a GCS that sends NaN to ArduPilot fails a fast test
+            result, text = M.MAV_RESULT_DENIED, "NaN command parameter (ArduPilot 4.0 crashes on it)"
         elif component in (0, 1):
             result, text = self._do_command(command, params, frame)
         else:
@@ -696,6 +708,9 @@ class SimVehicle:
             self.say(M.MAV_SEVERITY_ERROR, text)
 
     # --- for tests and the TUI: the truth --------------------------------------------------
+    def _home_global(self) -> tuple[float, float, float] | None:
+        return self.estimate.global_from_map(self.estimate.home_m)
+
     @property
     def true_position_m(self) -> np.ndarray:
         return self.kin.position_m.copy()

@@ -84,7 +84,7 @@ def test_upload_over_faulty_link_is_verified_identical(memory_vehicle):
     mission = flight_plan(40, seed=int(peer.store.conventions == "px4"))
     client = MissionClient(link, target)
     result = client.upload(mission)
-    assert result.ok and result.verified and result.items == 40
+    assert result.verified and result.items == 40
     stored = peer.store.missions[0]
     expected = [i for i in client_wire(mission, peer.store.conventions)]
     assert same_items(expected, stored, peer.store.conventions) is None
@@ -111,7 +111,7 @@ def test_fence_and_rally_and_clear(memory_vehicle):
     assert client.upload(fence).verified and client.upload(rally).verified
     assert len(peer.store.missions[1]) == 5 and len(peer.store.missions[2]) == 2
     assert same_items(list(client.download(1).items), list(fence.items), "px4") is None
-    assert client.clear(1).ok and peer.store.missions[1] == [] and len(peer.store.missions[2]) == 2
+    assert client.clear(1).items == 0 and peer.store.missions[1] == [] and len(peer.store.missions[2]) == 2
 
 
 @pytest.mark.parametrize("memory_vehicle", [(FaultModel(delay_s=0.002), "px4")], indirect=True)
@@ -120,7 +120,7 @@ def test_failed_upload_keeps_the_old_mission(memory_vehicle, monkeypatch):
     client = MissionClient(link, target)
     old = flight_plan(10)
     client.upload(old)
-    monkeypatch.setattr("gcs.mission_transfer.MAX_RETRIES_PER_STEP", 5)
+    client.stall_timeout_s = 1.0
     progress = []
 
     def cut_after_five(phase, done, total):
@@ -197,7 +197,7 @@ def test_against_mavsdk_server_all_types(mavsdk_vehicle):
         rally = Mission((rally_point(1.285, 103.851, 40.0),), 2)
         assert client.upload(fence).verified and client.upload(rally).verified
         assert same_items(list(client.download(2).items), list(rally.items), "other") is None
-        assert client.clear().ok and _wait(lambda: mavsdk_vehicle.cleared)
+        assert client.clear().items == 0 and _wait(lambda: mavsdk_vehicle.cleared)
         assert client.download().items == ()
 
 
@@ -221,7 +221,7 @@ def test_download_resumes_after_the_vehicle_goes_silent(memory_vehicle, monkeypa
     client = MissionClient(link, target)
     mission = flight_plan(30)
     client.upload(mission, verify=False)
-    monkeypatch.setattr("gcs.mission_transfer.MAX_RETRIES_PER_STEP", 5)
+    client.restart_after_s = 0.2
     silenced = []
 
     def silence_once(phase, done, total):

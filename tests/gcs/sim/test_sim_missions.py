@@ -31,7 +31,7 @@ def test_copter_mission_takeoff_waypoints_land_disarm(singapore, autopilot):
         # a 40 m triangle at 60 m, above every roof near the open ground the simulator starts on
         wps = [offset(lat, lon, 0, 40), offset(lat, lon, 35, 20)]
         items = [mi.takeoff(lat, lon, 60)] + [mi.waypoint(a, b, 60) for a, b in wps] + [mi.land(lat, lon)]
-        assert v.upload(Mission(tuple(items), home=(lat, lon, 0.0))).ok
+        assert v.upload(Mission(tuple(items), home=(lat, lon, 0.0))).verified
         if autopilot == "ardupilot":
             v.set_mode("GUIDED")  # ArduCopter does not arm in AUTO
         assert v.state.armed is False
@@ -63,7 +63,7 @@ def test_plane_do_jump_loop_then_rtl(singapore):
         items = [mi.takeoff(lat, lon, 120, pitch_deg=12)]
         items += [mi.waypoint(a, b, 120) for a, b in square]
         items += [mi.do_jump(1, 2), mi.return_to_launch()]
-        assert v.upload(Mission(tuple(items), home=(lat, lon, 0.0))).ok
+        assert v.upload(Mission(tuple(items), home=(lat, lon, 0.0))).verified
         v.set_mode("AUTO")
         v.arm()
         v.mission_start()
@@ -92,7 +92,7 @@ def test_plane_lands_from_its_mission_without_crashing(singapore):
         items = [mi.takeoff(lat, lon, 120, pitch_deg=12)]
         items += [mi.waypoint(a, b, alt) for (a, b), alt in zip(legs, (120, 120, 60), strict=True)]
         items += [mi.land(lat, lon)]
-        assert v.upload(Mission(tuple(items), home=(lat, lon, 0.0))).ok
+        assert v.upload(Mission(tuple(items), home=(lat, lon, 0.0))).verified
         v.set_mode("AUTO")
         v.arm()
         v.mission_start()

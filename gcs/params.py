@@ -1,0 +1,116 @@
+"""Reading and setting single vehicle parameters over the MAVLink parameter protocol.
+
+``ParamClient.get`` sends PARAM_REQUEST_READ by name and waits for the PARAM_VALUE of that
+name; ``set`` sends PARAM_SET and succeeds only when the vehicle echoes the new value (the
+spec's confirmation: a vehicle that refuses a value echoes the old one). Both re-send
+after a timeout that follows the measured round trip (``gcs.rtt``) until
+``stall_timeout_s`` passes, the same standard as the mission transfer. Values travel as
+the vehicle's float32, as ArduPilot encodes every type (a "cast", not bytewise).
+
+The legacy fence and rally protocols need FENCE_TOTAL / RALLY_TOTAL and FENCE_ACTION;
+``vantage param`` builds on the same client.
+"""
+
+from __future__ import annotations
+
+import time
+
+from gcs.conventions import float32
+from gcs.link import Link, VehicleInfo
+from gcs.mavlink import mavlink
+from gcs.rtt import RttEstimator
+from planning.errors import InputError, VantageError
+
+PARAM_TIMEOUT_S = 1.0
+STALL_TIMEOUT_S = 20.0
+
+
+class ParamError(VantageError):
+    exit_code = 5
+
+
+def _name(msg) -> str:
+    raw = msg.param_id
+    if isinstance(raw, bytes):
+        raw = raw.decode(errors="replace")
+    return raw.rstrip("\0")
+
+
+def _check_name(name: str) -> str:
+    if not name or len(name) > 16 or not name.isascii():
+        raise InputError(f"parameter name {name!r}: expected 1 to 16 ASCII characters")
+    return name.upper()
+
+
+class ParamClient:
+    def __init__(self, link: Link, target: VehicleInfo, stall_timeout_s: float = STALL_TIMEOUT_S) -> None:
+        self.link, self.target = link, target
+        self.stall_timeout_s = stall_timeout_s
+        self.rtt = RttEstimator(PARAM_TIMEOUT_S / 4, PARAM_TIMEOUT_S)
+        self.retries = 0
+        self.types: dict[str, int] = {}
+
+    def _await(self, name: str, send, accept) -> float:
+        sub = self.link.subscribe({"PARAM_VALUE"})
+        try:
+            send()
+            sent_at = first_sent = time.monotonic()
+            sends = 1
+            while True:
+                msg = sub.get(self.rtt.timeout_s)
+                if msg is None:
+                    if time.monotonic() - first_sent > self.stall_timeout_s:
+                        raise ParamError(
+                            f"parameter {name}: no PARAM_VALUE from vehicle {self.target.system_id} "
+                            f"in {self.stall_timeout_s:g} s ({sends} requests)"
+                        )
+                    self.retries += 1
+                    self.rtt.on_timeout()
+                    send()
+                    sends += 1
+                    continue
+                if msg.get_srcSystem() != self.target.system_id or _name(msg) != name:
+                    continue
+                self.types[name] = msg.param_type
+                if accept(msg.param_value):
+                    if sends == 1:
+                        self.rtt.sample(time.monotonic() - sent_at)
+                    return float(msg.param_value)
+        finally:
+            self.link.unsubscribe(sub)
+
+    def get(self, name: str) -> float:
+        name = _check_name(name)
+
+        def send() -> None:
+            self.link.send(
+                self.link.mav.param_request_read_encode(
+                    self.target.system_id, self.target.component_id, name.encode(), -1
+                )
+            )
+
+        return self._await(name, send, lambda _v: True)
+
+    def set(self, name: str, value: float) -> float:
+        """Set ``name`` and return the value the vehicle confirmed; ``ParamError`` if it kept another."""
+        name = _check_name(name)
+        wanted = float32(float(value))
+        ptype = self.types.get(name, mavlink.MAV_PARAM_TYPE_REAL32)
+        echoes: list[float] = []
+
+        def send() -> None:
+            self.link.send(
+                self.link.mav.param_set_encode(
+                    self.target.system_id, self.target.component_id, name.encode(), wanted, ptype
+                )
+            )
+
+        def accept(v: float) -> bool:
+            echoes.append(v)
+            # an integer parameter comes back as the integer it was stored as
+            return abs(v - wanted) <= 1e-6 * max(1.0, abs(wanted)) or len(echoes) >= 3
+
+        got = self._await(name, send, accept)
+        if abs(got - wanted) > 1e-6 * max(1.0, abs(wanted)):
+            raise ParamError(f"parameter {name}: set to {value:g}, the vehicle keeps {got:g}")
+        return got

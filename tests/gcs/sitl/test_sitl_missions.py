@@ -1,0 +1,210 @@
+"""The mission protocol against real ArduCopter and ArduPlane 4.0.7 SITL, and the same
+tests against the built-in simulator configured as that firmware, so the fast tests keep
+meaning what the real autopilot does.
+
+What each test pins down on the real autopilot: seq 0 is the vehicle's home whatever was
+sent (so it is never compared), frames 0/3 are taken where ArduPlane 4.0 refuses the _INT
+frames (old files with them are converted on reading), altitudes come back truncated to
+centimetres and still verify, ArduCopter takes fences in the mission protocol and
+ArduPlane 4.0 only as FENCE_POINTs (chosen by its MAV_MISSION_UNSUPPORTED), rally points
+travel in the mission protocol on both, and a lossy link still ends verified.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from gcs.cli import main
+from gcs.link import Link
+from gcs.mavlink import mavlink
+from gcs.mission_transfer import MissionClient, same_items, wire_items
+from gcs.mock_links import FaultModel, UdpRelay
+from gcs.params import ParamClient
+from gcs.point_protocol import LegacyPointError
+from gcs.sim.config import SimConfig
+from gcs.sim.in_process import start_simulated
+from gcs.transfer_errors import TransferTimeout
+from missions.formats import read_mission_file, write_mission_file
+from missions.items import Mission, deg_e7, fence_circle, fence_polygon_vertex, rally_point
+from tests.gcs.test_mission_transfer import flight_plan
+
+HOME = (1.2865, 103.8543)
+SQUARE = [(1.2855, 103.8533), (1.2875, 103.8533), (1.2875, 103.8553), (1.2855, 103.8553)]
+
+
+@pytest.fixture(params=["simulator", "sitl"])
+def copter_link(request):
+    """A link to an ArduCopter: the built-in simulator's, or real SITL's."""
+    if request.param == "sitl":
+        with Link.open(request.getfixturevalue("sitl_copter").url) as link:
+            yield link
+        return
+    with start_simulated(None, SimConfig(vehicle="copter", autopilot="ardupilot")) as session:
+        yield session.link
+
+
+@pytest.fixture(params=["simulator", "sitl"])
+def plane_link(request):
+    """A link to an ArduPlane 4.0: the built-in simulator with its legacy fence, or real SITL's."""
+    if request.param == "sitl":
+        with Link.open(request.getfixturevalue("sitl_plane").url) as link:
+            yield link
+        return
+    config = SimConfig(vehicle="plane", autopilot="ardupilot", legacy_fence=True)
+    with start_simulated(None, config) as session:
+        yield session.link
+
+
+def _client(link: Link) -> MissionClient:
+    return MissionClient(link, link.wait_vehicle(15.0))
+
+
+def _polygon_fence() -> Mission:
+    return Mission(tuple(fence_polygon_vertex(a, b, 4) for a, b in SQUARE), mavlink.MAV_MISSION_TYPE_FENCE)
+
+
+def test_cli_upload_to_arducopter_verifies_everything_but_its_home(sitl_copter, tmp_path, capsys):
+    plan = tmp_path / "m.waypoints"
+    write_mission_file(plan, {"mission": flight_plan(30)})
+    assert main(["mission", "upload", str(plan), "--connect", sitl_copter.url, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["ok"] and out["verified"] and out["items"] == 30, out
+
+    got = tmp_path / "got.plan"
+    assert main(["mission", "download", "--connect", sitl_copter.url, "-o", str(got)]) == 0
+    back = read_mission_file(got)["mission"]
+    sent = flight_plan(30)
+    assert [(i.command, i.x, i.y) for i in back.items] == [(i.command, i.x, i.y) for i in sent.items]
+    # the home that came back is the vehicle's own (SITL's start location), not the file's
+    assert back.home is not None and abs(back.home[0] - HOME[0]) < 1e-4 and abs(back.home[1] - HOME[1]) < 1e-4
+    assert abs(back.home[0] - sent.home[0]) > 1e-3
+
+
+def test_seq0_is_the_vehicles_home_and_is_not_compared(copter_link):
+    client = _client(copter_link)
+    home = client.vehicle_home()
+    assert home is not None
+    mission = flight_plan(5)
+    mission_no_home = Mission(mission.items)  # a file without a home: the vehicle's is sent
+    assert wire_items(mission_no_home, client.conv, home)[0].x == deg_e7(home[0])
+    assert client.upload(mission_no_home).verified
+    stored = client.download()
+    assert stored.home is not None and abs(stored.home[0] - home[0]) < 1e-6
+    # a file with its own home, far from the vehicle's: the vehicle keeps its own at seq 0
+    # and the rest verifies
+    mission = Mission(mission.items, home=(home[0] + 0.01, home[1] - 0.01, 5.0))
+    assert client.upload(mission).verified
+    sent = wire_items(mission, client.conv)
+    held = wire_items(client.download(), client.conv)  # the vehicle's home at seq 0
+    assert (held[0].x, held[0].y) != (sent[0].x, sent[0].y)
+    assert same_items(sent, held, client.conv) is None
+
+
+def test_old_int_frames_are_converted_and_arduplane_takes_them(plane_link, tmp_path):
+    # a .waypoints file as older tools wrote it: frame 6 (GLOBAL_RELATIVE_ALT_INT)
+    wpl = tmp_path / "old.waypoints"
+    lines = ["QGC WPL 110", f"0\t1\t0\t16\t0\t0\t0\t0\t{HOME[0]}\t{HOME[1]}\t10\t1"]
+    lines.append(f"1\t0\t6\t22\t15\t0\t0\t0\t{HOME[0]}\t{HOME[1]}\t40.19\t1")
+    lines.append(f"2\t0\t6\t16\t0\t0\t0\t0\t{HOME[0] + 0.002}\t{HOME[1]}\t55.55\t1")
+    wpl.write_text("\n".join(lines) + "\n")
+    mission = read_mission_file(wpl)["mission"]
+    assert {i.frame for i in mission.items} == {mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT}
+    client = _client(plane_link)
+    result = client.upload(mission)
+    assert result.verified
+    stored = client.download()
+    # stored truncated to whole centimetres (40.19 m as float32 is 40.18999 m)
+    assert [round(i.z, 2) for i in stored.items] == [40.18, 55.55]
+
+
+def test_an_int_frame_on_the_wire_is_what_arduplane_refuses(plane_link):
+    """Why the frames are converted: the probe the issue describes, made directly."""
+    link = plane_link
+    target = link.wait_vehicle(15.0)
+    sub = link.subscribe({"MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ACK"})
+    link.send(link.mav.mission_count_encode(target.system_id, target.component_id, 2, 0))
+    results = []
+    for _ in range(40):
+        msg = sub.get(1.0)
+        if msg is None:
+            break
+        if msg.get_type() == "MISSION_ACK":
+            results.append(msg.type)
+            break
+        link.send(
+            link.mav.mission_item_int_encode(
+                *(target.system_id, target.component_id, msg.seq, 6, 16, 0, 1, 0, 0, 0, 0),
+                *(deg_e7(HOME[0]), deg_e7(HOME[1]), 30.0, 0),
+            )
+        )
+    link.unsubscribe(sub)
+    assert results == [mavlink.MAV_MISSION_UNSUPPORTED_FRAME]
+
+
+def test_arducopter_takes_fence_and_rally_in_the_mission_protocol(copter_link):
+    fence = _polygon_fence().with_items(
+        [*_polygon_fence().items, fence_circle(1.2866, 103.8544, 20.0, False)]
+    )
+    rally = Mission((rally_point(1.2860, 103.8540, 40.0), rally_point(1.2870, 103.8550, 45.0)), 2)
+    client = _client(copter_link)
+    r = client.upload(fence)
+    assert r.verified and r.protocol == "mission"
+    assert same_items(list(client.download(1).items), list(fence.items), client.conv, 1) is None
+    assert client.upload(rally).verified
+    assert client.clear(1).items == 0 and client.download(1).items == ()
+
+
+def test_arduplane_fence_goes_as_fence_points(plane_link):
+    link = plane_link
+    client = _client(link)
+    params = ParamClient(link, client.target)
+    action_before = params.get("FENCE_ACTION")
+    r = client.upload(_polygon_fence())
+    assert r.verified and r.protocol == "FENCE_POINT"
+    assert params.get("FENCE_TOTAL") == 6  # return point, 4 vertices, the closing vertex
+    assert params.get("FENCE_ACTION") == action_before  # restored after the upload
+    back = client.download(1)
+    vertices = [(i.lat_deg, i.lon_deg) for i in back.items if i.command == 5001]
+    assert len(vertices) == 4
+    assert all(
+        abs(a - c) < 2e-6 and abs(b - d) < 2e-6 for (a, b), (c, d) in zip(vertices, SQUARE, strict=True)
+    )
+    # a circle cannot be a FENCE_POINT: refused before anything is sent, the fence kept
+    with pytest.raises(LegacyPointError, match="cannot be stored"):
+        client.upload(
+            _polygon_fence().with_items([*_polygon_fence().items, fence_circle(1.2866, 103.85, 20.0, False)])
+        )
+    assert params.get("FENCE_TOTAL") == 6
+    rally = Mission((rally_point(1.2860, 103.8540, 40.0),), 2)
+    assert client.upload(rally).protocol == "mission"
+
+
+def test_lossy_link_to_arducopter_ends_verified(sitl_copter):
+    """30 % loss each way through a UDP relay in front of SITL: the upload is verified, and
+    what the vehicle holds is exactly the mission."""
+    port = int(sitl_copter.url.rsplit(":", 1)[1])
+    faults = FaultModel(drop=0.3, delay_s=0.005, jitter_s=0.002, seed=5)
+    with UdpRelay(("127.0.0.1", port), faults, back_sends=True) as relay:
+        with Link.open(f"udpout:127.0.0.1:{relay.front_port}") as link:
+            client = _client(link)
+            mission = flight_plan(60, seed=2)
+            result = client.upload(mission)
+            assert result.verified and result.retries > 0 and relay.stats["dropped"] > 0
+        with Link.open(f"udpout:127.0.0.1:{relay.front_port}") as link:
+            client = _client(link)
+            client_items = wire_items(mission, client.conv)
+            stored = wire_items(client.download(), client.conv)
+            assert same_items(client_items, stored, client.conv) is None
+
+
+def test_a_failed_transfer_reports_what_it_spent(sitl_copter):
+    with Link.open(sitl_copter.url) as link:
+        client = _client(link)
+        client.stall_timeout_s = 1.0
+        link.conn.mav.send = lambda *a, **k: None  # the GCS goes deaf-mute: nothing leaves
+        with pytest.raises(TransferTimeout) as info:
+            client.upload(flight_plan(10))
+        exc = info.value
+        assert exc.retries > 0 and exc.seconds >= 1.0, (exc.retries, exc.seconds)
