@@ -59,13 +59,20 @@ class Conventions:
     # ArduCopter 4.0.7 SITL dies on a COMMAND_LONG NAV_TAKEOFF with NaN params, and
     # ArduPilot reads 0 there as the default, so it gets 0
     commands_take_nan: bool
+    # MAV_CMD_NAV_LAND_LOCAL is carried out (ArduCopter 4.0.7 answers UNSUPPORTED; a
+    # landing at a local point is then flown over in GUIDED and finished in LAND mode)
+    lands_at_local_point: bool
 
     @classmethod
     def of(cls, autopilot: Autopilot | str) -> Conventions:
         autopilot = Autopilot(autopilot)
         ardupilot = autopilot is Autopilot.ARDUPILOT
         return cls(
-            autopilot, home_at_seq0=ardupilot, stores_rounded=ardupilot, commands_take_nan=not ardupilot
+            autopilot,
+            home_at_seq0=ardupilot,
+            stores_rounded=ardupilot,
+            commands_take_nan=not ardupilot,
+            lands_at_local_point=not ardupilot,
         )
 
     def z_tolerance_m(self) -> float:

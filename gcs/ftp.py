@@ -165,6 +165,14 @@ class FtpClient:
             self._seq = (self._seq + 1) & 0xFFFF
             return self._seq
 
+    def _saw_reply(self, seq: int) -> None:
+        """Carry on from the vehicle's numbering: a burst's replies count up from the
+        request's seq, and a request that reused one of those numbers would be taken for a
+        repeat of an old request (ArduPilot then replays its cached reply)."""
+        with self._lock:
+            if 0 < (seq - self._seq) & 0xFFFF < 0x8000:
+                self._seq = seq
+
     def _send(
         self, seq: int, session: int, opcode: int, offset: int = 0, data: bytes = b"", size=None
     ) -> None:
@@ -181,11 +189,13 @@ class FtpClient:
     def request(
         self, opcode: int, session: int = 0, offset: int = 0, data: bytes = b"", size=None
     ) -> FtpReply:
-        """One request, retried until its reply (ACK or NAK) arrives."""
+        """One request, retried until its reply (ACK or NAK) arrives. A retry repeats the
+        sequence number, as the spec asks, so a vehicle whose reply was lost resends it
+        instead of carrying the request out again (an open of an open file fails)."""
         sub = self.link.subscribe({"FILE_TRANSFER_PROTOCOL"})
         try:
+            seq = self._next_seq()
             for _ in range(self.retries + 1):
-                seq = self._next_seq()
                 self._send(seq, session, opcode, offset, data, size)
                 deadline = time.monotonic() + self.timeout_s
                 while (left := deadline - time.monotonic()) > 0:
@@ -198,6 +208,7 @@ class FtpClient:
                         and r.seq == (seq + 1) & 0xFFFF
                         and r.opcode in (OP_ACK, OP_NAK)
                     ):
+                        self._saw_reply(r.seq)
                         return r
             raise FtpError(f"no FTP reply to opcode {opcode} after {self.retries + 1} tries")
         finally:
@@ -325,6 +336,9 @@ class FtpClient:
             r = decode(msg.payload)
             if r.req_opcode not in (OP_BURST, OP_READ) or r.session != session:
                 continue
+            if not 0 < (r.seq - seq) & 0xFFFF < 0x8000:
+                continue  # the tail of an earlier burst the vehicle is still sending
+            self._saw_reply(r.seq)
             last = time.monotonic()
             store(r)
             if r.opcode == OP_NAK or r.burst_complete or got.find(b"\0") < 0:

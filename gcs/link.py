@@ -106,6 +106,7 @@ class Link:
         self._subs_lock = threading.Lock()
         self._subs: list[Subscription] = []
         self._stop = threading.Event()
+        self._heartbeat_paused = threading.Event()
         self.vehicles: dict[int, VehicleInfo] = {}
         self._vehicle_seen = threading.Condition()
         self.rx_messages = 0
@@ -182,8 +183,18 @@ class Link:
     def __exit__(self, *exc) -> None:
         self.close()
 
+    def pause_heartbeat(self, paused: bool = True) -> None:
+        """Stop (or resume) the GCS heartbeat: how a test plays a GCS that went away."""
+        if paused:
+            self._heartbeat_paused.set()
+        else:
+            self._heartbeat_paused.clear()
+
     def _heartbeat_loop(self) -> None:
         while not self._stop.is_set():
+            if self._heartbeat_paused.is_set():
+                self._stop.wait(self._heartbeat_period_s)
+                continue
             with contextlib.suppress(OSError):
                 self.send(
                     self.mav.heartbeat_encode(

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from gcs import flight_modes
 from gcs.commands import CommandAck, CommandClient, CommandError
+from gcs.conventions import Autopilot
 from gcs.ftp import FtpClient, parse_mftp_url
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import mavlink
@@ -26,6 +27,7 @@ from gcs.telemetry import Telemetry, VehicleState
 from missions.items import Mission
 from planning.errors import VantageError
 
+LAND_OVER_TOLERANCE_M = 0.3
 LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2  # the simulator's LiDAR; a real one names its own
 
 
@@ -61,6 +63,7 @@ class Vehicle:
         wait_s: float = 10.0,
         system_id: int | None = None,
         autopilot: str | None = None,
+        stream_hz: float = 4.0,
     ) -> Vehicle:
         link = Link.open(url, signing_key=signing_key)
         try:
@@ -68,7 +71,30 @@ class Vehicle:
         except BaseException:
             link.close()
             raise
-        return cls(link, info, autopilot, owns_link=True)
+        vehicle = cls(link, info, autopilot, owns_link=True)
+        if stream_hz > 0:
+            vehicle.request_streams(stream_hz)
+        return vehicle
+
+    def request_streams(self, rate_hz: float = 4.0) -> None:
+        """Ask for telemetry on a fresh link, as MAVProxy and QGC do: ArduPilot streams only
+        what its SRn_ parameters say (nothing but HEARTBEAT on SITL's SERIAL0 by default),
+        so every stream group is requested (REQUEST_DATA_STREAM, which 4.0 and today's
+        ArduPilot both honour) and EXTENDED_SYS_STATE (landed state), which no group holds,
+        by SET_MESSAGE_INTERVAL. PX4 streams by default and is left alone."""
+        if self.info.autopilot_name is not Autopilot.ARDUPILOT:
+            return
+        self.link.send(
+            self.link.mav.request_data_stream_encode(
+                self.info.system_id, self.info.component_id, mavlink.MAV_DATA_STREAM_ALL, round(rate_hz), 1
+            )
+        )
+        with contextlib.suppress(CommandError):
+            self.commands.long(
+                mavlink.MAV_CMD_SET_MESSAGE_INTERVAL,
+                float(mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE),
+                1e6 / rate_hz,
+            )
 
     def close(self) -> None:
         self.telemetry.close()
@@ -102,9 +128,32 @@ class Vehicle:
         """Whose conventions it follows: "ardupilot", "px4" or "other" (from its heartbeat)."""
         return self.missions.conventions
 
-    def land_local(self, north_m: float, east_m: float) -> CommandAck:
-        """Land at a point of the vehicle's own local frame (NAV_LAND_LOCAL)."""
-        return self.commands.land_local(north_m, east_m)
+    def land_local(self, north_m: float, east_m: float, timeout_s: float = 60.0) -> CommandAck:
+        """Land at a point of the vehicle's own local frame.
+
+        NAV_LAND_LOCAL where the autopilot carries it out; ArduCopter has no such command
+        (4.0.7 answers UNSUPPORTED), so there the vehicle is flown over the point in GUIDED
+        at its present height (waiting up to ``timeout_s`` if it is not there yet) and lands
+        in LAND mode, which holds the horizontal position it starts from."""
+        if self.missions.conv.lands_at_local_point:
+            return self.commands.land_local(north_m, east_m)
+        n, e, d = self.state.local_ned_m
+        if not all(map(math.isfinite, (n, e, d))):
+            raise CommandError("land at a local point: the vehicle reports no local position")
+        if math.hypot(n - north_m, e - east_m) > LAND_OVER_TOLERANCE_M:
+            self.set_behaviour(flight_modes.GUIDED)
+            deadline = time.monotonic() + timeout_s
+            while True:
+                self.goto_local(north_m, east_m, d)
+                time.sleep(0.2)
+                sn, se, _ = self.state.local_ned_m
+                if math.hypot(sn - north_m, se - east_m) <= LAND_OVER_TOLERANCE_M:
+                    break
+                if time.monotonic() > deadline:
+                    raise CommandError(
+                        f"landing: not over ({north_m:.1f}, {east_m:.1f}) within {timeout_s:g} s"
+                    )
+        return self.set_behaviour(flight_modes.LAND)
 
     def set_roi(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> CommandAck:
         """Point the camera at a location (DO_SET_ROI_LOCATION), in the vehicle's own lat/lon."""

@@ -564,6 +564,8 @@ class SimVehicle:
         if command == M.MAV_CMD_NAV_LAND_LOCAL:
             if self.model.is_plane:
                 return M.MAV_RESULT_UNSUPPORTED, "Land: a plane lands from its mission"
+            if self.autopilot == "ardupilot":
+                return M.MAV_RESULT_UNSUPPORTED, ""  # as ArduCopter 4.0.7 SITL answers
             self.land_target = self.estimate.map_from_local(np.array([p[4], p[5], 0.0]))
             return self._set_mode("LAND", "land at")
         if command == M.MAV_CMD_NAV_RETURN_TO_LAUNCH:
