@@ -24,6 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
         plan_coverage,
         plan_perch,
         run,
+        signing,
         sim,
         tui,
     )
@@ -43,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     land_check.add_parser(sub)
     ftp.add_parser(sub)
     keygen.add_parser(sub)
+    signing.add_parser(sub)
     sim.add_parser(sub)
     run.add_parser(sub)
     tui.add_parser(sub)

@@ -59,6 +59,9 @@ RESTART_AFTER_S = 5.0
 FINAL_ACK_RETRIES = 10
 LOOKAHEAD_MAX = 8
 HOME_WAIT_S = 1.0
+# a vehicle none of whose heartbeats (1 Hz) arrived for this long is gone, not lossy:
+# at 30 % loss ten in a row are lost once in 170,000 tries
+SILENT_VEHICLE_S = 10.0
 # MISSION_ACK carries no transaction id: an error ACK may be a late answer to a duplicate
 # of an earlier packet. A rejection counts only if it comes at least half a round trip
 # after our latest send (a reply cannot be faster) and only when it repeats.
@@ -337,10 +340,16 @@ class MissionClient:
         request early is harmless: it restarts a transfer that has not begun."""
         return self.rtt.timeout_for(ITEM_TIMEOUT_S, DEFAULT_TIMEOUT_S if opening else ITEM_TIMEOUT_S)
 
-    def _check_cancel(self, cancel, mission_type: int, what: str) -> None:
+    def _check_going_on(self, cancel, mission_type: int, what: str) -> None:
         if cancel is not None and cancel.is_set():
             self._cancel_on_vehicle(mission_type)
             raise TransferCancelled(f"{what} cancelled by the operator; the vehicle keeps its mission")
+        heard = self.link.last_heartbeat_s.get(self.target.system_id)
+        if heard is not None and time.monotonic() - heard > SILENT_VEHICLE_S:
+            raise TransferTimeout(
+                f"{what} abandoned: no heartbeat from vehicle {self.target.system_id} for "
+                f"{time.monotonic() - heard:.0f} s (the link is lost or the vehicle is gone)"
+            )
 
     def _upload_once(self, items, mission_type, progress, cancel) -> tuple[bool, int | None]:
         """One MISSION_COUNT ... MISSION_ACK exchange: (True, opaque id) if ACCEPTED arrived;
@@ -360,7 +369,7 @@ class MissionClient:
             sent_through = -1  # highest seq sent (a look-ahead may run one past ``highest``)
             final_retries = rejections = 0
             while True:
-                self._check_cancel(cancel, mission_type, "upload")
+                self._check_going_on(cancel, mission_type, "upload")
                 est = self.rtt
                 timeout_s = self._timeout(opening=highest < 0)
                 msg = sub.get(timeout_s)
@@ -504,7 +513,7 @@ class MissionClient:
         sent_at = time.monotonic()
         sends = 1
         while True:
-            self._check_cancel(cancel, mission_type, "transfer")
+            self._check_going_on(cancel, mission_type, "transfer")
             msg = sub.get(self._timeout(opening))
             if msg is None:
                 if time.monotonic() - sent_at > give_up_s:

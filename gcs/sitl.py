@@ -123,7 +123,7 @@ def free_udp_port() -> int:
 
 def _free_instance(rng: random.Random) -> int:
     for _ in range(200):
-        n = rng.randrange(20, 400)
+        n = rng.randrange(20, 250)  # SITL keeps the instance in a byte
         tcp, udp = _instance_ports(n)
         if all(_port_free(p, socket.SOCK_STREAM) for p in tcp) and all(
             _port_free(p, socket.SOCK_DGRAM) for p in udp
