@@ -123,7 +123,7 @@ class CommandClient:
             self.link.unsubscribe(sub)
 
     def _params(self, values: list[float]) -> list[float]:
-        if self.conv.commands_take_nan:
+        if self.conv.takes_nan:
             return values
         return [0.0 if math.isnan(v) else v for v in values]
 

@@ -55,10 +55,11 @@ class Conventions:
     home_at_seq0: bool
     # altitudes kept as int32 centimetres (truncated), parameters as float32, NaN as 0
     stores_rounded: bool
-    # NaN in a command's parameter means "unchanged / current" (MAVLink's convention);
-    # ArduCopter 4.0.7 SITL dies on a COMMAND_LONG NAV_TAKEOFF with NaN params, and
-    # ArduPilot reads 0 there as the default, so it gets 0
-    commands_take_nan: bool
+    # NaN in a parameter means "unchanged / current" (MAVLink's convention). ArduPilot 4.0.7
+    # SITL traps floating-point exceptions and dies on NaN: ArduCopter on a NAV_TAKEOFF
+    # command with NaN params, ArduPlane on a mission item with a NaN yaw. ArduPilot reads
+    # 0 there as the default (and stores a NaN as 0 anyway), so commands and items get 0
+    takes_nan: bool
     # MAV_CMD_NAV_LAND_LOCAL is carried out (ArduCopter 4.0.7 answers UNSUPPORTED; a
     # landing at a local point is then flown over in GUIDED and finished in LAND mode)
     lands_at_local_point: bool
@@ -71,9 +72,14 @@ class Conventions:
             autopilot,
             home_at_seq0=ardupilot,
             stores_rounded=ardupilot,
-            commands_take_nan=not ardupilot,
+            takes_nan=not ardupilot,
             lands_at_local_point=not ardupilot,
         )
+
+    def drops_z(self, command: int) -> bool:
+        """Whether the vehicle keeps no param 7 for ``command``: ArduPilot stores only the
+        angles of DO_MOUNT_CONTROL and returns 0 for its mount mode (4.0.7 SITL)."""
+        return self.stores_rounded and command == mavlink.MAV_CMD_DO_MOUNT_CONTROL
 
     def z_tolerance_m(self) -> float:
         # centimetre truncation loses up to 1 cm, float32 a few micrometres more

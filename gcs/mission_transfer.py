@@ -36,6 +36,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 from gcs.conventions import Autopilot, Conventions
+from gcs.firmware_support import firmware_version, unsupported_items
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import enum_description, enum_name, mavlink
 from gcs.mission_wire import item_from_message, item_message
@@ -46,6 +47,7 @@ from gcs.transfer_errors import (
     TransferError,
     TransferRejected,
     TransferTimeout,
+    UnsupportedItems,
     VerificationFailed,
 )
 from missions.items import Mission, MissionItem, deg_e7
@@ -126,12 +128,21 @@ def wire_items(
     mission: Mission, conventions: Conventions | str, home: tuple[float, float, float] | None = None
 ) -> list[MissionItem]:
     """The items as sent: with ArduPilot's home at seq 0 of a flight plan (``home``, else the
-    mission's planned home) and every DO_JUMP target moved one on to match."""
+    mission's planned home) and every DO_JUMP target moved one on to match; NaN params as 0
+    for an autopilot that cannot take NaN (``Conventions.takes_nan``)."""
     conv = _as_conventions(conventions)
-    items = list(mission.items)
+    items = list(mission.items) if conv.takes_nan else [_without_nan(i) for i in mission.items]
     if conv.home_at_seq0 and mission.type_name == "mission":
         items = [home_item(home or mission.planned_home), *_shift_jumps(items, +1)]
     return items
+
+
+def _without_nan(item: MissionItem) -> MissionItem:
+    p = [0.0 if math.isnan(v) else v for v in item.params()]
+    z = 0.0 if math.isnan(item.z) else item.z
+    if p == list(item.params()) and z == item.z:
+        return item
+    return replace(item, param1=p[0], param2=p[1], param3=p[2], param4=p[3], z=z)
 
 
 def _shift_jumps(items: list[MissionItem], offset: int) -> list[MissionItem]:
@@ -173,7 +184,7 @@ def same_items(
             return f"item {seq}: frame {a.frame} sent, {b.frame} stored"
         if (a.x, a.y) != (b.x, b.y) and (a.is_global or not rounding):
             return f"item {seq}: position ({a.x}, {a.y}) sent, ({b.x}, {b.y}) stored"
-        if not _close(a.z, b.z, conv.z_tolerance_m()):
+        if not _close(a.z, b.z, conv.z_tolerance_m()) and not conv.drops_z(a.command):
             return f"item {seq}: z {a.z} sent, {b.z} stored"
         for k, (pa, pb) in enumerate(zip(a.params(), b.params(), strict=True), 1):
             if not _close(pa, pb, conv.param_tolerance(pa)):
@@ -201,7 +212,9 @@ class MissionClient:
         self.rtt = RttEstimator(ITEM_TIMEOUT_S, DEFAULT_TIMEOUT_S)
         self._lock = threading.Lock()
         self._retries = 0  # re-sends of the operation in progress
-        self._legacy: set[int] = set()  # mission types this vehicle takes only as FENCE_POINT/RALLY_POINT
+        # mission types this vehicle takes only as FENCE_POINT / RALLY_POINT
+        self._legacy: set[int] = set()
+        self.firmware: tuple[int, int, int] | None = None  # the autopilot's release, once asked
 
     @property
     def conventions(self) -> Autopilot:
@@ -252,6 +265,15 @@ class MissionClient:
     def _upload(self, mission: Mission, verify: bool, progress, cancel) -> TransferResult:
         if mission.mission_type in self._legacy:
             return self._upload_legacy(mission, verify, progress, cancel)
+        if mission.type_name == "mission" and self.conv.autopilot is Autopilot.ARDUPILOT:
+            if self.firmware is None:
+                self.firmware = firmware_version(self.link, self.target)
+            plane = self.target.mav_type == mavlink.MAV_TYPE_FIXED_WING
+            refused = unsupported_items(mission, self.conv.autopilot, self.firmware, plane)
+            if refused:
+                raise UnsupportedItems(
+                    "the vehicle would refuse this mission; nothing was sent: " + "; ".join(refused)
+                )
         started = time.monotonic()
         home = None
         if self.conv.home_at_seq0 and mission.type_name == "mission" and mission.home is None:
@@ -420,7 +442,11 @@ class MissionClient:
                     rejections += 1
                     if rejections >= REJECTIONS_TO_FAIL or result == mavlink.MAV_MISSION_UNSUPPORTED:
                         self._cancel_on_vehicle(mission_type)
-                        where = "MISSION_COUNT" if highest < 0 else f"item {max(highest, 0)}"
+                        where = (
+                            "MISSION_COUNT"
+                            if highest < 0
+                            else self._item_name(items, max(highest, 0), mission_type)
+                        )
                         raise TransferRejected(
                             f"vehicle rejected the upload at {where}: "
                             f"{enum_description('MAV_MISSION_RESULT', result)}",
@@ -456,6 +482,13 @@ class MissionClient:
                     last_seq, last_sent_at, sends_of_last = seq, now, 1
         finally:
             link.unsubscribe(sub)
+
+    def _item_name(self, items: list[MissionItem], seq: int, mission_type: int) -> str:
+        """``seq`` on the wire as the operator's file numbers it (ArduPilot's home is seq 0)."""
+        shift = int(self.conv.home_at_seq0 and mission_type == mavlink.MAV_MISSION_TYPE_MISSION)
+        if shift and seq == 0:
+            return "seq 0 (home)"
+        return f"item {seq - shift} ({items[seq].name})"
 
     def _upload_legacy(self, mission: Mission, verify: bool, progress, cancel) -> TransferResult:
         started = time.monotonic()

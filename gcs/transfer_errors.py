@@ -35,3 +35,7 @@ class VerificationFailed(TransferError):
 
 class TransferCancelled(TransferError):
     exit_code = 130
+
+
+class UnsupportedItems(TransferRejected):
+    """The autopilot's release cannot take some items; refused before anything is sent."""

@@ -5,13 +5,16 @@ Mission: takeoff to the loop's altitude; waypoints along the loop every
 straight legs between them and turns at each) and at every photo position; at a photo
 position the gimbal command - DO_GIMBAL_MANAGER_PITCHYAW (gimbal protocol v2, PX4 and
 current ArduPilot) or DO_MOUNT_CONTROL for autopilots that need the v1 mount command -
-then IMAGE_START_CAPTURE of one frame; a DO_JUMP back to the loop's first waypoint for
+then IMAGE_START_CAPTURE of one frame (camera protocol v2) or DO_DIGICAM_CONTROL (v1,
+what ArduPilot before 4.4 takes); a DO_JUMP back to the loop's first waypoint for
 continuous surveillance (``laps``; -1 repeats until the operator ends it); RTL.
 Fence: the operating area (the coverage area grown by ``fence_margin_m``) as an inclusion
 polygon, and each hazard's keep-out radius as an exclusion circle.
 """
 
 from __future__ import annotations
+
+import enum
 
 import numpy as np
 import shapely
@@ -21,6 +24,18 @@ from missions.items import Mission
 from missions.mavlink_enums import mavlink
 from planning.coverage.planner import CoveragePlan, UavPlan
 from planning.geo import LocalFrame
+
+
+class GimbalProtocol(enum.StrEnum):
+    V2 = "v2"  # DO_GIMBAL_MANAGER_PITCHYAW: PX4, ArduPilot 4.3 and later
+    V1 = "v1"  # DO_MOUNT_CONTROL: ArduCopter, ArduPlane 4.1 and later
+    ROI = "roi"  # DO_SET_ROI at the photo's target point: every ArduPilot, ArduPlane 4.0 too
+
+
+class CameraProtocol(enum.StrEnum):
+    V2 = "v2"  # IMAGE_START_CAPTURE: PX4, ArduPilot 4.4 and later
+    V1 = "v1"  # DO_DIGICAM_CONTROL: every ArduPilot
+
 
 YAW_LOCK = int(getattr(mavlink, "GIMBAL_MANAGER_FLAGS_YAW_LOCK", 16))  # yaw in the earth frame
 
@@ -37,10 +52,16 @@ def uav_mission(
     uav: UavPlan,
     frame: LocalFrame,
     waypoint_spacing_m: float,
-    gimbal: str = "v2",
+    gimbal: GimbalProtocol | str = GimbalProtocol.V2,
     laps: int = -1,
     home_m: tuple[float, float] | None = None,
+    camera: CameraProtocol | str = CameraProtocol.V2,
+    surface_m: np.ndarray | None = None,
 ) -> Mission:
+    """``surface_m``: the surface points' positions (local m), needed by ``GimbalProtocol.ROI``."""
+    gimbal = GimbalProtocol(gimbal)
+    if gimbal is GimbalProtocol.ROI and surface_m is None:
+        raise ValueError("a DO_SET_ROI gimbal needs the surface points the photos aim at")
     samples = uav.loop.samples_m
     step = np.linalg.norm(np.diff(samples, axis=0), axis=1)
     along = np.concatenate([[0.0], np.cumsum(step)])
@@ -60,11 +81,17 @@ def uav_mission(
         items.append(mi.waypoint(lat, lon, float(samples[k, 2])))
         for vp in photo_at.get(k, []):
             pitch, yaw = gimbal_angles(vp.view_dir)
-            if gimbal == "v1":
+            if gimbal is GimbalProtocol.V1:
                 items.append(mi.do_mount_control(pitch, 0.0, yaw))
+            elif gimbal is GimbalProtocol.ROI:
+                t_lat, t_lon, _ = frame.to_geodetic(surface_m[vp.target][None])[0]
+                items.append(mi.do_set_roi(t_lat, t_lon, float(surface_m[vp.target][2])))
             else:
                 items.append(mi.gimbal_pitch_yaw(pitch, yaw, YAW_LOCK))
-            items.append(mi.image_start_capture(0.0, 1))
+            if CameraProtocol(camera) is CameraProtocol.V1:
+                items.append(mi.do_digicam_control())
+            else:
+                items.append(mi.image_start_capture(0.0, 1))
     items.append(mi.do_jump(first_loop_item, laps))
     items.append(mi.return_to_launch())
     return Mission(tuple(items), home=(float(lat0), float(lon0), 0.0))
@@ -86,12 +113,21 @@ def coverage_missions(
     area: shapely.Polygon,
     hazards_m,
     turn_radius_m: float,
-    gimbal: str = "v2",
+    gimbal: GimbalProtocol | str = GimbalProtocol.V2,
     keep_out_m: float = 15.0,
     fence_margin_m: float = 60.0,
     laps: int = -1,
+    camera: CameraProtocol | str = CameraProtocol.V2,
 ) -> list[dict[str, Mission]]:
     """Per UAV, {"mission": ..., "fence": ...} ready for ``write_mission_file`` or upload."""
     f = fence(area, hazards_m, keep_out_m, frame, fence_margin_m)
     spacing = max(2.0 * turn_radius_m, 20.0)
-    return [{"mission": uav_mission(u, frame, spacing, gimbal, laps), "fence": f} for u in plan.uavs]
+    return [
+        {
+            "mission": uav_mission(
+                u, frame, spacing, gimbal, laps, camera=camera, surface_m=plan.surface.xyz_m
+            ),
+            "fence": f,
+        }
+        for u in plan.uavs
+    ]

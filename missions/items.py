@@ -186,17 +186,19 @@ def gimbal_pitch_yaw(pitch_deg: float, yaw_deg: float, flags: int = 0) -> Missio
 
 
 def do_mount_control(pitch_deg: float, roll_deg: float = 0.0, yaw_deg: float = 0.0) -> MissionItem:
-    """The legacy (gimbal v1) mount command ArduPilot still uses."""
+    """The legacy (gimbal v1) mount command every ArduPilot takes: pitch, roll, yaw in params
+    1-3 and the mount mode in param 7 (MAVLink targeting). ArduPilot 4.0.7 SITL keeps the
+    three angles and returns 0 for the mode."""
     return MissionItem(
         mavlink.MAV_CMD_DO_MOUNT_CONTROL,
         mavlink.MAV_FRAME_MISSION,
         float(pitch_deg),
         float(roll_deg),
-        0.0,
+        float(yaw_deg),
         0.0,
         x=0,
         y=0,
-        z=float(yaw_deg),
+        z=float(mavlink.MAV_MOUNT_MODE_MAVLINK_TARGETING),
     )
 
 
@@ -211,6 +213,19 @@ def image_start_capture(interval_s: float = 0.0, count: int = 1, component_id: i
         float(count),
         0.0,
     )
+
+
+def do_set_roi(lat: float, lon: float, alt_m: float) -> MissionItem:
+    """The legacy DO_SET_ROI (MAV_ROI_LOCATION): point the camera mount at a location. The
+    one camera-pointing item ArduPlane 4.0 both takes and flies (its DO_SET_ROI_LOCATION is
+    refused, and running a DO_MOUNT_CONTROL stops 4.0.7 SITL)."""
+    return _global(mavlink.MAV_CMD_DO_SET_ROI, lat, lon, alt_m, float(mavlink.MAV_ROI_LOCATION))
+
+
+def do_digicam_control(shoot: bool = True) -> MissionItem:
+    """The legacy (camera protocol v1) shutter command every ArduPilot takes in a mission;
+    param 5 (``x`` on the wire) 1 takes one picture."""
+    return MissionItem(mavlink.MAV_CMD_DO_DIGICAM_CONTROL, mavlink.MAV_FRAME_MISSION, x=int(shoot))
 
 
 def do_set_cam_trigg_dist(distance_m: float, shutter: int = 0, trigger_now: bool = True) -> MissionItem:

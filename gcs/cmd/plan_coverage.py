@@ -99,7 +99,9 @@ def run(args: argparse.Namespace) -> int:
         folder.mkdir(parents=True, exist_ok=True)
         written = []
         for i, m in enumerate(
-            coverage_missions(plan, city.frame, area, hazards, params.uav.turn_radius_min_m, args.gimbal)
+            coverage_missions(
+                plan, city.frame, area, hazards, params.uav.turn_radius_min_m, args.gimbal, camera=args.camera
+            )
         ):
             written.append(
                 str(write_mission_file(folder / f"uav{i + 1}.{args.mission_format}", m, "px4", "plane"))
@@ -150,7 +152,15 @@ def add_parser(sub) -> None:
     p.add_argument("--selector", choices=["setcover", "ga"], help="vantage-set selection (default setcover)")
     p.add_argument("--missions", metavar="DIR", help="write one mission (+ fence) per UAV here")
     p.add_argument("--mission-format", choices=["plan", "waypoints"], default="plan")
-    p.add_argument("--gimbal", choices=["v2", "v1"], default="v2", help="v1: DO_MOUNT_CONTROL")
+    p.add_argument(
+        "--gimbal",
+        choices=["v2", "v1", "roi"],
+        default="v2",
+        help="v1: DO_MOUNT_CONTROL (ArduPilot <4.3); roi: DO_SET_ROI at each photo's target (ArduPlane 4.0)",
+    )
+    p.add_argument(
+        "--camera", choices=["v2", "v1"], default="v2", help="v1: DO_DIGICAM_CONTROL (ArduPilot before 4.4)"
+    )
     p.add_argument("--json", action="store_true")
     p.add_argument("--png", help="write a picture of the plan")
     p.add_argument("-o", "--output", help="write the plan as JSON")

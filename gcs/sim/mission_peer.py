@@ -10,12 +10,20 @@ import threading
 import time
 
 from gcs.mavlink import mavlink
+from gcs.sim.components import send_autopilot_version
 from gcs.sim.mission_server import MissionStore
 
 
 class MissionPeer:
-    def __init__(self, conn, conventions: str = "px4", heartbeat_hz: float = 1.0) -> None:
+    def __init__(
+        self,
+        conn,
+        conventions: str = "px4",
+        heartbeat_hz: float = 1.0,
+        firmware_version: tuple[int, int, int] | None = (4, 5, 7),
+    ) -> None:
         self.conn = conn
+        self.firmware_version = firmware_version
         self.store = MissionStore(conn, conventions)
         autopilot = (
             mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA if conventions == "ardupilot" else mavlink.MAV_AUTOPILOT_PX4
@@ -39,6 +47,13 @@ class MissionPeer:
             if msg is None:
                 self.store.tick()
                 self.conn.select(0.01)
+                continue
+            if (
+                msg.get_type() == "COMMAND_LONG"
+                and msg.command == mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES
+                and self.firmware_version is not None
+            ):
+                send_autopilot_version(self.conn.mav, self.firmware_version)
                 continue
             self.store.handle(msg)
 

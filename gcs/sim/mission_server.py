@@ -48,6 +48,7 @@ class MissionStore:
         capacity: int = 10_000,
         home=None,
         legacy_fence: bool = False,
+        refused_commands: frozenset[int] = frozenset(),
     ) -> None:
         """``home``: a callable giving the vehicle's (lat, lon, alt AMSL), or None for none yet."""
         self.conn = conn
@@ -55,6 +56,7 @@ class MissionStore:
         self.capacity = capacity
         self.home = home
         self.legacy_fence = legacy_fence
+        self.refused_commands = refused_commands
         self.missions: dict[int, list[MissionItem]] = {t: [] for t in (0, 1, 2)}
         self.uploads_completed = 0
         self._rx: _Receiving | None = None
@@ -146,6 +148,18 @@ class MissionStore:
             self._rx = None
             self._ack(rx.gcs, mavlink.MAV_MISSION_UNSUPPORTED_FRAME, mtype)
             return
+        if msg.command in self.refused_commands:
+            self._rx = None
+            self._ack(rx.gcs, mavlink.MAV_MISSION_UNSUPPORTED, mtype)
+            return
+        params = (msg.param1, msg.param2, msg.param3, msg.param4)
+        if self.conventions == "ardupilot" and any(math.isnan(v) for v in params):
+            # ArduPlane 4.0.7 SITL dies of a floating-point exception on such an item; the
+            # simulator refuses it instead, so a GCS that sends NaN to ArduPilot fails fast
+            self._rx = None
+            first = next(k for k, v in enumerate(params) if math.isnan(v))
+            self._ack(rx.gcs, mavlink.MAV_MISSION_INVALID_PARAM1 + first, mtype)
+            return
         rx.items.append(self._stored(msg))
         rx.retries = 0
         if len(rx.items) < rx.count:
@@ -160,15 +174,17 @@ class MissionStore:
         item = item_from_message(msg)
         if self.conventions != "ardupilot":
             return item
-        # ArduPilot stores altitude as int32 centimetres (truncated) and cannot store NaN
+        # ArduPilot stores altitude as int32 centimetres (truncated) and cannot store NaN;
+        # of DO_MOUNT_CONTROL it keeps the angles and not the mode (param 7)
         params = [0.0 if math.isnan(p) else p for p in item.params()]
+        z = 0.0 if item.command == mavlink.MAV_CMD_DO_MOUNT_CONTROL else centimetres_truncated(item.z)
         return MissionItem(
             item.command,
             item.frame,
             *params,
             x=item.x,
             y=item.y,
-            z=centimetres_truncated(item.z),
+            z=z,
             autocontinue=item.autocontinue,
         )
 

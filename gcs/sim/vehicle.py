@@ -29,7 +29,12 @@ import numpy as np
 
 from gcs import flight_modes as fm
 from gcs.mavlink import mavlink
-from gcs.sim.components import CAMERA_COMPONENT, LIDAR_COMPONENT
+from gcs.sim.components import (
+    CAMERA_COMPONENT,
+    LIDAR_COMPONENT,
+    commands_refused,
+    send_autopilot_version,
+)
 from gcs.sim.config import SimConfig
 from gcs.sim.copter import CopterModel
 from gcs.sim.estimate import Estimate
@@ -87,7 +92,11 @@ class SimVehicle:
         self.params = ParamServer(conn, sim_parameters(cfg))
         self.fence_points = FencePointStore(conn, self.params)
         self.missions = MissionStore(
-            conn, cfg.autopilot, home=self._home_global, legacy_fence=cfg.legacy_fence
+            conn,
+            cfg.autopilot,
+            home=self._home_global,
+            legacy_fence=cfg.legacy_fence,
+            refused_commands=commands_refused(cfg.autopilot, cfg.firmware_version, cfg.vehicle == "plane"),
         )
         self.missions.on_mission_changed = self._mission_changed
         self.ftp = FtpServer(conn, files_dir, cfg.autopilot, cfg.ftp_bytes_per_s)
@@ -471,7 +480,9 @@ class SimVehicle:
         return p
 
     def _do_item(self, seq: int, item: MissionItem) -> None:
-        self._do_command(item.command, [*item.params(), item.lat_deg, item.lon_deg, item.z], item.frame)
+        # params 5 and 6 are a position only in a global frame; otherwise the plain numbers
+        x, y = (item.lat_deg, item.lon_deg) if item.is_global else (float(item.x), float(item.y))
+        self._do_command(item.command, [*item.params(), x, y, item.z], item.frame)
 
     # --- commands --------------------------------------------------------------------------
     def _on_command_long(self, msg) -> None:
@@ -601,8 +612,13 @@ class SimVehicle:
         if command == M.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW:
             self.gimbal.command(p[0], p[1])
             return M.MAV_RESULT_ACCEPTED, ""
-        if command == M.MAV_CMD_DO_MOUNT_CONTROL:
-            self.gimbal.command(p[0], p[2] if frame != M.MAV_FRAME_MISSION else p[6])
+        if command == M.MAV_CMD_DO_MOUNT_CONTROL:  # pitch, roll, yaw in params 1-3
+            self.gimbal.command(p[0], p[2])
+            return M.MAV_RESULT_ACCEPTED, ""
+        if command == M.MAV_CMD_DO_DIGICAM_CONTROL:  # camera protocol v1: param 5 shoots
+            if p[4] >= 1:
+                self.photos.start(0.0, 1, self.sim_time_s)
+                self._photo_captured()
             return M.MAV_RESULT_ACCEPTED, ""
         if command == M.MAV_CMD_DO_CHANGE_SPEED:
             self.speed_override = p[1] if p[1] > 0 else None
@@ -628,6 +644,10 @@ class SimVehicle:
             return (M.MAV_RESULT_ACCEPTED, "") if ok else (M.MAV_RESULT_DENIED, "")
         if command == M.MAV_CMD_GET_HOME_POSITION:
             self.streams.send_by_id(M.MAVLINK_MSG_ID_HOME_POSITION)
+            return M.MAV_RESULT_ACCEPTED, ""
+        if command == M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
+            with self._send_lock:
+                send_autopilot_version(self.conn.mav, self.config.firmware_version)
             return M.MAV_RESULT_ACCEPTED, ""
         return M.MAV_RESULT_UNSUPPORTED, ""
 

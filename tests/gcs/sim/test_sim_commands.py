@@ -79,7 +79,7 @@ def test_land_at_a_local_point_on_a_roof_and_point_the_gimbal(singapore):
         v.takeoff(float(top + 15 - home[2]))
         wait_until(lambda: sim.kin.position_m[2] > top + 14, 40, "the climb above the roof")
         local = sim.estimate.local_from_map(spot)
-        v.commands.land_local(local[1], local[0])
+        v.land_local(local[1], local[0])  # ArduPilot: flown over in GUIDED, landed in LAND
         wait_until(lambda: not v.state.armed and sim.kin.on_ground, 80, "landing and disarm")
         assert np.hypot(*(sim.true_position_m[:2] - spot[:2])) < 0.5
         assert abs(sim.true_position_m[2] - top) < 0.05  # on the roof, not the street

@@ -89,7 +89,7 @@ def test_guided_flight_roi_hold_rtl_and_landing_at_a_local_point(fresh_sitl_copt
         wait_until(lambda: _horizontal_m(v, 0, 0) < 3.0, 90, "the return over home")
 
         v.land_local(5.0, -5.0)  # flown over in GUIDED, then LAND
-        assert v.state.mode == "LAND"
+        wait_until(lambda: v.state.mode == "LAND", 10, "LAND mode")
         wait_until(lambda: not v.state.armed, 120, "touchdown and disarm")
         assert _horizontal_m(v, 5.0, -5.0) < 1.0
         assert v.state.alt_rel_m < 0.5

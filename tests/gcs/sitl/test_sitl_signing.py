@@ -5,6 +5,7 @@ GCS's ARM is dropped unanswered on SERIAL1. SERIAL0 lets unsigned commands throu
 
 from __future__ import annotations
 
+import contextlib
 import json
 
 import pytest
@@ -32,10 +33,9 @@ def copter_mavlink2_serial1(tmp_path):
 
 def _arm_result(url: str, key: bytes | None) -> str:
     with Link.open(url, signing_key=key) as link:
-        try:
+        # with a wrong key the vehicle's own signed messages do not pass either
+        with contextlib.suppress(NoVehicleError):
             link.wait_vehicle(5.0)
-        except NoVehicleError:
-            pass  # with a wrong key the vehicle's own signed messages do not pass either
         commands = CommandClient(link, 1, 1, timeout_s=0.5, retries=2)
         try:
             # disarm is accepted in any state, so the answer is about signing, not pre-arm checks
