@@ -1,6 +1,16 @@
-"""Mission upload over a lossy link: Vantage beside MAVSDK's own MissionRaw.upload_mission.
+"""Mission upload over a lossy link: Vantage beside MAVSDK's own MissionRaw.upload_mission
+and, against real ArduCopter SITL, beside MAVProxy's ``wp load``.
 
 Run: .venv/bin/python benchmarks/mission_upload.py [--items 1000] [--seeds 2] [--losses 0,5,10,20,30]
+     .venv/bin/python benchmarks/mission_upload.py --vehicle sitl --items 300,1000
+
+``--vehicle sitl``: ArduCopter 4.0.7 SITL (``gcs.sitl``), a fresh one per loss level and
+seed, its SERIAL0 behind the same lossy relay; the three clients upload in turn, and after
+each a separate lossless link on SERIAL1 downloads the mission and compares it with the
+file's items (success: the vehicle holds exactly them, whatever the client reported).
+MAVProxy runs as its own program (``benchmarks/peers.py``); its upload starts once it
+has fetched the parameters, and its time ends at its "Loaded N waypoints in" line
+(the last item sent). MAVSDK is given the home at seq 0 as ArduPilot expects.
 
 Both clients upload the same mission to MAVSDK's vehicle-side MissionRawServer through
 the same UDP relay (20 ms one way, 2 ms jitter, the given loss each way, seeded). A fresh
@@ -21,7 +31,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from gcs.link import Link
-from gcs.mission_transfer import MissionClient
+from gcs.mission_transfer import MissionClient, same_items, wire_items
 from gcs.mock_links import FaultModel, UdpRelay
 from missions.items import Mission, takeoff, waypoint
 from tests.mavsdk_peers import MavsdkGcs, MavsdkVehicle
@@ -109,9 +119,150 @@ def run_mavsdk(m: Mission, loss: float, seed: int) -> tuple[bool, float, str]:
         vehicle.close()
 
 
+# --- real ArduCopter SITL -------------------------------------------------------------------
+
+
+def _sitl_holds(sitl, m: Mission) -> str:
+    """'' if the vehicle holds exactly the file's items (checked over lossless SERIAL1). A
+    position may differ by 1e-7 deg (1 cm): MAVProxy reads the file's decimal text and
+    truncates it to degE7."""
+    from dataclasses import replace
+
+    try:
+        with Link.open(sitl.serial1_url) as link:
+            client = MissionClient(link, link.wait_vehicle(10.0))
+            got = list(client.download().items)
+    except Exception as exc:
+        return f"check failed: {exc}"[:60]
+    if len(got) != len(m):
+        return f"vehicle holds {len(got)} items, the file {len(m)}"
+    snapped = [
+        replace(g, x=a.x, y=a.y) if abs(g.x - a.x) <= 1 and abs(g.y - a.y) <= 1 else g
+        for a, g in zip(m.items, got, strict=True)
+    ]
+    conv = client.conv
+    return same_items(wire_items(m, conv), wire_items(m.with_items(snapped), conv), conv) or ""
+
+
+def sitl_trial(m: Mission, loss: float, seed: int, clients: list[str]) -> dict[str, tuple[bool, float, str]]:
+    from benchmarks.peers import MavproxyShell
+    from gcs.sitl import Sitl
+
+    out = {}
+    parm = Path(__file__).with_name("serial1_mavlink2.parm")
+    with Sitl.start("copter", speedup=1, defaults=(parm,)) as sitl:
+        sitl.wait_ready()
+        port = int(sitl.url.rsplit(":", 1)[1])
+        for client in clients:
+            with UdpRelay(("127.0.0.1", port), faults(loss, seed), back_sends=True) as relay:
+                url = f"127.0.0.1:{relay.front_port}"
+                t0, note = time.monotonic(), ""
+                try:
+                    if client == "vantage":
+                        with Link.open(f"udpout:{url}") as link:
+                            mc = MissionClient(link, link.wait_vehicle(15.0))
+                            t0 = time.monotonic()
+                            r = mc.upload(m)
+                            out["vantage upload"] = (True, r.phases_s.get("upload", r.seconds), "")
+                            out["rtt_s"] = (True, (r.rtt_ms or 0) / 1000, "")
+                    elif client == "mavsdk":
+                        note = _mavsdk_to_ardupilot(m, f"udpout://{url}")
+                    else:
+                        shell = MavproxyShell(f"udpout:{url}")
+                        try:
+                            shell.wait_for("Received", 120)  # its parameter download, first
+                            path = Path(sitl.workdir) / "bench.waypoints"
+                            from missions.formats import write_mission_file
+
+                            write_mission_file(path, {"mission": m})
+                            t0 = time.monotonic()
+                            shell.send(f"wp load {path}")
+                            if shell.wait_for(f"Loaded {len(m) + 1} waypoints in", 300) is None:
+                                note = "no 'Loaded ... in' within 300 s"
+                        finally:
+                            shell.close()
+                except Exception as exc:
+                    note = str(exc)[:60]
+                elapsed = time.monotonic() - t0
+            time.sleep(1.0)
+            diff = _sitl_holds(sitl, m)
+            out[client] = (not diff and not note, elapsed, note or diff)
+            sitl.check_alive()
+    return out
+
+
+def _mavsdk_to_ardupilot(m: Mission, url: str) -> str:
+    from mavsdk.plugins.mission_raw import MissionItem
+
+    gcs = MavsdkGcs(url, timeout_s=15.0)
+    try:
+        wire = wire_items(m, "ardupilot")
+        items = [
+            MissionItem(
+                s_,
+                it.frame,
+                it.command,
+                int(s_ == 0),
+                int(it.autocontinue),
+                it.param1,
+                it.param2,
+                it.param3,
+                it.param4,
+                it.x,
+                it.y,
+                it.z,
+                0,
+            )
+            for s_, it in enumerate(wire)
+        ]
+        try:
+            gcs.mission_raw.upload_mission(items)
+        except Exception as exc:
+            return str(exc)[:60]
+        return ""
+    finally:
+        gcs.close()
+
+
+def main_sitl(args) -> None:
+    clients = ["vantage", "mavsdk", "mavproxy"]
+    shown = ["vantage upload", "vantage", "mavsdk", "mavproxy"]
+    print(
+        "ArduCopter 4.0.7 SITL behind a UDP relay, "
+        f"{DELAY_S * 1000:.0f} ms one way; success = the vehicle holds exactly the file's items\n",
+        flush=True,
+    )
+    print(
+        "floor: one measured round trip (Vantage's smoothed RTT to SITL through the relay) per item;\n"
+        "'vantage upload' is the protocol exchange alone, 'vantage' adds the verifying download\n",
+        flush=True,
+    )
+    print(
+        f"{'items':>5} {'loss %':>6} {'client':<15} {'success':>8} {'median s':>9} {'x floor':>8}  notes",
+        flush=True,
+    )
+    for n in [int(v) for v in str(args.items).split(",")]:
+        m = mission(n)
+        for loss_pct in [int(v) for v in args.losses.split(",")]:
+            runs = [sitl_trial(m, loss_pct / 100, seed, clients) for seed in range(args.seeds)]
+            rtts = [r["rtt_s"][1] for r in runs if "rtt_s" in r]
+            floor = (n + 1) * (statistics.median(rtts) if rtts else 2 * DELAY_S)
+            for client in shown:
+                rs = [r.get(client, (False, float("nan"), "no result")) for r in runs]
+                ok = [r for r in rs if r[0]]
+                med = statistics.median([r[1] for r in ok]) if ok else float("nan")
+                notes = "; ".join(r[2] for r in rs if r[2])
+                print(
+                    f"{n:5d} {loss_pct:6d} {client:<15} {len(ok)}/{len(rs):>6} {med:9.1f} "
+                    f"{med / floor:8.2f}  {notes}",
+                    flush=True,
+                )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--items", type=int, default=1000)
+    ap.add_argument("--vehicle", choices=["mavsdk", "sitl"], default="mavsdk")
+    ap.add_argument("--items", default="1000", help="item count (sitl: several, comma-separated)")
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--losses", default="0,5,10,20,30")
     ap.add_argument("--skip-mavsdk", action="store_true")
@@ -119,6 +270,10 @@ def main() -> None:
         "--no-verify", action="store_true", help="Vantage trusts the final ACK (as MAVSDK's client)"
     )
     args = ap.parse_args()
+    if args.vehicle == "sitl":
+        main_sitl(args)
+        return
+    args.items = int(args.items)
     m = mission(args.items)
     floor = args.items * 2 * DELAY_S
     print(
