@@ -76,32 +76,37 @@ def run_vantage(m: Mission, loss: float, seed: int, verify: bool = True) -> tupl
         vehicle.close()
 
 
-def run_mavsdk(m: Mission, loss: float, seed: int) -> tuple[bool, float, str]:
+def mavsdk_items(items) -> list:
+    """Our items as MAVSDK's MissionRaw takes them (seq 0 marked current)."""
     from mavsdk.plugins.mission_raw import MissionItem
 
+    return [
+        MissionItem(
+            seq,
+            it.frame,
+            it.command,
+            int(seq == 0),
+            int(it.autocontinue),
+            it.param1,
+            it.param2,
+            it.param3,
+            it.param4,
+            it.x,
+            it.y,
+            it.z,
+            0,
+        )
+        for seq, it in enumerate(items)
+    ]
+
+
+def run_mavsdk(m: Mission, loss: float, seed: int) -> tuple[bool, float, str]:
     vehicle = MavsdkVehicle()
     try:
         with UdpRelay(("127.0.0.1", vehicle.port), faults(loss, seed)) as relay:
             gcs = MavsdkGcs(f"udpout://127.0.0.1:{relay.front_port}", timeout_s=15.0)
             try:
-                items = [
-                    MissionItem(
-                        seq,
-                        it.frame,
-                        it.command,
-                        int(seq == 0),
-                        int(it.autocontinue),
-                        it.param1,
-                        it.param2,
-                        it.param3,
-                        it.param4,
-                        it.x,
-                        it.y,
-                        it.z,
-                        0,
-                    )
-                    for seq, it in enumerate(m.items)
-                ]
+                items = mavsdk_items(m.items)
                 t = time.monotonic()
                 try:
                     gcs.mission_raw.upload_mission(items)
@@ -192,29 +197,9 @@ def sitl_trial(m: Mission, loss: float, seed: int, clients: list[str]) -> dict[s
 
 
 def _mavsdk_to_ardupilot(m: Mission, url: str) -> str:
-    from mavsdk.plugins.mission_raw import MissionItem
-
     gcs = MavsdkGcs(url, timeout_s=15.0)
     try:
-        wire = wire_items(m, "ardupilot")
-        items = [
-            MissionItem(
-                s_,
-                it.frame,
-                it.command,
-                int(s_ == 0),
-                int(it.autocontinue),
-                it.param1,
-                it.param2,
-                it.param3,
-                it.param4,
-                it.x,
-                it.y,
-                it.z,
-                0,
-            )
-            for s_, it in enumerate(wire)
-        ]
+        items = mavsdk_items(wire_items(m, "ardupilot"))  # home at seq 0, as ArduPilot keeps it
         try:
             gcs.mission_raw.upload_mission(items)
         except Exception as exc:

@@ -571,24 +571,24 @@ class MissionClient:
                     est.sample(time.monotonic() - sent_at)
                 return msg
 
+    def _request_count(self, sub, mission_type: int, cancel, give_up_s: float | None = None) -> int:
+        """MISSION_REQUEST_LIST until the vehicle's MISSION_COUNT: how many items it holds."""
+        tgt = self.target
+        req = self.link.mav.mission_request_list_encode(tgt.system_id, tgt.component_id, mission_type)
+        is_count = lambda m: m.get_type() == "MISSION_COUNT"  # noqa: E731
+        return int(
+            self._exchange(sub, req, is_count, True, "MISSION_COUNT", mission_type, cancel, give_up_s).count
+        )
+
     def _count_on_vehicle(self, mission_type: int, cancel) -> int:
         """How many items of ``mission_type`` the vehicle holds (a MISSION_COUNT, no download)."""
-        link, tgt = self.link, self.target
+        link = self.link
         sub = link.subscribe({"MISSION_COUNT", "MISSION_ACK"})
         try:
-            req = link.mav.mission_request_list_encode(tgt.system_id, tgt.component_id, mission_type)
-            count = self._exchange(
-                sub,
-                req,
-                lambda m: m.get_type() == "MISSION_COUNT",
-                True,
-                "MISSION_COUNT",
-                mission_type,
-                cancel,
-            )
+            count = self._request_count(sub, mission_type, cancel)
             # a count opens a download on the vehicle; end it at once
             self._cancel_on_vehicle(mission_type)
-            return int(count.count)
+            return count
         finally:
             link.unsubscribe(sub)
 
@@ -615,18 +615,7 @@ class MissionClient:
         sub = link.subscribe({"MISSION_COUNT", "MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"})
         give_up = min(self.restart_after_s, self.stall_timeout_s)
         try:
-            req = link.mav.mission_request_list_encode(tgt.system_id, tgt.component_id, mission_type)
-            count = self._exchange(
-                sub,
-                req,
-                lambda m: m.get_type() == "MISSION_COUNT",
-                True,
-                "MISSION_COUNT",
-                mission_type,
-                cancel,
-                give_up,
-            )
-            n = count.count
+            n = self._request_count(sub, mission_type, cancel, give_up)
             for seq in range(n):
                 req = link.mav.mission_request_int_encode(tgt.system_id, tgt.component_id, seq, mission_type)
                 msg = self._exchange(
