@@ -8,6 +8,7 @@ Every error a user can cause ends as one line on stderr and a non-zero exit code
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from planning.errors import VantageError
@@ -81,6 +82,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("vantage: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader went away (``vantage mission show | head``): nothing left to say to it
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

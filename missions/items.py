@@ -37,8 +37,46 @@ FRAME_OF_DEPRECATED_INT = {
 }
 
 
+MAX_ITEMS = 65_535  # MISSION_COUNT.count is a uint16
+# commands that cannot be flown without the position in params 5-7 (a take-off, a landing
+# or an RTL without one means "here"; a waypoint without one is a broken file)
+NEEDS_POSITION = (
+    {
+        mavlink.MAV_CMD_NAV_WAYPOINT,
+        mavlink.MAV_CMD_NAV_SPLINE_WAYPOINT,
+        mavlink.MAV_CMD_NAV_LOITER_UNLIM,
+        mavlink.MAV_CMD_NAV_LOITER_TURNS,
+        mavlink.MAV_CMD_NAV_LOITER_TIME,
+        mavlink.MAV_CMD_NAV_LOITER_TO_ALT,
+        mavlink.MAV_CMD_DO_SET_ROI_LOCATION,
+    }
+    | FENCE_COMMANDS
+    | RALLY_COMMANDS
+)
+
+
 def deg_e7(value_deg: float) -> int:
     return round(value_deg * DEG_E7)
+
+
+def xy_from_params(command: int, frame: int, p5: float, p6: float, where: str) -> tuple[int, int]:
+    """``x``, ``y`` of an item given as a file gives params 5 and 6 (degrees in a global
+    frame): NaN (a file's null) means "here" only for a command that may go without a
+    position; anything infinite, or a missing position a command needs, is refused."""
+    name = CMD_NAME.get(command, str(command)).removeprefix("MAV_CMD_")
+    if math.isinf(p5) or math.isinf(p6):
+        raise InputError(f"{where} ({name}): params 5-6 must be finite, got ({p5}, {p6})")
+    if math.isnan(p5) or math.isnan(p6):
+        if frame in GLOBAL_FRAMES and command in NEEDS_POSITION:
+            raise InputError(f"{where} ({name}): latitude/longitude missing (null or NaN): ({p5}, {p6})")
+        p5, p6 = (0.0 if math.isnan(p5) else p5), (0.0 if math.isnan(p6) else p6)
+    if frame in GLOBAL_FRAMES:
+        if abs(p5) > 90 or abs(p6) > 180:
+            raise InputError(f"{where} ({name}): latitude/longitude ({p5}, {p6}) outside -90..90 / -180..180")
+        return deg_e7(p5), deg_e7(p6)
+    if abs(p5) > INT32_MAX or abs(p6) > INT32_MAX:
+        raise InputError(f"{where} ({name}): params 5-6 ({p5}, {p6}) do not fit an int32")
+    return int(p5), int(p6)
 
 
 @dataclass(frozen=True)
@@ -279,6 +317,11 @@ class Mission:
         object.__setattr__(self, "items", tuple(self.items))
         if self.mission_type not in MISSION_TYPE_NAME:
             raise InputError(f"unknown mission type {self.mission_type}")
+        if len(self.items) > MAX_ITEMS:
+            raise InputError(
+                f"{MISSION_TYPE_NAME[self.mission_type]} of {len(self.items)} items: MAVLink carries "
+                f"at most {MAX_ITEMS}"
+            )
         kind = self.type_name
         for i, item in enumerate(self.items):
             if kind == "fence" and item.command not in FENCE_COMMANDS:

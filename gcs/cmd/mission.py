@@ -18,7 +18,7 @@ from gcs.transfer_errors import TransferError
 from missions.formats import read_mission_file, write_mission_file
 from missions.items import Mission
 from missions.mavlink_enums import FRAME_NAME, MISSION_TYPES
-from planning.errors import VantageError
+from planning.errors import InputError, VantageError
 
 
 def _connect(args) -> tuple[Link, MissionClient]:
@@ -45,6 +45,12 @@ def _types(name: str) -> list[str]:
 def run_upload(args: argparse.Namespace) -> int:
     missions = read_mission_file(args.file)
     kinds = [k for k in _types(args.type) if args.type != "all" or len(missions[k])]
+    empty = [k for k in kinds if not len(missions[k])] or ([] if kinds else ["mission"])
+    if empty and not args.allow_empty:
+        raise InputError(
+            f"{args.file}: no {', '.join(empty)} items; uploading nothing would clear the vehicle's "
+            f"{', '.join(empty)} (pass --allow-empty to clear it on purpose)"
+        )
     if args.fence_inclusion_only and "fence" in missions:
         missions["fence"] = inclusion_only(missions["fence"])
     started = time.monotonic()
@@ -157,6 +163,11 @@ def add_parser(sub) -> None:
     p = sub.add_parser("upload", help="upload a .plan or .waypoints file, verified by download")
     p.add_argument("file")
     p.add_argument("--no-verify", action="store_true", help="trust the final ACK; skip the download check")
+    p.add_argument(
+        "--allow-empty",
+        action="store_true",
+        help="upload an empty mission, fence or rally list, which clears the vehicle's",
+    )
     p.add_argument(
         "--fence-inclusion-only",
         action="store_true",

@@ -12,8 +12,15 @@ import json
 import math
 from pathlib import Path
 
-from missions.items import Mission, MissionItem, deg_e7, fence_circle, fence_polygon_vertex, rally_point
-from missions.mavlink_enums import GLOBAL_FRAMES, mavlink
+from missions.items import (
+    Mission,
+    MissionItem,
+    fence_circle,
+    fence_polygon_vertex,
+    rally_point,
+    xy_from_params,
+)
+from missions.mavlink_enums import mavlink
 from planning.errors import InputError
 
 FIRMWARE = {
@@ -149,11 +156,8 @@ def read_plan(path: Path) -> dict[str, Mission]:
             if target is None:
                 raise InputError(f"{where}: DO_JUMP to doJumpId {int(p[0])}, which no item has")
             p[0] = float(target)
-        if frame in GLOBAL_FRAMES:
-            x, y = deg_e7(0.0 if math.isnan(p[4]) else p[4]), deg_e7(0.0 if math.isnan(p[5]) else p[5])
-        else:
-            x, y = int(0 if math.isnan(p[4]) else p[4]), int(0 if math.isnan(p[5]) else p[5])
         z = 0.0 if math.isnan(p[6]) else p[6]
+        x, y = xy_from_params(command, frame, p[4], p[5], where)
         try:
             items.append(
                 MissionItem(

@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from missions.items import Mission, MissionItem, deg_e7
-from missions.mavlink_enums import GLOBAL_FRAMES, mavlink
+from missions.items import Mission, MissionItem, xy_from_params
+from missions.mavlink_enums import mavlink
 from planning.errors import InputError
 
 HEADER = "QGC WPL 110"
@@ -77,7 +77,7 @@ def read_waypoints(path: Path) -> Mission:
     items = []
     for seq, frame, command, v, auto in rest:
         p1 = v[0] - 1 if command == mavlink.MAV_CMD_DO_JUMP else v[0]
-        x, y = (deg_e7(v[4]), deg_e7(v[5])) if frame in GLOBAL_FRAMES else (int(v[4]), int(v[5]))
+        x, y = xy_from_params(command, frame, v[4], v[5], f"{path}: line {seq + 2}")
         try:
             items.append(MissionItem(command, frame, p1, v[1], v[2], v[3], x, y, v[6], bool(auto)))
         except InputError as exc:

@@ -43,6 +43,34 @@ def test_upload_download_clear_show(tmp_path, vehicle, capsys):
     assert json.loads(capsys.readouterr().out.splitlines()[-1])["items"] == 0
 
 
+def test_an_empty_file_is_not_uploaded_unless_asked(tmp_path, vehicle, capsys):
+    plan = tmp_path / "empty.plan"
+    write_mission_file(plan, {"mission": flight_plan(3).with_items(())})
+    url = f"udpout:127.0.0.1:{vehicle.port}"
+    assert main(["mission", "upload", str(plan), "--connect", url]) == 2
+    assert "would clear the vehicle's mission" in capsys.readouterr().err
+    assert not vehicle.incoming, "nothing may reach the vehicle"
+    assert main(["mission", "upload", str(plan), "--connect", url, "--allow-empty", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["items"] == 0
+
+
+def test_a_closed_pipe_ends_quietly(tmp_path):
+    import subprocess
+    import sys
+
+    plan = tmp_path / "m.plan"
+    write_mission_file(plan, {"mission": flight_plan(5000)})  # more than a pipe's buffer holds
+    show = subprocess.Popen(
+        [sys.executable, "-m", "gcs.cli", "mission", "show", str(plan)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    show.stdout.readline()
+    show.stdout.close()  # as `| head -1` does
+    _, err = show.communicate(timeout=30)
+    assert show.returncode == 141 and b"Traceback" not in err
+
+
 def test_no_vehicle_exit_code_and_json(tmp_path, capsys):
     plan = tmp_path / "m.plan"
     write_mission_file(plan, {"mission": flight_plan(5)})

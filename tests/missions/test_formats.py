@@ -170,7 +170,17 @@ def test_mavsdk_imports_our_plan(tmp_path, mavsdk_gcs):
         (
             '{"fileType": "Plan", "mission": {"items": [{"type": "SimpleItem", "command": 16, "frame": 3, '
             '"params": [0, 0, 0, 0, 95, 0, 10]}]}}',
-            "latitude 95",
+            r"latitude/longitude \(95",
+        ),
+        (
+            '{"fileType": "Plan", "mission": {"items": [{"type": "SimpleItem", "command": 16, "frame": 3, '
+            '"params": [0, 0, 0, null, null, null, 10]}]}}',
+            r"mission item 0 \(NAV_WAYPOINT\): latitude/longitude missing",
+        ),
+        (
+            '{"fileType": "Plan", "mission": {"items": [{"type": "SimpleItem", "command": 16, "frame": 3, '
+            '"params": [0, 0, 0, 0, NaN, 103.8, 10]}]}}',
+            "latitude/longitude missing",
         ),
     ],
 )
@@ -179,6 +189,38 @@ def test_bad_plan_files(tmp_path, content, message):
     path.write_text(content)
     with pytest.raises(InputError, match=message):
         read_mission_file(path)
+
+
+def test_a_takeoff_without_a_position_means_here(tmp_path):
+    path = tmp_path / "t.plan"
+    path.write_text(
+        '{"fileType": "Plan", "mission": {"items": [{"type": "SimpleItem", "command": 22, "frame": 3, '
+        '"params": [0, 0, 0, null, null, null, 10]}]}}'
+    )
+    item = read_mission_file(path)["mission"].items[0]
+    assert (item.x, item.y, item.z) == (0, 0, 10.0)
+
+
+@pytest.mark.parametrize(
+    ("row", "message"),
+    [
+        ("1\t0\t3\t16\t0\t0\t0\t0\tnan\t103.8\t10\t1", "latitude/longitude missing"),
+        ("1\t0\t3\t16\t0\t0\t0\t0\tinf\t103.8\t10\t1", "must be finite"),
+        ("1\t0\t3\t16\t0\t0\t0\t0\t1.2\t1e30\t10\t1", "outside"),
+    ],
+)
+def test_bad_waypoint_rows_name_the_line(tmp_path, row, message):
+    path = tmp_path / "bad.waypoints"
+    path.write_text("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t1.2\t103.8\t0\t1\n" + row + "\n")
+    with pytest.raises(InputError, match=f"line 3 .*{message}"):
+        read_mission_file(path)
+
+
+def test_at_most_65535_items():
+    item = waypoint(1.0, 2.0, 3.0)
+    assert len(Mission((item,) * 65_535)) == 65_535
+    with pytest.raises(InputError, match="at most 65535"):
+        Mission((item,) * 65_536)
 
 
 def test_item_validation():
