@@ -65,12 +65,16 @@ def open_connection(url: str, system_id: int = GCS_SYSTEM_ID, component_id: int 
         host, _, port = hostport.rpartition(":")
         if not host or not port.isdigit():
             raise InputError(f"connection {url!r}: expected HOST:PORT after the scheme")
+        if not 0 < int(port) <= 65535:
+            raise InputError(f"connection {url!r}: port {port} is not within 1..65535")
     try:
         return mavutil.mavlink_connection(
             device, baud=baud, source_system=system_id, source_component=component_id, autoreconnect=True
         )
     except (OSError, ValueError) as exc:
         raise InputError(f"connection {url!r} could not be opened: {exc}") from None
+    except ImportError as exc:  # pymavlink imports pyserial only for a serial device
+        raise InputError(f"connection {url!r}: serial links need pyserial ({exc})") from None
 
 
 class Subscription:

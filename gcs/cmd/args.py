@@ -26,3 +26,17 @@ def points(text: str, count: int | None, dims: int, flag: str) -> tuple[tuple[fl
     if count is not None and len(items) != count:
         raise InputError(f"{flag} expects {count} points separated by ';', got {len(items)}")
     return tuple(floats(s, dims, flag) for s in items)
+
+
+def wait_seconds(text: str) -> float:
+    """An argparse type for a wait: a finite number of seconds within 0..3600 (``inf``
+    would wait forever and ``nan`` compares false with every deadline, so neither ends)."""
+    import argparse
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not math.isfinite(value) or not 0 < value <= 3600:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected seconds within 0..3600")
+    return value

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import time
 
+from gcs.cmd.args import wait_seconds
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
 from gcs.link import Link
@@ -151,7 +152,7 @@ def _common(p, connect: bool = True) -> None:
             "--autopilot", choices=["ardupilot", "px4"], help="force conventions (default: from HEARTBEAT)"
         )
         p.add_argument(
-            "--wait-s", type=float, default=10.0, help="how long to wait for the vehicle's heartbeat"
+            "--wait-s", type=wait_seconds, default=10.0, help="how long to wait for the vehicle's heartbeat"
         )
         p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
         p.add_argument("--source-system", type=int, default=255, help="our MAVLink system id (default 255)")

@@ -12,6 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from gcs.cmd.args import wait_seconds
 from gcs.cmd.output import dumps, print_json
 from missions.procedures.perch_and_stare import PERCHING, ApprovalRequest, PerchAndStare, ProcedureResult
 
@@ -97,5 +98,5 @@ def add_parser(sub) -> None:
     p.add_argument("--yes", action="store_true", help="approve the descent in advance")
     p.add_argument("--json", action="store_true", help="print the log and the result as JSON")
     p.add_argument("--out", default="out/run", help="scans, pictures and the result JSON")
-    p.add_argument("--wait-s", type=float, default=15.0, help="how long to wait for the vehicle")
+    p.add_argument("--wait-s", type=wait_seconds, default=15.0, help="how long to wait for the vehicle")
     p.set_defaults(func=run)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 
+from gcs.cmd.args import wait_seconds
 from gcs.cmd.output import print_json
 from gcs.link import Link
 from gcs.signing import read_signing_key
@@ -36,6 +37,8 @@ def add_parser(sub) -> None:
     s = actions.add_parser("setup", help="send SETUP_SIGNING and check that the vehicle signs with the key")
     s.add_argument("--connect", required=True, metavar="URL")
     s.add_argument("--key", required=True, metavar="FILE", help="the key file `vantage keygen` wrote")
-    s.add_argument("--wait-s", type=float, default=10.0, help="how long to wait for the vehicle's heartbeat")
+    s.add_argument(
+        "--wait-s", type=wait_seconds, default=10.0, help="how long to wait for the vehicle's heartbeat"
+    )
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(func=run_setup)
