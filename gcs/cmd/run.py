@@ -9,12 +9,22 @@ frame, as one object at the end.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
 from pathlib import Path
 
 from gcs.cmd.args import wait_seconds
 from gcs.cmd.output import dumps, print_json
-from missions.procedures.perch_and_stare import PERCHING, ApprovalRequest, PerchAndStare, ProcedureResult
+from missions.procedures.perch_and_stare import (
+    ABORTED,
+    FAILED,
+    LINK_LOST,
+    PERCHING,
+    ApprovalRequest,
+    PerchAndStare,
+    ProcedureResult,
+)
 
 
 def terminal_approval(request: ApprovalRequest) -> bool:
@@ -64,7 +74,10 @@ def run(args: argparse.Namespace) -> int:
     home = spec.home_map_m(city)
     key = read_signing_key(args.signing_key) if args.signing_key else None
     out_dir = Path(args.out)
-    with Vehicle.connect(args.connect, signing_key=key, wait_s=args.wait_s) as vehicle:
+    with (
+        Vehicle.connect(args.connect, signing_key=key, wait_s=args.wait_s) as vehicle,
+        interrupts_as_ctrl_c(),
+    ):
         proc = PerchAndStare(
             vehicle,
             city,
@@ -87,7 +100,27 @@ def run(args: argparse.Namespace) -> int:
             x, y, z = result.landed_map_m
             print(f"  landed at ({x:.2f}, {y:.2f}, {z:.2f}) m in the map frame (through the match)")
         print("  files: " + ", ".join(files.values()))
-    return 0 if result.outcome == PERCHING else 3
+    return EXIT_CODES.get(result.outcome, 3)
+
+
+# how the flight ended, as the shell sees it (the README's exit-code table)
+EXIT_CODES = {PERCHING: 0, ABORTED: 130, LINK_LOST: 4, FAILED: 3}
+
+
+@contextlib.contextmanager
+def interrupts_as_ctrl_c():
+    """SIGTERM (a supervisor stopping us) and SIGHUP (the terminal closed) end the flight as
+    Ctrl-C does: the procedure commands its hold and the result is written."""
+
+    def raise_interrupt(signum, _frame):
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    previous = {sig: signal.signal(sig, raise_interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def add_parser(sub) -> None:

@@ -205,16 +205,24 @@ class PerchAndStare:
 
     # --- the run ---------------------------------------------------------------------------
     def run(self) -> ProcedureResult:
+        """Fly the procedure. Every way out commands the vehicle: an abort, a lost link, a
+        refusal, Ctrl-C (KeyboardInterrupt; ``vantage run`` turns SIGTERM and a closed
+        terminal into one) and an unexpected error each end in ``on_abort`` (hold or RTL),
+        with the result filled in for the log, and return instead of raising."""
         try:
             self._run()
         except LinkLost as exc:
             self._safe_stop(LINK_LOST, str(exc))
         except Cancelled as exc:
             self._safe_stop(ABORTED, str(exc))
+        except KeyboardInterrupt:
+            self._safe_stop(ABORTED, f"interrupted by the operator while {self._state or 'starting'}")
         except (VantageError, OSError) as exc:
             # a command that found no answer because the link died is link loss, not a refusal
             lost = self.vehicle.state.link.heartbeat_age_s > self.params.link_timeout_s
             self._safe_stop(LINK_LOST if lost else FAILED, str(exc))
+        except Exception as exc:  # a bug must still leave the vehicle commanded
+            self._safe_stop(FAILED, f"unexpected {type(exc).__name__} while {self._state}: {exc}")
         finally:
             self._go("done", self.result.reason)
         return self.result

@@ -6,6 +6,12 @@ missions; `vantage run` flies a procedure file against a simulator on UDP, and w
 from __future__ import annotations
 
 import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
 
 from gcs.cli import main
 from gcs.link import open_connection
@@ -13,7 +19,8 @@ from gcs.mock_links import free_udp_port
 from gcs.sim.config import SimConfig
 from gcs.sim.vehicle import SimVehicle
 from missions.procedures.procedure_file import load_procedure
-from tests.conftest import DATA
+from tests.conftest import DATA, REPO
+from tests.gcs.sim.conftest import wait_until
 
 PROCEDURE = DATA / "procedures" / "parliament_house.toml"
 
@@ -67,4 +74,39 @@ def test_run_without_yes_and_without_a_terminal_does_not_descend(singapore, tmp_
     finally:
         sim.stop()
     captured = capsys.readouterr()
-    assert code == 3 and "ABORTED" in captured.out and "not descending" in captured.err
+    assert code == 130 and "ABORTED" in captured.out and "not descending" in captured.err
+
+
+@pytest.mark.parametrize(
+    ("signum", "when"),
+    [(signal.SIGINT, "approach"), (signal.SIGINT, "scanning"), (signal.SIGTERM, "descending")],
+)
+def test_an_interrupted_run_holds_and_writes_its_result(singapore, tmp_path, signum, when):
+    """Ctrl-C (SIGINT) or SIGTERM in the approach, the scan or the descent: the copter is
+    told to hold, procedure.json is written, and the exit code says it was aborted."""
+    sim, port = simulator(singapore, gps_denied=False)
+    cmd = [sys.executable, "-m", "gcs.cli", "run", str(PROCEDURE), "--connect", f"udpin:127.0.0.1:{port}",
+           "--yes", "--out", str(tmp_path)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO)
+    try:
+        seen = []
+        for line in proc.stdout:
+            seen.append(line)
+            if f" {when} " in line:
+                break
+        assert any(f" {when} " in s for s in seen), "".join(seen)
+        time.sleep(0.3)
+        proc.send_signal(signum)
+        out, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, out + err
+        assert "Traceback" not in err
+        result = json.loads((tmp_path / "procedure.json").read_text())
+        assert result["outcome"] == "aborted" and "interrupted" in result["reason"]
+        assert [t["state"] for t in result["log"]][-2:] == ["hold", "done"]
+        wait_until(lambda: sim.mode.name == "LOITER", 5, "the commanded hold")
+        assert sim.armed and not sim.kin.on_ground
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        sim.stop()
