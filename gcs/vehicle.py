@@ -219,13 +219,16 @@ class Vehicle:
         component: int = LIDAR_COMPONENT,
         progress=None,
         rerequest_s: float = 3.0,
+        watch=None,
     ) -> ScanFiles:
         """Trigger a LiDAR scan, wait for its CAMERA_IMAGE_CAPTURED, download it and its sidecar.
 
         The scan's index is learnt first (CAMERA_CAPTURE_STATUS.image_count); if the
         announcement does not come, it is asked for again by that index every
         ``rerequest_s`` (REQUEST_MESSAGE), as the camera protocol allows, so one lost
-        message costs seconds, not the scan.
+        message costs seconds, not the scan. ``watch``, if given, is called at least every
+        0.2 s while waiting and with each part of the download, and may raise to end it (a
+        procedure's crash watch).
         """
         sub = self.link.subscribe({"CAMERA_IMAGE_CAPTURED", "CAMERA_CAPTURE_STATUS"})
         try:
@@ -252,7 +255,9 @@ class Vehicle:
                             float(index),
                             component=component,
                         )
-                msg = sub.get(min(deadline, next_ask) - time.monotonic())
+                if watch is not None:
+                    watch()
+                msg = sub.get(min(deadline, next_ask, time.monotonic() + 0.2) - time.monotonic())
                 if msg is None or msg.get_type() != "CAMERA_IMAGE_CAPTURED":
                     continue
                 if msg.get_srcSystem() != self.info.system_id or msg.get_srcComponent() != component:
@@ -267,7 +272,14 @@ class Vehicle:
             self.link.unsubscribe(sub)
         comp, remote = parse_mftp_url(url)
         ftp = self.ftp if comp in (None, self.ftp.compid) else FtpClient(self.link, self.info.system_id, comp)
-        cloud = ftp.download(remote, local_dir, progress=progress)
+
+        def watched_progress(done: int, total: int) -> None:  # the download is watched too
+            if watch is not None:
+                watch()
+            if progress is not None:
+                progress(done, total)
+
+        cloud = ftp.download(remote, local_dir, progress=watched_progress)
         meta_path = ftp.download(remote.rsplit(".", 1)[0] + ".json", local_dir)
         return ScanFiles(cloud, json.loads(meta_path.read_text()), url, int(msg.image_index))
 

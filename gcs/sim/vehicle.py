@@ -297,9 +297,15 @@ class SimVehicle:
             return
         i = self.world.building_under(x, y)
         what = f"building {self.world.building_name(i)}" if i is not None and surface > 0.5 else "the ground"
-        k.crashed = f"hit {what} at ({x:.1f}, {y:.1f}, {z:.1f}) m at {k.ground_speed_m_s:.1f} m/s"
+        self.crash(f"hit {what} at ({x:.1f}, {y:.1f}, {z:.1f}) m at {k.ground_speed_m_s:.1f} m/s", surface)
+
+    def crash(self, what: str, surface_m: float | None = None) -> None:
+        """End the flight as a crash does on ArduCopter: stopped, down, disarmed, a CRITICAL
+        text. Called on contact; tests call it to crash the vehicle on purpose."""
+        k = self.kin
+        k.crashed = what
         k.velocity_m_s[:] = 0.0
-        k.position_m[2] = surface
+        k.position_m[2] = self.world.surface_m(*k.position_m[:2]) if surface_m is None else surface_m
         k.on_ground = True
         self.armed = False
         self.say(M.MAV_SEVERITY_CRITICAL, f"Crash: {k.crashed}")

@@ -26,6 +26,8 @@ class ProcedureParams:
     final_height_m: float = 3.0  # guided target above the zone before the landing command
     arrive_tolerance_m: float = 1.0
     link_timeout_s: float = 3.0
+    min_battery_pct: float = 30.0  # pre-flight: not below this charge
+    home_tolerance_m: float = 15.0  # pre-flight: a vehicle that knows its position is this close to home
     on_abort: str = "hold"  # hold | rtl
     takeoff_timeout_s: float = 60.0
     approach_timeout_s: float = 600.0
@@ -47,6 +49,10 @@ class ProcedureParams:
             )
         if self.turn_timeout_s <= 0:
             raise InputError(f"procedure turn_timeout_s {self.turn_timeout_s} must be above 0 s")
+        if not 0.0 <= self.min_battery_pct <= 100.0:
+            raise InputError(f"procedure min_battery_pct {self.min_battery_pct} must be within 0..100")
+        if not 0.0 < self.home_tolerance_m <= 1000.0:
+            raise InputError(f"procedure home_tolerance_m {self.home_tolerance_m} must be within 0..1000 m")
         if self.max_perches < 1:
             raise InputError("procedure max_perches must be at least 1")
         for h in self.recheck_heights_m:

@@ -65,6 +65,30 @@ class StateTimeout(VantageError):
     exit_code = 5
 
 
+class PreflightFailed(VantageError):
+    """A check before anything is sent failed; the vehicle was not touched."""
+
+    exit_code = 3
+
+
+class VehicleDown(VantageError):
+    """The vehicle disarmed or declared an emergency in the air (a crash, a failsafe)."""
+
+    exit_code = 3
+
+
+MULTICOPTER_TYPES = {
+    "MAV_TYPE_QUADROTOR",
+    "MAV_TYPE_HEXAROTOR",
+    "MAV_TYPE_OCTOROTOR",
+    "MAV_TYPE_TRICOPTER",
+    "MAV_TYPE_COAXIAL",
+    "MAV_TYPE_HELICOPTER",
+    "MAV_TYPE_DECAROTOR",
+    "MAV_TYPE_DODECAROTOR",
+}
+
+
 class NextPerch(Exception):
     """This perch will not do (reason in args); try the next one."""
 
@@ -168,6 +192,10 @@ class PerchAndStare:
         self._origin: LocalFrame | None = None
         self._scans = 0
         self._last_scan: tuple[np.ndarray, ScanGeometry] | None = None  # (cloud, geometry)
+        self._airborne = False  # from the take-off on, a disarm is a crash or a failsafe
+        self._landing = False  # the landing ends disarmed on purpose
+        self._seen_armed = False  # telemetry has shown the arming (a disarm before it is stale state)
+        self._texts_before_flight: frozenset[str] = frozenset()  # status texts older than the take-off
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
 
     # --- control ---------------------------------------------------------------------------
@@ -188,13 +216,12 @@ class PerchAndStare:
             self.on_transition(t)
 
     def _wait(self, what: str, predicate, timeout_s: float, tick=None):
+        """Poll the vehicle's state until ``predicate``; every poll also watches for an
+        abort, a lost link, and, once airborne, a disarm or an emergency (a crash: the
+        simulator and ArduCopter both disarm), which end the wait at once."""
         deadline = time.monotonic() + timeout_s
         while True:
-            if self._cancel.is_set():
-                raise Cancelled(f"cancelled while {what}")
-            st = self.vehicle.state
-            if st.link.heartbeat_age_s > self.params.link_timeout_s:
-                raise LinkLost(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s while {what}")
+            st = self._watch(what)
             if predicate(st):
                 return st
             if time.monotonic() > deadline:
@@ -202,6 +229,27 @@ class PerchAndStare:
             if tick is not None:
                 tick()
             time.sleep(0.05)
+
+    def _watch(self, what: str):
+        """The vehicle's state, unless the run must end: an abort, a lost link, a disarm in
+        the air (raises)."""
+        if self._cancel.is_set():
+            raise Cancelled(f"cancelled while {what}")
+        st = self.vehicle.state
+        if st.link.heartbeat_age_s > self.params.link_timeout_s:
+            raise LinkLost(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s while {what}")
+        self._seen_armed = self._seen_armed or (self._airborne and st.armed)
+        if self._seen_armed and not st.armed and not self._landing:
+            texts = "; ".join(st.status_texts[-3:])
+            raise VehicleDown(f"the vehicle disarmed while {what} (crash or failsafe?): {texts}")
+        if self._airborne and not self._landing:
+            # the crash text comes at once; the disarm shows only in the next 1 Hz HEARTBEAT
+            crash = [
+                t for t in st.status_texts if "crash" in t.lower() and t not in self._texts_before_flight
+            ]
+            if crash:
+                raise VehicleDown(f"the vehicle reported a crash while {what}: {crash[-1]}")
+        return st
 
     # --- the run ---------------------------------------------------------------------------
     def run(self) -> ProcedureResult:
@@ -249,6 +297,7 @@ class PerchAndStare:
             : p.max_perches
         ]
         self._go("planning", f"{len(plan.perches)} perches, trying up to {len(perches)}")
+        self._preflight()
         self._set_origin_if_needed()
         reasons = []
         for rank, perch in enumerate(perches, 1):
@@ -276,6 +325,35 @@ class PerchAndStare:
             if not m.accepted:
                 self._go("planning", f"perch {rank} is predicted not to localize ({m.reason}): tried last")
         return good + poor
+
+    def _preflight(self) -> None:
+        """Refuse, before anything is sent, a vehicle this procedure must not fly: not a
+        multicopter, already armed, on a stale link, low on battery, or (when it knows its
+        global position) standing elsewhere than the procedure's home, from where every
+        leg is planned. Each failed check is named."""
+        p, st = self.params, self.vehicle.state
+        failed = []
+        if st.mav_type and st.mav_type not in MULTICOPTER_TYPES:
+            failed.append(
+                f"the vehicle is a {st.mav_type.removeprefix('MAV_TYPE_').lower()}, not a multicopter"
+            )
+        if st.armed:
+            failed.append("the vehicle is already armed (the procedure starts on the ground)")
+        if st.link.heartbeat_age_s > p.link_timeout_s:
+            failed.append(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s")
+        if math.isfinite(st.battery_pct) and st.battery_pct < p.min_battery_pct:
+            failed.append(f"battery {st.battery_pct:.0f} % is below {p.min_battery_pct:.0f} %")
+        if math.isfinite(st.lat_deg) and math.isfinite(st.lon_deg):
+            here = self.city.frame.to_local(st.lat_deg, st.lon_deg, 0.0)
+            off = float(np.hypot(here[0] - self.home_m[0], here[1] - self.home_m[1]))
+            if off > p.home_tolerance_m:
+                failed.append(
+                    f"the vehicle reports a position {off:.0f} m from the procedure's home "
+                    f"(more than {p.home_tolerance_m:.0f} m): move it there or correct [vehicle] home"
+                )
+        if failed:
+            raise PreflightFailed("pre-flight: " + "; ".join(failed))
+        self._go("planning", "pre-flight checks passed (multicopter, disarmed, link, battery, home)")
 
     def _set_origin_if_needed(self) -> None:
         st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)
@@ -337,6 +415,8 @@ class PerchAndStare:
         self.vehicle.arm()
         self.vehicle.mission_start()
         self._go("takeoff", "armed, mission started")
+        self._texts_before_flight = frozenset(self.vehicle.state.status_texts)
+        self._airborne = True
         self._wait("taking off", lambda s: s.armed and -s.local_ned_m[2] > 1.0, p.takeoff_timeout_s)
         target = self.frame.to_local(leg.scan_point_m)
         self._go("approach", f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
@@ -421,8 +501,11 @@ class PerchAndStare:
         self._go(state, "LiDAR scan requested")
         self._scans += 1
         files = self.vehicle.capture_scan(
-            self.work_dir / f"scan_{self._scans:02d}", self.params.scan_timeout_s
+            self.work_dir / f"scan_{self._scans:02d}",
+            self.params.scan_timeout_s,
+            watch=lambda: self._watch(f"{state}: waiting for the scan"),
         )
+        self._watch(state)
         cloud = read_cloud(files.cloud)
         meta = files.meta
         sensor = ScanGeometry(
@@ -513,6 +596,7 @@ class PerchAndStare:
         self._goto(
             centre + np.array([0, 0, p.final_height_m]), "descending to the final height", p.descent_timeout_s
         )
+        self._landing = True
         self.vehicle.land_local(centre[1], centre[0])
         st = self._wait(
             "landing", lambda s: s.landed_state == "ON_GROUND" and not s.armed, p.descent_timeout_s

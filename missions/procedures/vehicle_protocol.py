@@ -42,7 +42,9 @@ class VehicleLike(Protocol):
 
     def set_roi(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> Any: ...
 
-    def capture_scan(self, local_dir: str | Path, timeout_s: float = 60.0) -> ScanFilesLike: ...
+    def capture_scan(
+        self, local_dir: str | Path, timeout_s: float = 60.0, watch: Any = None
+    ) -> ScanFilesLike: ...  # ``watch()`` is called while waiting and may raise
 
     def hold(self) -> Any: ...
 

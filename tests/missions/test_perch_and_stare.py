@@ -205,8 +205,50 @@ def test_link_loss_on_the_approach_ends_in_a_hold(singapore, tmp_path):
         assert "scanning" not in states(r) and "descending" not in states(r)
         wait_until(lambda: held(s.sim), 5, "the vehicle's own failsafe hold")
         z = s.sim.kin.position_m[2]
-        wait_until(lambda: True, 1, "a second")
+        time.sleep(1.0)  # 30 s of simulated flight at speedup 30
         assert abs(s.sim.kin.position_m[2] - z) < 1.0  # holding, not descending
+
+
+def test_a_vehicle_far_from_its_home_is_refused_before_arming(singapore, tmp_path):
+    home = SPEC.home_map_m(singapore)
+    away = home[:2] + np.array([300.0, 0.0])
+    config = SimConfig(speedup=30.0, home_map_m=(float(away[0]), float(away[1])))  # GPS: it knows
+    with start_simulated(singapore, config) as s:
+        r = procedure(s, singapore, home, tmp_path).run()
+        assert r.outcome == FAILED and "m from the procedure's home" in r.reason, r.reason
+        assert "uploading" not in states(r) and "arming" not in states(r)
+        assert not s.sim.armed and s.sim.missions.missions[0] == []
+
+
+def test_a_plane_is_refused_before_anything_is_sent(singapore, tmp_path):
+    home = SPEC.home_map_m(singapore)
+    config = SimConfig(vehicle="plane", speedup=30.0, home_map_m=(float(home[0]), float(home[1])))
+    with start_simulated(singapore, config) as s:
+        r = procedure(s, singapore, home, tmp_path).run()
+        assert r.outcome == FAILED and "not a multicopter" in r.reason, r.reason
+        assert not s.sim.armed and s.sim.missions.missions[0] == []
+
+
+def test_a_crash_is_noticed_within_a_second(singapore, tmp_path):
+    session, home = flight(singapore)
+    with session as s:
+        crashed_at = []
+        approaching = threading.Event()
+
+        def crash_on_the_approach():
+            approaching.wait(60)
+            s.sim.crash("hit a crane")  # what the map cannot know, as with a real vehicle
+            crashed_at.append(time.monotonic())
+
+        watcher = threading.Thread(target=crash_on_the_approach, daemon=True)
+        watcher.start()
+        on_transition = lambda t: t.state == "approach" and approaching.set()  # noqa: E731
+        r = procedure(s, singapore, home, tmp_path, on_transition=on_transition).run()
+        ended = time.monotonic()
+        watcher.join(5)
+        assert r.outcome == FAILED and "crash" in r.reason and "hit a crane" in r.reason, r.reason
+        assert crashed_at and ended - crashed_at[0] < 1.0  # in the approach or the scan
+        assert "descending" not in states(r) and not s.sim.armed
 
 
 def test_abort_at_the_approval_holds_over_the_perch(singapore, tmp_path):

@@ -45,7 +45,8 @@ def test_copter_mission_takeoff_waypoints_land_disarm(singapore, autopilot):
         assert s.sim.reached_log == expected
         seen = list(v.state.mission_reached)
         assert seen == sorted(seen) and set(seen) <= set(expected) and len(seen) >= len(expected) - 1
-        assert v.state.landed_state == "ON_GROUND"
+        # HEARTBEAT (armed) and EXTENDED_SYS_STATE (landed) are separate messages on a lossy link
+        wait_until(lambda: v.state.landed_state == "ON_GROUND", 5, "the landed state")
         assert s.sim.kin.crashed is None
         # it landed where it took off: the landing item's position, within a metre
         assert np.hypot(*(s.sim.true_position_m[:2] - s.sim.estimate.home_m[:2])) < 1.0
