@@ -79,7 +79,7 @@ class CommandClient:
                 if attempt > self.retries:
                     raise CommandError(
                         f"{command_name(command)}: no COMMAND_ACK from vehicle {self.sysid} after "
-                        f"{attempt} tries"
+                        f"{attempt} tries" + self.link.signing_hint(self.sysid)
                     )
                 send(attempt)
                 deadline = time.monotonic() + self.timeout_s

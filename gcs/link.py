@@ -115,6 +115,8 @@ class Link:
         self._vehicle_seen = threading.Condition()
         self.rx_messages = 0
         self.rx_bad = 0
+        self.rx_bad_signature = 0  # messages a key of ours refused
+        self.signed_by: set[int] = set()  # systems whose messages carry a signature
         self.last_heartbeat_s: dict[int, float] = {}
         self._reader = threading.Thread(target=self._read_loop, name=f"mavlink-rx {self.name}", daemon=True)
         self._heartbeat = None
@@ -170,7 +172,9 @@ class Link:
                         return info
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    raise NoVehicleError(f"no vehicle heartbeat on {self.name} within {timeout_s:g} s")
+                    raise NoVehicleError(
+                        f"no vehicle heartbeat on {self.name} within {timeout_s:g} s" + self.signing_hint(-1)
+                    )
                 self._vehicle_seen.wait(left)
 
     def close(self) -> None:
@@ -220,6 +224,8 @@ class Link:
             kind = msg.get_type()
             if kind == "BAD_DATA":
                 self.rx_bad += 1
+                if getattr(msg, "reason", "") == "Invalid signature":
+                    self.rx_bad_signature += 1
                 continue
             self.rx_messages += 1
             if kind == "HEARTBEAT":
@@ -230,10 +236,25 @@ class Link:
                 if sub.types is None or kind in sub.types:
                     sub.put(msg)
 
+    def signing_hint(self, system_id: int) -> str:
+        """Why a vehicle may not be answering, when signing explains it ('' otherwise)."""
+        has_key = getattr(self.conn.mav, "signing", None) is not None and self.conn.mav.signing.secret_key
+        if system_id in self.signed_by and not has_key:
+            return "; the vehicle signs its messages and this link has no key: pass --signing-key FILE"
+        if has_key and self.rx_bad_signature and system_id not in self.vehicles:
+            return (
+                f"; {self.rx_bad_signature} messages failed this key's signature check: "
+                "the vehicle has another key"
+            )
+        return ""
+
     def _note_heartbeat(self, msg) -> None:
         if msg.type == mavlink.MAV_TYPE_GCS or msg.autopilot == mavlink.MAV_AUTOPILOT_INVALID:
             return
         sysid = msg.get_srcSystem()
+        header = getattr(msg, "_header", None)
+        if header is not None and getattr(header, "incompat_flags", 0) & mavlink.MAVLINK_IFLAG_SIGNED:
+            self.signed_by.add(sysid)
         self.last_heartbeat_s[sysid] = time.monotonic()
         if sysid not in self.vehicles:
             info = VehicleInfo(sysid, msg.get_srcComponent(), msg.autopilot, msg.type)

@@ -405,7 +405,7 @@ class MissionClient:
                         where = "MISSION_COUNT" if highest < 0 else f"item {highest}"
                         raise TransferTimeout(
                             f"upload timed out: no reply to {where} for {self.stall_timeout_s:g} s "
-                            f"({self._retries} retries)"
+                            f"({self._retries} retries)" + self.link.signing_hint(self.target.system_id)
                         )
                     self._retries += 1
                     est.on_timeout()
@@ -552,6 +552,7 @@ class MissionClient:
                 if time.monotonic() - sent_at > give_up_s:
                     raise TransferTimeout(
                         f"timed out waiting for {what} for {give_up_s:g} s ({self._retries} retries)"
+                        + self.link.signing_hint(self.target.system_id)
                     )
                 self._retries += 1
                 est.on_timeout()

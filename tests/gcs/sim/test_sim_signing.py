@@ -32,7 +32,9 @@ def test_unsigned_or_wrongly_signed_commands_do_not_arm(gcs_key):
     sim = SimVehicle(vehicle_end, None, SimConfig(), signing_key=KEY).start()
     link = Link(gcs_end)
     try:
-        with pytest.raises(CommandError, match="no COMMAND_ACK"):
+        time.sleep(1.2)  # a heartbeat or two of the vehicle's
+        hint = "has no key: pass --signing-key" if gcs_key is None else "the vehicle has another key"
+        with pytest.raises(CommandError, match=f"no COMMAND_ACK.*{hint}"):
             quick(CommandClient(link, 1, 1)).arm()
         time.sleep(0.2)
         assert not sim.armed
