@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import re
+import secrets
 import struct
 import threading
 import time
@@ -154,7 +155,10 @@ class FtpClient:
     ) -> None:
         self.link, self.sysid, self.compid = link, target_system, target_component
         self.timeout_s, self.retries, self.in_flight, self.burst = timeout_s, retries, in_flight, burst
-        self._seq = 0
+        # a random start: a vehicle replays its cached reply to a request whose seq (and
+        # session and opcode) repeat the last one's, and every new client starting at 1
+        # would be answered with the previous client's last reply (a failed open's NAK)
+        self._seq = secrets.randbelow(0x8000)
         self._lock = threading.Lock()
         self.rtt = RttEstimator(timeout_s, 2.0)
         self.requests_sent = 0

@@ -57,7 +57,7 @@ class FtpServer:
         self.conn, self.root = conn, Path(root).resolve()
         self.conventions, self.bytes_per_s = conventions, bytes_per_s
         self.sessions: dict[int, bytes] = {}
-        self._last: dict[tuple[int, int], tuple[int, bytes]] = {}
+        self._last: dict[tuple[int, int], tuple[tuple[int, int, int], bytes]] = {}
         self._burst: _Burst | None = None
         self._budget = 0.0
         self._budget_at = time.monotonic()
@@ -76,12 +76,14 @@ class FtpServer:
         target = (msg.get_srcSystem(), msg.get_srcComponent())
         self.requests += 1
         last = self._last.get(target)
-        if last is not None and last[0] == seq and opcode != OP_BURST:
+        # a repeat of the same request (seq, session, opcode: what ArduPilot compares) gets
+        # the cached reply; a new session's request that happens to reuse a seq does not
+        if last is not None and last[0] == (seq, session, opcode) and opcode != OP_BURST:
             self._send(target, last[1])
             return True
         reply = self._reply(seq, session, opcode, size, offset, data, target)
         if reply is not None:
-            self._last[target] = (seq, reply)
+            self._last[target] = ((seq, session, opcode), reply)
             self._send(target, reply)
         return True
 
@@ -135,9 +137,15 @@ class FtpServer:
             path = self._path(data)
             if path is None or not path.is_file():
                 return self._nak(rseq, 0, opcode, NAK_NOT_FOUND)
-            if len(self.sessions) >= MAX_SESSIONS:
+            if self.conventions == "ardupilot":
+                # ArduPilot keeps the session the request names, one open file in each
+                if session in self.sessions:
+                    return self._nak(rseq, session, opcode, NAK_FAIL)
+                sid = session
+            elif len(self.sessions) >= MAX_SESSIONS:
                 return self._nak(rseq, 0, opcode, NAK_NO_SESSIONS)
-            sid = next(i for i in range(MAX_SESSIONS) if i not in self.sessions)
+            else:
+                sid = next(i for i in range(MAX_SESSIONS) if i not in self.sessions)
             self.sessions[sid] = path.read_bytes()
             return self._packet(rseq, sid, OP_ACK, opcode, 0, struct.pack("<I", len(self.sessions[sid])))
         if opcode == OP_CRC32:

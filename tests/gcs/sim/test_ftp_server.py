@@ -84,3 +84,32 @@ def test_a_repeated_request_gets_the_same_reply(served):
     finally:
         link.close()
         sim.stop()
+
+
+@pytest.mark.parametrize("conventions", ["ardupilot", "px4"])
+def test_a_failed_get_does_not_spoil_the_next_ones(served, tmp_path, conventions):
+    """A missing file's NAK was once replayed to every later open whose first seq repeated
+    the old one, so one failed get made every download after it 'file not found'."""
+    sim, link = session(served, conventions, FaultModel(delay_s=0.001))
+    try:
+        for _ in range(3):
+            with pytest.raises(FtpError, match=r"open /scans/missing\.ply"):
+                FtpClient(link).download("/scans/missing.ply", tmp_path)
+            fresh = FtpClient(link)  # a new client starts its numbering again, as a new GCS does
+            assert fresh.download("/scans/scan_0001.ply", tmp_path).read_bytes() == DATA
+    finally:
+        link.close()
+        sim.stop()
+
+
+def test_ardupilot_sessions_are_the_ones_the_request_names(served):
+    sim, link = session(served, "ardupilot", FaultModel())
+    try:
+        ftp = FtpClient(link)
+        r = ftp.request(OP_OPEN_RO, session=3, data=b"/scans/scan_0001.ply")
+        assert r.session == 3 and r.opcode != OP_NAK
+        again = ftp.request(OP_OPEN_RO, session=3, data=b"/scans/scan_0001.ply")
+        assert again.opcode == OP_NAK  # one open file a session, as ArduPilot answers
+    finally:
+        link.close()
+        sim.stop()
