@@ -14,7 +14,8 @@ import random
 import socket
 import threading
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavutil
 
@@ -31,11 +32,23 @@ class FaultModel:
     reorder_delay_s: float = 0.03
     corrupt: float = 0.0
     seed: int = 0
+    # drops every packet it answers True for (raw bytes): a fault aimed at one message,
+    # such as the final MISSION_ACK (``message_id`` reads its id)
+    drop_if: Callable[[bytes], bool] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("drop", "duplicate", "reorder", "corrupt"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"fault probability {name} must be within 0..1")
+
+
+def message_id(packet: bytes) -> int | None:
+    """The message id of a raw MAVLink 1 or 2 packet (None for anything else)."""
+    if len(packet) >= 10 and packet[0] == 0xFD:
+        return int.from_bytes(packet[7:10], "little")
+    if len(packet) >= 6 and packet[0] == 0xFE:
+        return packet[5]
+    return None
 
 
 class _Scheduler:
@@ -54,7 +67,7 @@ class _Scheduler:
         now = time.monotonic()
         with self.cond:
             self.sent += 1
-            if rng.random() < f.drop:
+            if rng.random() < f.drop or (f.drop_if is not None and f.drop_if(data)):
                 self.dropped += 1
                 return
             copies = 2 if rng.random() < f.duplicate else 1

@@ -20,11 +20,12 @@ from gcs.cli import main
 from gcs.link import Link
 from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient, same_items, wire_items
-from gcs.mock_links import FaultModel, UdpRelay
+from gcs.mock_links import FaultModel, UdpRelay, memory_link_pair, message_id
 from gcs.params import ParamClient
 from gcs.point_protocol import LegacyPointError
 from gcs.sim.config import SimConfig
 from gcs.sim.in_process import start_simulated
+from gcs.sim.mission_peer import MissionPeer
 from gcs.transfer_errors import TransferTimeout
 from missions.formats import read_mission_file, write_mission_file
 from missions.items import Mission, deg_e7, fence_circle, fence_polygon_vertex, rally_point
@@ -208,3 +209,45 @@ def test_a_failed_transfer_reports_what_it_spent(sitl_copter):
             client.upload(flight_plan(10))
         exc = info.value
         assert exc.retries > 0 and exc.seconds >= 1.0, (exc.retries, exc.seconds)
+
+
+def _no_mission_acks(packet: bytes) -> bool:
+    return message_id(packet) == mavlink.MAVLINK_MSG_ID_MISSION_ACK
+
+
+@pytest.mark.parametrize("verify", [False, True], ids=["no-verify", "verify"])
+def test_a_lost_final_ack_is_settled_by_asking_the_vehicle(sitl_copter, verify):
+    """Every MISSION_ACK from the vehicle lost on the way: the upload is not repeated (one
+    attempt) and ends as done because the vehicle's count and a download say it holds the
+    mission, which the SITL itself confirms over a clean link."""
+    port = int(sitl_copter.url.rsplit(":", 1)[1])
+    faults_back = FaultModel(delay_s=0.002, drop_if=_no_mission_acks)
+    mission = flight_plan(20, seed=int(verify))
+    with (
+        UdpRelay(("127.0.0.1", port), FaultModel(delay_s=0.002), faults_back, back_sends=True) as relay,
+        Link.open(f"udpout:127.0.0.1:{relay.front_port}") as link,
+    ):
+        result = _client(link).upload(mission, verify=verify)
+    assert result.final_ack_lost and result.attempts == 1 and result.verified == verify
+    with Link.open(sitl_copter.url) as link:
+        client = _client(link)
+        assert (
+            same_items(
+                wire_items(mission, client.conv), wire_items(client.download(), client.conv), client.conv
+            )
+            is None
+        )
+
+
+@pytest.mark.parametrize("verify", [False, True], ids=["no-verify", "verify"])
+def test_a_lost_final_ack_on_the_simulator_is_settled_the_same_way(verify):
+    gcs_end, vehicle_end = memory_link_pair(
+        FaultModel(delay_s=0.001), faults_back=FaultModel(delay_s=0.001, drop_if=_no_mission_acks)
+    )
+    peer = MissionPeer(vehicle_end, "ardupilot")
+    try:
+        with Link(gcs_end) as link:
+            result = _client(link).upload(flight_plan(20), verify=verify)
+        assert result.final_ack_lost and result.attempts == 1 and peer.store.uploads_completed == 1
+    finally:
+        peer.stop()
