@@ -37,6 +37,9 @@ class SimConfig:
     # ArduPlane 4.0 and older keep the fence as FENCE_POINTs and refuse it in the mission
     # protocol; ArduPilot 4.1+ and PX4 take it in the mission protocol (the default)
     legacy_fence: bool = False
+    # ArduPilot before 4.0 keeps rally points as RALLY_POINTs (ArduPlane 4.0.7 SITL takes
+    # them in the mission protocol)
+    legacy_rally: bool = False
     # the release it answers AUTOPILOT_VERSION with; an ArduPilot older than 4.3 / 4.4
     # refuses the gimbal manager / IMAGE_START_CAPTURE items, as 4.0.7 SITL does
     firmware_version: tuple[int, int, int] = (4, 5, 7)

@@ -10,7 +10,8 @@ arrive after a finished transfer with MAV_MISSION_ERROR, refuses the deprecated 
 centimetres (and NaN as 0), and keeps its own home at item 0 of the flight plan whatever
 is uploaded there, as ArduCopter and ArduPlane 4.0.7 SITL were seen to do. With
 ``legacy_fence`` it refuses fences (MAV_MISSION_UNSUPPORTED), as ArduPlane 4.0 does; the
-simulator then serves them as FENCE_POINTs (``gcs.sim.fence_points``).
+simulator then serves them as FENCE_POINTs (``gcs.sim.legacy_points``); ``legacy_rally``
+does the same for rally points (ArduPilot before 4.0).
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ class MissionStore:
         capacity: int = 10_000,
         home=None,
         legacy_fence: bool = False,
+        legacy_rally: bool = False,
         refused_commands: frozenset[int] = frozenset(),
     ) -> None:
         """``home``: a callable giving the vehicle's (lat, lon, alt AMSL), or None for none yet."""
@@ -55,7 +57,9 @@ class MissionStore:
         self.conventions = conventions
         self.capacity = capacity
         self.home = home
-        self.legacy_fence = legacy_fence
+        self.legacy_types = {mavlink.MAV_MISSION_TYPE_FENCE} if legacy_fence else set()
+        if legacy_rally:
+            self.legacy_types.add(mavlink.MAV_MISSION_TYPE_RALLY)
         self.refused_commands = refused_commands
         self.missions: dict[int, list[MissionItem]] = {t: [] for t in (0, 1, 2)}
         self.uploads_completed = 0
@@ -115,7 +119,7 @@ class MissionStore:
 
     def _on_count(self, msg) -> None:
         mtype = getattr(msg, "mission_type", 0)
-        if self.legacy_fence and mtype == mavlink.MAV_MISSION_TYPE_FENCE:
+        if mtype in self.legacy_types:
             self._ack(self._src(msg), mavlink.MAV_MISSION_UNSUPPORTED, mtype)
             return
         if msg.count > self.capacity:

@@ -63,7 +63,8 @@ class ParamServer:
 
 
 def sim_parameters(config) -> dict[str, tuple[float, int]]:
-    """The parameters the simulator keeps, under ArduPilot's names: the legacy fence's
-    FENCE_TOTAL (it sizes the FENCE_POINT list) and FENCE_ACTION (kept, as a ground station
-    sets it around a fence upload; the simulator enforces no fence)."""
-    return {"FENCE_TOTAL": (0.0, INT_TYPE), "FENCE_ACTION": (1.0, INT_TYPE)}
+    """The parameters the simulator keeps, under ArduPilot's names: FENCE_TOTAL and
+    RALLY_TOTAL (they size the legacy FENCE_POINT and RALLY_POINT lists) and FENCE_ACTION
+    (kept, as a ground station sets it around a fence upload; the simulator enforces no
+    fence)."""
+    return {"FENCE_TOTAL": (0.0, INT_TYPE), "FENCE_ACTION": (1.0, INT_TYPE), "RALLY_TOTAL": (0.0, INT_TYPE)}

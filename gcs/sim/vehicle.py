@@ -38,9 +38,9 @@ from gcs.sim.components import (
 from gcs.sim.config import SimConfig
 from gcs.sim.copter import CopterModel
 from gcs.sim.estimate import Estimate
-from gcs.sim.fence_points import FencePointStore
 from gcs.sim.ftp_server import FtpServer
 from gcs.sim.kinematics import Goal, Kinematics
+from gcs.sim.legacy_points import LegacyPointStore
 from gcs.sim.mission_runner import MissionRunner
 from gcs.sim.mission_server import MissionStore
 from gcs.sim.param_server import ParamServer, sim_parameters
@@ -90,12 +90,14 @@ class SimVehicle:
             files_dir.mkdir(parents=True, exist_ok=True)
         self.files_dir = files_dir
         self.params = ParamServer(conn, sim_parameters(cfg))
-        self.fence_points = FencePointStore(conn, self.params)
+        self.fence_points = LegacyPointStore(conn, self.params, fence=True)
+        self.rally_points = LegacyPointStore(conn, self.params, fence=False)
         self.missions = MissionStore(
             conn,
             cfg.autopilot,
             home=self._home_global,
             legacy_fence=cfg.legacy_fence,
+            legacy_rally=cfg.legacy_rally,
             refused_commands=commands_refused(cfg.autopilot, cfg.firmware_version, cfg.vehicle == "plane"),
         )
         self.missions.on_mission_changed = self._mission_changed
@@ -224,6 +226,8 @@ class SimVehicle:
         if self.missions.handle(msg) or self.ftp.handle(msg) or self.params.handle(msg):
             return
         if self.config.legacy_fence and self.fence_points.handle(msg):
+            return
+        if self.config.legacy_rally and self.rally_points.handle(msg):
             return
         target = getattr(msg, "target_system", None)
         if target not in (None, 0, self.sysid):

@@ -251,3 +251,17 @@ def test_a_lost_final_ack_on_the_simulator_is_settled_the_same_way(verify):
         assert result.final_ack_lost and result.attempts == 1 and peer.store.uploads_completed == 1
     finally:
         peer.stop()
+
+
+def test_rally_points_go_as_rally_points_where_the_mission_protocol_refuses_them():
+    """ArduPilot before 4.0 (no SITL of it here: the simulator as that firmware)."""
+    config = SimConfig(vehicle="plane", autopilot="ardupilot", legacy_fence=True, legacy_rally=True)
+    rally = Mission((rally_point(1.2860, 103.8540, 40.0), rally_point(1.2870, 103.8550, 45.0)), 2)
+    with start_simulated(None, config) as session:
+        client = _client(session.link)
+        r = client.upload(rally)
+        assert r.verified and r.protocol == "RALLY_POINT"
+        assert ParamClient(session.link, client.target).get("RALLY_TOTAL") == 2
+        back = client.download(2)
+        assert [(i.x, i.y, round(i.z)) for i in back.items] == [(i.x, i.y, round(i.z)) for i in rally.items]
+        assert client.clear(2).items == 0 and client.download(2).items == ()
