@@ -12,15 +12,32 @@ from planning.errors import InputError
 
 
 def read_mission_file(path: str | Path) -> dict[str, Mission]:
-    """{"mission": ..., "fence": ..., "rally": ...} (types a format lacks are empty)."""
+    """{"mission": ..., "fence": ..., "rally": ...} (types a format lacks are empty).
+
+    The readers name what they check (a field, an item, a line); anything else a file can
+    hold that does not fit (a list where an object belongs, text where a number does,
+    nesting deep enough to exhaust the parser) ends here as one line naming the file."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: mission file not found")
     suffix = path.suffix.lower()
-    if suffix == ".plan":
-        return read_plan(path)
-    if suffix in (".waypoints", ".txt", ".mission"):
-        return {"mission": read_waypoints(path), "fence": Mission((), 1), "rally": Mission((), 2)}
+    try:
+        if suffix == ".plan":
+            return read_plan(path)
+        if suffix in (".waypoints", ".txt", ".mission"):
+            return {"mission": read_waypoints(path), "fence": Mission((), 1), "rally": Mission((), 2)}
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
+    except (
+        TypeError,
+        ValueError,
+        KeyError,
+        AttributeError,
+        IndexError,
+        OverflowError,
+        RecursionError,
+    ) as exc:
+        raise InputError(f"{path}: malformed mission file ({type(exc).__name__}: {exc})") from None
     raise InputError(f"{path}: unknown mission format; expected .plan or .waypoints")
 
 
