@@ -8,6 +8,7 @@ with [camera], [pso], [uav], [ga] and [coverage] tables.
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -106,6 +107,14 @@ def run(args: argparse.Namespace) -> int:
             written.append(
                 str(write_mission_file(folder / f"uav{i + 1}.{args.mission_format}", m, "px4", "plane"))
             )
+            if args.mission_format == "waypoints" and len(m["fence"]):
+                # a .waypoints file holds a flight plan only: the fence goes beside it, said aloud
+                fence_file = write_mission_file(folder / f"uav{i + 1}_fence.plan", {"fence": m["fence"]})
+                written.append(str(fence_file))
+                print(
+                    f"note: .waypoints holds no geofence; its {len(m['fence'])} items are in {fence_file}",
+                    file=sys.stderr,
+                )
         out["missions"] = written
     if args.output:
         Path(args.output).write_text(dumps(out) + "\n", encoding="utf-8")

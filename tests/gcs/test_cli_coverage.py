@@ -42,6 +42,27 @@ def test_plan_coverage_writes_json_picture_and_missions(tmp_path, capsys):
     assert mavlink.MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION in fence
 
 
+def test_waypoints_missions_keep_their_fence_beside_them(tmp_path, capsys):
+    folder = tmp_path / "wpl"
+    scenario = str(DATA / "scenarios" / "thesis_4m_hazard.toml")
+    argv = [
+        "plan",
+        "coverage",
+        "--scenario",
+        scenario,
+        "--missions",
+        str(folder),
+        "--mission-format",
+        "waypoints",
+    ]
+    assert main([*argv, "--gimbal", "roi", "--camera", "v1"]) == 0
+    assert "holds no geofence" in capsys.readouterr().err
+    kinds = {i.name for i in read_mission_file(folder / "uav1.waypoints")["mission"].items}
+    assert {"DO_SET_ROI", "DO_DIGICAM_CONTROL"} <= kinds and "IMAGE_START_CAPTURE" not in kinds
+    fence = read_mission_file(folder / "uav1_fence.plan")["fence"]
+    assert any(i.command == mavlink.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION for i in fence.items)
+
+
 def test_plan_coverage_refuses_a_map_without_an_area(capsys):
     code = main(["plan", "coverage", "--map", str(DATA / "osm" / "moscow_danilovsky.osm")])
     assert code == 2 and "--area" in capsys.readouterr().err
