@@ -86,6 +86,11 @@ def load_params(cls: type[P], path: str | Path | None, table: str | None = None)
     path = Path(path)
     data = read_toml(path, "parameter file")
     if table is not None:
+        # a table this command does not read is a typo or a file meant for another one:
+        # ignoring it would fly the defaults while the operator believes otherwise
+        others = sorted(set(data) - {table})
+        if others:
+            raise InputError(f"{path}: unknown table or key [{others[0]}]; this command reads [{table}]")
         data = data.get(table, {})
         if not isinstance(data, dict):
             raise InputError(f"{path}: [{table}] must be a table")

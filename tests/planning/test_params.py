@@ -28,3 +28,26 @@ def test_toml_overrides_and_errors(tmp_path):
     path.write_text("[perch\n")
     with pytest.raises(InputError, match="not valid TOML"):
         load_params(PerchParams, path, table="perch")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[perhc]\ncamera_range_m = 80\n", r"unknown table or key \[perhc\]; this command reads \[perch\]"),
+        ("[perch]\ncamera_range_m = 80\n[match]\nx = 1\n", r"unknown table or key \[match\]"),
+        ("[perch]\ncamera_range_m = nan\n", "expected a finite number"),
+        ("[perch]\ncamera_range_m = inf\n", "expected a finite number"),
+    ],
+)
+def test_a_table_or_number_the_command_cannot_use_is_named(tmp_path, text, message):
+    path = tmp_path / "p.toml"
+    path.write_text(text)
+    with pytest.raises(InputError, match=message):
+        load_params(PerchParams, path, table="perch")
+
+
+def test_binary_garbage_is_not_a_traceback(tmp_path):
+    path = tmp_path / "p.toml"
+    path.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(InputError, match="not a text file"):
+        load_params(PerchParams, path, table="perch")
