@@ -64,6 +64,10 @@ def coverage_params(path, selector: str | None) -> CoverageParams:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.scenario and (args.map or args.area):
+        raise InputError(
+            "give --scenario FILE, or --map FILE with --area; not both (a scenario holds its own city)"
+        )
     if args.scenario:
         sc = load_scenario(args.scenario)
         city, area, interval = sc.city, sc.area, sc.interval_m
@@ -76,6 +80,13 @@ def run(args: argparse.Namespace) -> int:
         area = shapely.Polygon(local)
         if not area.is_valid or area.area <= 0:
             raise InputError("--area must be a simple polygon of at least 3 corners")
+        if len(city):
+            extent = shapely.box(*city.bounds_m)
+            if not area.intersects(extent):
+                raise InputError(
+                    f"--area lies {area.distance(extent) / 1000:.1f} km from the map's buildings "
+                    f"({args.map}): it would plan empty ground"
+                )
         interval = args.interval_m
     if args.hazard:
         city = replace(city, hazards=tuple(Hazard(tuple(floats(h, 3, "--hazard"))) for h in args.hazard))

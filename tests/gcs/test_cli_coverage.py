@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from gcs.cli import main
 from missions.formats.files import read_mission_file
 from missions.mavlink_enums import mavlink
@@ -111,3 +113,18 @@ def test_plan_coverage_names_a_bad_table_or_value(tmp_path, capsys):
         "height_m = 5\n[area]\nbounds_m = [0, 0, 4, 4]\n"
     )
     assert main(["plan", "coverage", "--scenario", str(bad)]) == 2 and "sides" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--scenario", str(DATA / "scenarios" / "thesis_20m.toml")], "not both"),
+        (["--area", "40.0,-74.0;40.001,-74.0;40.001,-74.001"], "km from the map's buildings"),
+    ],
+)
+def test_a_map_and_an_area_that_cannot_go_together_are_refused(capsys, extra, message):
+    argv = ["plan", "coverage", "--map", str(DATA / "osm" / "singapore_cbd_buildings.geojson")]
+    if "--scenario" in extra:
+        argv += ["--area", "1.28,103.85;1.281,103.85;1.281,103.851"]
+    assert main([*argv, *extra]) == 2
+    assert message in capsys.readouterr().err
