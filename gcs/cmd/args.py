@@ -40,3 +40,19 @@ def wait_seconds(text: str) -> float:
     if not math.isfinite(value) or not 0 < value <= 3600:
         raise argparse.ArgumentTypeError(f"{text!r}: expected seconds within 0..3600")
     return value
+
+
+def number_within(low: float, high: float, unit: str):
+    """An argparse type for a finite number within ``low``..``high`` (``unit`` for the message)."""
+    import argparse
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not math.isfinite(value) or not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {low:g}..{high:g} {unit}")
+        return value
+
+    return parse

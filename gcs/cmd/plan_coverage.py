@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from gcs.cmd.args import floats, points
+from gcs.cmd.args import floats, number_within, points
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.progress import ProgressPrinter
 from planning.city import load_city
@@ -165,7 +165,12 @@ def add_parser(sub) -> None:
     p.add_argument("--map", help="map file, with --area")
     p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one")
     p.add_argument("--area", metavar="LAT,LON;LAT,LON;...", help="the area to cover, WGS84")
-    p.add_argument("--interval-m", type=float, default=2.0, help="surface sampling with --map (default 2 m)")
+    p.add_argument(
+        "--interval-m",
+        type=number_within(0.1, 100.0, "m"),
+        default=2.0,
+        help="surface sampling with --map (default 2 m)",
+    )
     p.add_argument("--uavs", type=int, default=1)
     p.add_argument("--hazard", action="append", metavar="X,Y,Z", help="a hazard in local metres (repeat)")
     p.add_argument("--params", help="TOML with [camera] [pso] [uav] [ga] [coverage] tables")

@@ -128,3 +128,14 @@ def test_a_map_and_an_area_that_cannot_go_together_are_refused(capsys, extra, me
         argv += ["--area", "1.28,103.85;1.281,103.85;1.281,103.851"]
     assert main([*argv, *extra]) == 2
     assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("interval", ["0", "-1", "nan", "inf", "1e9"])
+def test_a_sampling_interval_out_of_range_is_one_line(capsys, interval):
+    argv = ["plan", "coverage", "--map", str(DATA / "osm" / "singapore_cbd_buildings.geojson")]
+    argv += ["--area", "1.28,103.85;1.281,103.85;1.281,103.851", "--interval-m", interval]
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--interval-m" in err and "Traceback" not in err
