@@ -12,7 +12,6 @@ IMAGE_START_CAPTURE from 4.4.0 ("Control a Camera").
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 from gcs.conventions import Autopilot
@@ -30,14 +29,28 @@ class Requirement:
     planes_only: bool = False
 
 
+# taken on upload, but ArduPlane 4.0.7 SITL stops ("Mission command with ID 205 has no
+# string") when its mission reaches one, with or without a mount configured; before this
+# release a plane's only camera pointing is DO_SET_ROI
+PLANE_MOUNT_SINCE: Version = (4, 1, 0)
 ROI_INSTEAD = "--gimbal roi (DO_SET_ROI)"
+GIMBAL_COMMANDS = {mavlink.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW, mavlink.MAV_CMD_DO_MOUNT_CONTROL}
 ARDUPILOT_REQUIRES = {
     mavlink.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW: Requirement((4, 3, 0), "--gimbal v1 (DO_MOUNT_CONTROL)"),
     mavlink.MAV_CMD_IMAGE_START_CAPTURE: Requirement((4, 4, 0), "--camera v1 (DO_DIGICAM_CONTROL)"),
-    # taken on upload, but ArduPlane 4.0.7 SITL stops ("Mission command with ID 205 has no
-    # string") when its mission reaches one, with or without a mount configured
-    mavlink.MAV_CMD_DO_MOUNT_CONTROL: Requirement((4, 1, 0), ROI_INSTEAD, planes_only=True),
+    mavlink.MAV_CMD_DO_MOUNT_CONTROL: Requirement(PLANE_MOUNT_SINCE, ROI_INSTEAD, planes_only=True),
 }
+
+
+def refused_on_upload(version: Version, plane: bool) -> frozenset[int]:
+    """The commands an ArduPilot of ``version`` answers MAV_MISSION_UNSUPPORTED (what the
+    simulator refuses when it plays that release): the table's, but for the one a plane
+    takes and then fails on, and ArduPlane 4.0's DO_SET_ROI_LOCATION (seen on SITL; when
+    ArduPlane began to take it is not pinned down, ``PLANE_MOUNT_SINCE`` here)."""
+    out = {c for c, r in ARDUPILOT_REQUIRES.items() if not r.planes_only and version < r.since}
+    if plane and version < PLANE_MOUNT_SINCE:
+        out.add(mavlink.MAV_CMD_DO_SET_ROI_LOCATION)
+    return frozenset(out)
 
 
 def decode_version(flight_sw_version: int) -> Version:
@@ -48,27 +61,15 @@ def decode_version(flight_sw_version: int) -> Version:
 
 def firmware_version(link: Link, target: VehicleInfo, wait_s: float = 1.5) -> Version | None:
     """The autopilot's release, or None if it does not say within ``wait_s``."""
-    sub = link.subscribe({"AUTOPILOT_VERSION"})
-    try:
-        for _ in range(2):
-            link.send(
-                link.mav.command_long_encode(
-                    target.system_id,
-                    target.component_id,
-                    mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
-                    0,
-                    1,
-                    *[0.0] * 6,
-                )
-            )
-            deadline = time.monotonic() + wait_s / 2
-            while (left := deadline - time.monotonic()) > 0:
-                msg = sub.get(left)
-                if msg is not None and msg.get_srcSystem() == target.system_id and msg.flight_sw_version:
-                    return decode_version(msg.flight_sw_version)
-        return None
-    finally:
-        link.unsubscribe(sub)
+    msg = link.ask(
+        target,
+        mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
+        "AUTOPILOT_VERSION",
+        wait_s,
+        (1,),
+        accept=lambda m: m.flight_sw_version != 0,
+    )
+    return None if msg is None else decode_version(msg.flight_sw_version)
 
 
 def unsupported_items(
@@ -83,11 +84,8 @@ def unsupported_items(
         seqs = [k for k, item in enumerate(mission.items) if item.command == command]
         if not seqs or version >= req.since or (req.planes_only and not plane):
             continue
-        instead = (
-            ROI_INSTEAD
-            if plane and version < (4, 1, 0) and command != mavlink.MAV_CMD_IMAGE_START_CAPTURE
-            else req.instead
-        )
+        old_plane = plane and version < PLANE_MOUNT_SINCE
+        instead = ROI_INSTEAD if old_plane and command in GIMBAL_COMMANDS else req.instead
         name = mission.items[seqs[0]].name
         since = ".".join(map(str, req.since))
         who = "ArduPlane" if req.planes_only else "ArduPilot"

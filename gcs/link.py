@@ -236,6 +236,31 @@ class Link:
                 if sub.types is None or kind in sub.types:
                     sub.put(msg)
 
+    def ask(
+        self, target: VehicleInfo, command: int, reply: str, wait_s: float, params: tuple = (), accept=None
+    ):
+        """Send COMMAND_LONG ``command`` (twice at most, its ACK not awaited) until a ``reply``
+        message from ``target`` that ``accept`` takes arrives; the message, or None after
+        ``wait_s``. For the requests whose answer is a message (HOME_POSITION,
+        AUTOPILOT_VERSION), where the ACK says nothing."""
+        p = [float(v) for v in params] + [0.0] * (7 - len(params))
+        sub = self.subscribe({reply})
+        try:
+            for _ in range(2):
+                self.send(self.mav.command_long_encode(target.system_id, target.component_id, command, 0, *p))
+                deadline = time.monotonic() + wait_s / 2
+                while (left := deadline - time.monotonic()) > 0:
+                    msg = sub.get(left)
+                    if (
+                        msg is not None
+                        and msg.get_srcSystem() == target.system_id
+                        and (accept is None or accept(msg))
+                    ):
+                        return msg
+            return None
+        finally:
+            self.unsubscribe(sub)
+
     def signing_hint(self, system_id: int) -> str:
         """Why a vehicle may not be answering, when signing explains it ('' otherwise)."""
         has_key = getattr(self.conn.mav, "signing", None) is not None and self.conn.mav.signing.secret_key

@@ -59,6 +59,7 @@ STALL_TIMEOUT_S = 30.0
 # (MAVSDK's server abandons a transfer after a few re-requests of one item)
 RESTART_AFTER_S = 5.0
 FINAL_ACK_RETRIES = 10
+MAX_UPLOAD_ATTEMPTS = 3  # whole uploads whose final ACK was lost and the vehicle lacks the mission
 LOOKAHEAD_MAX = 8
 HOME_WAIT_S = 1.0
 # a vehicle none of whose heartbeats (1 Hz) arrived for this long is gone, not lossy:
@@ -299,6 +300,11 @@ class MissionClient:
             self._settle()
             if not accepted and self._count_on_vehicle(mission.mission_type, cancel) != len(items):
                 phases["settle"] = phases.get("settle", 0.0) + time.monotonic() - t0
+                if attempts >= MAX_UPLOAD_ATTEMPTS:
+                    raise TransferTimeout(
+                        f"upload of {len(mission)} items: {attempts} uploads ended without the "
+                        "vehicle's final acknowledgement, and it does not hold the mission"
+                    )
                 continue  # the vehicle did not take it: upload again
             got = self._download_items(mission.mission_type, progress, cancel)
             phases["verify"] = phases.get("verify", 0.0) + time.monotonic() - t0
@@ -323,28 +329,10 @@ class MissionClient:
     def vehicle_home(self) -> tuple[float, float, float] | None:
         """The vehicle's home (lat, lon, alt AMSL), asked for with MAV_CMD_GET_HOME_POSITION;
         None if it has none or does not answer within a second."""
-        sub = self.link.subscribe({"HOME_POSITION"})
-        try:
-            for _ in range(2):
-                self.link.send(
-                    self.link.mav.command_long_encode(
-                        self.target.system_id,
-                        self.target.component_id,
-                        mavlink.MAV_CMD_GET_HOME_POSITION,
-                        0,
-                        *[0.0] * 7,
-                    )
-                )
-                deadline = time.monotonic() + HOME_WAIT_S / 2
-                while (left := deadline - time.monotonic()) > 0:
-                    msg = sub.get(left)
-                    if msg is not None and msg.get_srcSystem() == self.target.system_id:
-                        if msg.latitude == 0 and msg.longitude == 0:
-                            return None
-                        return (msg.latitude / 1e7, msg.longitude / 1e7, msg.altitude / 1000)
+        msg = self.link.ask(self.target, mavlink.MAV_CMD_GET_HOME_POSITION, "HOME_POSITION", HOME_WAIT_S)
+        if msg is None or (msg.latitude == 0 and msg.longitude == 0):
             return None
-        finally:
-            self.link.unsubscribe(sub)
+        return (msg.latitude / 1e7, msg.longitude / 1e7, msg.altitude / 1000)
 
     def _settle(self) -> None:
         """Let the answers to our last re-sends drain before the next exchange: an ArduPilot

@@ -32,9 +32,11 @@ from pathlib import Path
 
 from gcs.link import Link
 from gcs.mission_transfer import MissionClient
+from gcs.mock_links import free_udp_port
 from planning.errors import VantageError
 
 REPO = Path(__file__).resolve().parents[1]
+SHARED_SITL = REPO.parent / "shared" / "sitl"
 SINGAPORE_HOME = (1.2865, 103.8543, 10.0, 0.0)  # lat, lon, alt AMSL m, heading deg (run-sitl's)
 
 
@@ -72,7 +74,7 @@ def sitl_dir() -> Path | None:
     """Where the SITL binaries are, or None (``$VANTAGE_SITL_DIR`` wins over ``../shared/sitl``)."""
     env = os.environ.get("VANTAGE_SITL_DIR")
     candidates = [Path(env)] if env else []
-    candidates += [REPO.parent / "shared" / "sitl"]
+    candidates += [SHARED_SITL]
     for d in candidates:
         if any((d / v.binary).is_file() for v in SitlVehicle):
             return d
@@ -93,7 +95,7 @@ def missing_reason(vehicle: SitlVehicle | str) -> str | None:
     vehicle = SitlVehicle(vehicle)
     if find_binary(vehicle) is not None:
         return None
-    where = os.environ.get("VANTAGE_SITL_DIR") or str(REPO.parent / "shared" / "sitl")
+    where = os.environ.get("VANTAGE_SITL_DIR") or str(SHARED_SITL)
     return f"no ArduPilot SITL {vehicle.binary} binary in {where} (set VANTAGE_SITL_DIR to a SITL build)"
 
 
@@ -113,12 +115,6 @@ def _port_free(port: int, kind: int) -> bool:
         except OSError:
             return False
     return True
-
-
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _free_instance(rng: random.Random) -> int:
@@ -144,7 +140,7 @@ class Sitl:
     log_path: Path
     home: tuple[float, float, float, float]
     speedup: float
-    _own_dir: tempfile.TemporaryDirectory | None = field(default=None, repr=False)
+    _own_dir: tempfile.TemporaryDirectory | None = field(default=None, repr=False)  # removed by stop()
 
     @classmethod
     def start(
@@ -154,19 +150,16 @@ class Sitl:
         speedup: float = 5.0,
         home: tuple[float, float, float, float] = SINGAPORE_HOME,
         serial0: SerialLink = SerialLink.UDP,
-        extra_args: tuple[str, ...] = (),
-        workdir: Path | None = None,
         defaults: tuple[Path, ...] = (),
     ) -> Sitl:
+        """A booted SITL in a working directory of its own (removed by ``stop``);
+        ``defaults`` are parameter files loaded after the vehicle's own ``.parm``."""
         vehicle = SitlVehicle(vehicle)
         binary = find_binary(vehicle)
         if binary is None:
             raise SitlError(missing_reason(vehicle) or "no SITL")
-        own = None
-        if workdir is None:
-            own = tempfile.TemporaryDirectory(prefix=f"vantage-sitl-{vehicle}-")
-            workdir = Path(own.name)
-        workdir.mkdir(parents=True, exist_ok=True)
+        own = tempfile.TemporaryDirectory(prefix=f"vantage-sitl-{vehicle}-")
+        workdir = Path(own.name)
         parm = binary.parent / f"{vehicle}.parm"
         defaults_arg = ",".join(str(p) for p in ((parm,) if parm.is_file() else ()) + tuple(defaults))
         rng = random.Random(os.getpid() ^ time.monotonic_ns())
@@ -183,21 +176,17 @@ class Sitl:
                 url = f"udpin:127.0.0.1:{port}"
             else:
                 url = f"tcp:127.0.0.1:{5760 + 10 * instance}"
-            args += list(extra_args)
             log_path = workdir / f"sitl-{instance}.log"
-            log = log_path.open("wb")
-            proc = subprocess.Popen(
-                args, cwd=workdir, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL
-            )
-            log.close()
+            with log_path.open("wb") as log:
+                proc = subprocess.Popen(
+                    args, cwd=workdir, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL
+                )
             sitl = cls(vehicle, proc, instance, url, workdir, log_path, home, speedup, own)
             if sitl._booted(serial0):
                 return sitl
             last_error = sitl.log_tail()
-            sitl.stop()
-            own = None  # stop() removed it; a retry makes a fresh one
-            own = tempfile.TemporaryDirectory(prefix=f"vantage-sitl-{vehicle}-")
-            workdir = Path(own.name)
+            sitl._end_process()  # a lost port race: try another instance in the same directory
+        own.cleanup()
         raise SitlError(f"SITL {vehicle} did not start: {last_error}")
 
     def _booted(self, serial0: SerialLink, timeout_s: float = 20.0) -> bool:
@@ -221,10 +210,6 @@ class Sitl:
     def serial1_url(self) -> str:
         """SERIAL1 (``--uartB``), a TCP server SITL opens beside SERIAL0 (a second GCS or a payload)."""
         return f"tcp:127.0.0.1:{5762 + 10 * self.instance}"
-
-    @property
-    def serial2_url(self) -> str:
-        return f"tcp:127.0.0.1:{5763 + 10 * self.instance}"
 
     def wait_ready(self, timeout_s: float = 90.0) -> float:
         """Wait until the autopilot has a home (its GPS and EKF are up); seconds it took.
@@ -264,7 +249,14 @@ class Sitl:
         return ""
 
     def stop(self) -> None:
-        """SIGTERM, then SIGKILL after 5 s; the working directory is removed when it was ours."""
+        """End the process and remove the working directory."""
+        self._end_process()
+        if self._own_dir is not None:
+            self._own_dir.cleanup()
+            self._own_dir = None
+
+    def _end_process(self) -> None:
+        """SIGTERM, then SIGKILL after 5 s."""
         if self.process.poll() is None:
             self.process.send_signal(signal.SIGTERM)
             try:
@@ -272,9 +264,6 @@ class Sitl:
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait(timeout=5)
-        if self._own_dir is not None:
-            self._own_dir.cleanup()
-            self._own_dir = None
 
     def __enter__(self) -> Sitl:
         return self

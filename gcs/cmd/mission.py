@@ -46,7 +46,8 @@ def _types(name: str) -> list[str]:
 def run_upload(args: argparse.Namespace) -> int:
     missions = read_mission_file(args.file)
     kinds = [k for k in _types(args.type) if args.type != "all" or len(missions[k])]
-    empty = [k for k in kinds if not len(missions[k])] or ([] if kinds else ["mission"])
+    # --type all leaves out the empty types, so there only a file with nothing at all is empty
+    empty = [k for k in kinds if not len(missions[k])] if kinds else ["mission"]
     if empty and not args.allow_empty:
         raise InputError(
             f"{args.file}: no {', '.join(empty)} items; uploading nothing would clear the vehicle's "

@@ -16,19 +16,3 @@ def send_autopilot_version(mav, version: tuple[int, int, int]) -> None:
     caps = mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2
     caps |= mavlink.MAV_PROTOCOL_CAPABILITY_FTP | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
     mav.autopilot_version_send(caps, sw, 0, 0, 0, b"\0" * 8, b"\0" * 8, b"\0" * 8, 0, 0, 0)
-
-
-def commands_refused(autopilot: str, version: tuple[int, int, int], plane: bool = False) -> frozenset[int]:
-    """Mission commands an ArduPilot of ``version`` answers MAV_MISSION_UNSUPPORTED (ArduPlane
-    4.0.7 SITL refused these; ArduPilot's docs give 4.3 for the gimbal manager, 4.4 for
-    IMAGE_START_CAPTURE; when ArduPlane took DO_SET_ROI_LOCATION is not pinned down: 4.1 here)."""
-    if autopilot != "ardupilot":
-        return frozenset()
-    out = set()
-    if plane and version < (4, 1, 0):
-        out.add(mavlink.MAV_CMD_DO_SET_ROI_LOCATION)
-    if version < (4, 3, 0):
-        out.add(mavlink.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW)
-    if version < (4, 4, 0):
-        out.add(mavlink.MAV_CMD_IMAGE_START_CAPTURE)
-    return frozenset(out)

@@ -47,10 +47,3 @@ class LegacyPointStore:
             else:
                 self.conn.mav.rally_point_send(0, 0, msg.idx, total, lat, lon, alt, 0, 0, 0)
         return True
-
-    def polygon(self) -> list[tuple[float, float]]:
-        """The fence's inclusion polygon (lat, lon) without its return point and closing vertex."""
-        n = self.total()
-        return [
-            (self.points[i][0] / 1e7, self.points[i][1] / 1e7) for i in range(1, n - 1) if i in self.points
-        ]

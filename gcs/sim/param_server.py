@@ -62,7 +62,7 @@ class ParamServer:
         )
 
 
-def sim_parameters(config) -> dict[str, tuple[float, int]]:
+def sim_parameters() -> dict[str, tuple[float, int]]:
     """The parameters the simulator keeps, under ArduPilot's names: FENCE_TOTAL and
     RALLY_TOTAL (they size the legacy FENCE_POINT and RALLY_POINT lists) and FENCE_ACTION
     (kept, as a ground station sets it around a fence upload; the simulator enforces no

@@ -28,11 +28,11 @@ from pathlib import Path
 import numpy as np
 
 from gcs import flight_modes as fm
+from gcs.firmware_support import refused_on_upload
 from gcs.mavlink import mavlink
 from gcs.sim.components import (
     CAMERA_COMPONENT,
     LIDAR_COMPONENT,
-    commands_refused,
     send_autopilot_version,
 )
 from gcs.sim.config import SimConfig
@@ -89,7 +89,7 @@ class SimVehicle:
             files_dir = Path(cfg.files_dir)
             files_dir.mkdir(parents=True, exist_ok=True)
         self.files_dir = files_dir
-        self.params = ParamServer(conn, sim_parameters(cfg))
+        self.params = ParamServer(conn, sim_parameters())
         self.fence_points = LegacyPointStore(conn, self.params, fence=True)
         self.rally_points = LegacyPointStore(conn, self.params, fence=False)
         self.missions = MissionStore(
@@ -98,7 +98,11 @@ class SimVehicle:
             home=self._home_global,
             legacy_fence=cfg.legacy_fence,
             legacy_rally=cfg.legacy_rally,
-            refused_commands=commands_refused(cfg.autopilot, cfg.firmware_version, cfg.vehicle == "plane"),
+            refused_commands=(
+                refused_on_upload(cfg.firmware_version, cfg.vehicle == "plane")
+                if cfg.autopilot == "ardupilot"
+                else frozenset()
+            ),
         )
         self.missions.on_mission_changed = self._mission_changed
         self.ftp = FtpServer(conn, files_dir, cfg.autopilot, cfg.ftp_bytes_per_s)
