@@ -266,15 +266,7 @@ class MissionClient:
     def _upload(self, mission: Mission, verify: bool, progress, cancel) -> TransferResult:
         if mission.mission_type in self._legacy:
             return self._upload_legacy(mission, verify, progress, cancel)
-        if mission.type_name == "mission" and self.conv.autopilot is Autopilot.ARDUPILOT:
-            if self.firmware is None:
-                self.firmware = firmware_version(self.link, self.target)
-            plane = self.target.mav_type == mavlink.MAV_TYPE_FIXED_WING
-            refused = unsupported_items(mission, self.conv.autopilot, self.firmware, plane)
-            if refused:
-                raise UnsupportedItems(
-                    "the vehicle would refuse this mission; nothing was sent: " + "; ".join(refused)
-                )
+        self.check_supported(mission)
         started = time.monotonic()
         home = None
         if self.conv.home_at_seq0 and mission.type_name == "mission" and mission.home is None:
@@ -325,6 +317,20 @@ class MissionClient:
             opaque_id=opaque,
             phases_s=phases,
         )
+
+    def check_supported(self, mission: Mission) -> None:
+        """Raise ``UnsupportedItems`` if this vehicle's release cannot take (or fly) items of
+        ``mission``; call it for every part of a multi-part upload before sending any."""
+        if mission.type_name != "mission" or self.conv.autopilot is not Autopilot.ARDUPILOT:
+            return
+        if self.firmware is None:
+            self.firmware = firmware_version(self.link, self.target)
+        plane = self.target.mav_type == mavlink.MAV_TYPE_FIXED_WING
+        refused = unsupported_items(mission, self.conv.autopilot, self.firmware, plane)
+        if refused:
+            raise UnsupportedItems(
+                "the vehicle would refuse this mission; nothing was sent: " + "; ".join(refused)
+            )
 
     def vehicle_home(self) -> tuple[float, float, float] | None:
         """The vehicle's home (lat, lon, alt AMSL), asked for with MAV_CMD_GET_HOME_POSITION;

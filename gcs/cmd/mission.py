@@ -61,6 +61,8 @@ def run_upload(args: argparse.Namespace) -> int:
     try:
         link, client = _connect(args)
         with link:
+            for kind in kinds:  # nothing is sent while any part would be refused
+                client.check_supported(missions[kind])
             for kind in kinds:
                 try:
                     r = client.upload(missions[kind], verify=not args.no_verify, progress=progress)

@@ -16,8 +16,10 @@ import time
 import pytest
 
 from gcs.cli import main
+from gcs.link import Link
 from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient
+from gcs.params import ParamClient
 from gcs.sitl import Sitl, missing_reason
 from gcs.vehicle import Vehicle
 from missions.formats import read_mission_file
@@ -66,6 +68,8 @@ def test_coverage_mission_flown_by_arduplane(plans, plane_at_scenario, capsys):
     code, out = _upload(plans["default"], url, "--fence-inclusion-only")
     assert code == 6 and "nothing was sent" in out["error"]
     assert "--gimbal roi" in out["error"] and "--camera v1" in out["error"]
+    with Link.open(url) as link:  # not even the fence, which would go first, was sent
+        assert ParamClient(link, link.wait_vehicle(10.0)).get("FENCE_TOTAL") == 0
     # the hazards' exclusion circles cannot be FENCE_POINTs: refused, naming the option
     code, out = _upload(plans["roi"], url)
     assert code == 6 and "--fence-inclusion-only" in out["error"]
