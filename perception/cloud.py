@@ -16,6 +16,10 @@ from planning.errors import InputError
 
 MIN_POINTS = 3
 MIN_EXTENT_M = 0.05
+# a hovering LiDAR sees a few hundred metres at most; the grids of the roof filter and the
+# outline grow with the square of the extent (one return 1,000 km off asked for 3 GB), so a
+# cloud that spans more is refused before any of them is allocated
+MAX_EXTENT_M = 1_000.0
 
 
 @dataclass(frozen=True)
@@ -47,6 +51,11 @@ def _checked(xyz: np.ndarray, fields: dict[str, np.ndarray], source: str) -> Poi
     extent = xyz.max(axis=0) - xyz.min(axis=0)
     if np.sort(extent)[-2] < MIN_EXTENT_M:
         raise InputError(f"{source}: point cloud is degenerate (extent {np.round(extent, 3).tolist()} m)")
+    if extent[:2].max() > MAX_EXTENT_M:
+        raise InputError(
+            f"{source}: point cloud spans {extent[:2].max():,.0f} m; at most {MAX_EXTENT_M:,.0f} m is read"
+            " (a return far from the rest is an outlier: crop the cloud to the scan)"
+        )
     return PointCloud(xyz, fields, source, dropped)
 
 
@@ -80,12 +89,72 @@ def read_cloud(path: str | Path) -> PointCloud:
 def _read_open3d(path: Path) -> PointCloud:
     import open3d as o3d
 
+    truncated = _truncation(path)
+    if truncated:
+        raise InputError(f"{path}: {truncated}")
     pcd = o3d.t.io.read_point_cloud(str(path))
     if "positions" not in pcd.point:
         raise InputError(f"{path}: no points in the file")
     xyz = pcd.point["positions"].numpy()
     fields = {k: pcd.point[k].numpy().reshape(len(xyz), -1).squeeze() for k in pcd.point if k != "positions"}
     return _checked(xyz, fields, str(path))
+
+
+PLY_SIZES = {
+    **dict.fromkeys(("char", "uchar", "int8", "uint8"), 1),
+    **dict.fromkeys(("short", "ushort", "int16", "uint16"), 2),
+    **dict.fromkeys(("int", "uint", "float", "int32", "uint32", "float32"), 4),
+    **dict.fromkeys(("double", "float64"), 8),
+}
+
+
+def _truncation(path: Path) -> str | None:
+    """Why a PLY or PCD file holds fewer points than its header declares, or None.
+
+    Open3D reads a cut-off file into a cloud of the declared size padded with zeros and
+    says so only on stderr; a landing check must not judge a roof partly made of origins.
+    The header is read here for the declared count and the bytes (or lines) it implies.
+    """
+    data = path.read_bytes()
+    stride, body = 0, "ascii"
+    at = data.find(b"end_header" if path.suffix.lower() == ".ply" else b"\nDATA")
+    if at < 0:
+        return None
+    header_end = data.find(b"\n", at + 1) + 1
+    declared, sizes, counts, in_vertex = 0, [], [], False
+    for raw in data[:header_end].decode("ascii", "replace").splitlines():
+        w = raw.split()
+        if not w:
+            continue
+        if w[0] == "format" and len(w) > 1:
+            body = "binary" if w[1].startswith("binary") else "ascii"
+        elif w[0] == "element" and len(w) == 3:
+            in_vertex = w[1] == "vertex"
+            if not in_vertex:
+                return None  # faces or other elements: not a bare point cloud to size
+            declared = int(w[2]) if w[2].isdigit() else 0
+        elif w[0] == "property" and in_vertex:
+            if w[1] == "list" or w[1] not in PLY_SIZES:
+                return None
+            stride += PLY_SIZES[w[1]]
+        elif w[0] == "POINTS" and len(w) == 2 and w[1].isdigit():
+            declared = int(w[1])
+        elif w[0] == "SIZE":
+            sizes = [int(v) for v in w[1:] if v.isdigit()]
+        elif w[0] == "COUNT":
+            counts = [int(v) for v in w[1:] if v.isdigit()]
+        elif w[0] == "DATA" and len(w) == 2:
+            if w[1] not in ("ascii", "binary"):
+                return None  # binary_compressed: its size says nothing
+            body = w[1]
+            stride = sum(s * c for s, c in zip(sizes, counts or [1] * len(sizes), strict=False))
+    if body == "binary":
+        held = (len(data) - header_end) // stride if stride else declared
+    else:
+        held = sum(1 for line in data[header_end:].splitlines() if line.strip())
+    if held < declared:
+        return f"the header declares {declared} points, the file holds {held} (truncated?)"
+    return None
 
 
 def _read_las(path: Path) -> PointCloud:

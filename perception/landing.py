@@ -15,13 +15,16 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from planning.errors import InputError
+from planning.param_bounds import Bounded, within
+
 
 @dataclass(frozen=True)
-class LandingParams:
-    inclination_max_deg: float = 20.0
-    roughness_max_mm: float = 20.0
-    obstacle_height_m: float = 0.15
-    min_points: int = 30
+class LandingParams(Bounded):
+    inclination_max_deg: float = within(20.0, 0, 90)
+    roughness_max_mm: float = within(20.0, 0, 1000)
+    obstacle_height_m: float = within(0.15, 0.01, 10)
+    min_points: int = within(30, 3, 1000000)
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,24 @@ class ZoneVerdict:
             "feasible": self.feasible,
             "reason": self.reason,
         }
+
+
+MIN_ZONE_AREA_M2 = 0.25  # the smallest patch a multicopter's feet could stand on
+
+
+def check_zone(corners_map: np.ndarray, index: int) -> None:
+    """Refuse a zone that is not a simple polygon of some area: a self-intersecting one
+    (corners given out of order) has no inside to fit a plane to, yet its triangles would
+    still collect points and could be judged flat."""
+    corners = np.asarray(corners_map, float)[:, :2]
+    zone = shapely.Polygon(corners)
+    if not zone.is_valid:
+        raise InputError(
+            f"landing zone {index}: its corners cross ({shapely.is_valid_reason(zone)}); give them in order"
+            " around the zone"
+        )
+    if zone.area < MIN_ZONE_AREA_M2:
+        raise InputError(f"landing zone {index}: area {zone.area:.2f} m2, at least {MIN_ZONE_AREA_M2} m2")
 
 
 def fit_plane(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

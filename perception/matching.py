@@ -48,57 +48,64 @@ from perception.match_result import MatchResult, rejected
 from perception.nearest_sample import NearestSample
 from planning.city.raster import RasterFrame
 from planning.geo import wrap_deg
+from planning.param_bounds import Bounded, within
 
 
 @dataclass(frozen=True)
-class MatchParams:
-    coarse_resolution_m: float = 0.4
+class MatchParams(Bounded):
+    coarse_resolution_m: float = within(0.4, 0.05, 5)
     # the map's outline is sampled on a raster of this cell, the scan's at the thesis's
     # r_es = 0.1 m (0.15 m took a third of the time but made two more false acceptances
     # on seeds 0-3199)
-    map_sample_m: float = 0.1
-    blur_sigma_m: float = 0.6
-    yaw_candidates: int = 8
-    yaw_nms_deg: float = 8.0
-    yaw_local_deg: tuple[float, ...] = (-2.0, 0.0, 2.0)
-    peaks_per_yaw: int = 3
-    hypotheses: int = 6
-    distinct_m: float = 2.0
-    distinct_deg: float = 10.0
-    icp_gates_m: tuple[float, ...] = (2.0, 1.0, 0.6, 0.35, 0.3, 0.3, 0.3)  # the last 3 on the full outline
-    fine_refine_top: int = 3  # hypotheses refined again on the full outline
-    icp_sparse_every: int = 3  # hypotheses are first refined on every third outline sample
-    normal_agree_deg: float = 40.0
-    inlier_m: float = 0.3
+    map_sample_m: float = within(0.1, 0.01, 2)
+    blur_sigma_m: float = within(0.6, 0, 10)
+    yaw_candidates: int = within(8, 1, 360)
+    yaw_nms_deg: float = within(8.0, 0, 180)
+    yaw_local_deg: tuple[float, ...] = within((-2.0, 0.0, 2.0), -180, 180)
+    peaks_per_yaw: int = within(3, 1, 100)
+    hypotheses: int = within(6, 1, 200)
+    distinct_m: float = within(2.0, 0, 100)
+    distinct_deg: float = within(10.0, 0, 180)
+    # the last 3 on the full outline
+    icp_gates_m: tuple[float, ...] = within((2.0, 1.0, 0.6, 0.35, 0.3, 0.3, 0.3), 0.01, 50)
+    fine_refine_top: int = within(3, 0, 200)  # hypotheses refined again on the full outline
+    icp_sparse_every: int = within(3, 1, 100)  # hypotheses are first refined on every third outline sample
+    normal_agree_deg: float = within(40.0, 0, 180)
+    inlier_m: float = within(0.3, 0.01, 10)
     estimate_scale: bool = True
-    scale_prior_sigma: float = 0.05
-    scale_starts: tuple[float, ...] = (0.93, 1.07)  # besides 1, for the best hypotheses
-    scale_max_error: float = 0.11  # the +-10 % a visual-odometry frame is specified to stay within
-    lever_m: float = 10.0
-    split_max_m: float = 1.0  # the halves of the outline, refitted apart, must agree this well
-    split_max_deg: float = 2.0
-    split_max_scale: float = 0.1
-    valley_step_m: float = 1.5  # refits this far either way along the weakest direction...
-    valley_ratio_max: float = 0.9  # ...must fit clearly worse, or the pose slides
-    correlation_m: float = 1.0  # along an outline, residuals this far apart count as independent
-    window_slack_m: float = 3.0  # how far refinement may carry the pose past the search radius
-    height_probe_m: float = 0.6  # either side of a map edge, where the scan's heights are read
-    height_step_m: float = 1.0
-    contradiction_max: float = 0.35
-    r_pa_min: float = 0.70
-    r_fspd_min: float = 0.20
-    inlier_min: float = 0.30
-    score_min: float = 0.28  # the outline's share on the map's times (1 - contradiction)
-    support_min_m: float = 2.5  # metres of matched outline holding the weakest direction
-    scale_constraint_min: float = 0.06  # below it the outline cannot fix scale: fit rigidly
+    scale_prior_sigma: float = within(0.05, 0.001, 1)
+    scale_starts: tuple[float, ...] = within((0.93, 1.07), 0.5, 2)  # besides 1, for the best hypotheses
+    # the +-10 % a visual-odometry frame is specified to stay within
+    scale_max_error: float = within(0.11, 0, 0.5)
+    lever_m: float = within(10.0, 0.1, 1000)
+    # the halves of the outline, refitted apart, must agree this well
+    split_max_m: float = within(1.0, 0, 100)
+    split_max_deg: float = within(2.0, 0, 180)
+    split_max_scale: float = within(0.1, 0, 1)
+    valley_step_m: float = within(1.5, 0.01, 50)  # refits this far either way along the weakest direction...
+    valley_ratio_max: float = within(0.9, 0, 10)  # ...must fit clearly worse, or the pose slides
+    # along an outline, residuals this far apart count as independent
+    correlation_m: float = within(1.0, 0.01, 100)
+    # how far refinement may carry the pose past the search radius
+    window_slack_m: float = within(3.0, 0, 100)
+    # either side of a map edge, where the scan's heights are read
+    height_probe_m: float = within(0.6, 0.01, 10)
+    height_step_m: float = within(1.0, 0, 100)
+    contradiction_max: float = within(0.35, 0, 1)
+    r_pa_min: float = within(0.70, 0, 1)
+    r_fspd_min: float = within(0.20, 0, 1)
+    inlier_min: float = within(0.30, 0, 1)
+    score_min: float = within(0.28, 0, 1)  # the outline's share on the map's times (1 - contradiction)
+    support_min_m: float = within(2.5, 0, 1000)  # metres of matched outline holding the weakest direction
+    scale_constraint_min: float = within(0.06, 0, 10)  # below it the outline cannot fix scale: fit rigidly
     # how far the vehicle frame's scale may be off (its odometry's specification): where the
     # outline cannot fix scale, rigid fits at 1 -+ this and half of it that fit at least
     # scale_sweep_ratio as well as the fit at 1 must put the pose within scale_spread_max_m
     # and scale_spread_max_deg
-    scale_uncertainty: float = 0.10
-    scale_sweep_ratio: float = 0.9
-    scale_spread_max_m: float = 0.5
-    scale_spread_max_deg: float = 1.0
+    scale_uncertainty: float = within(0.10, 0, 0.5)
+    scale_sweep_ratio: float = within(0.9, 0, 1)
+    scale_spread_max_m: float = within(0.5, 0, 100)
+    scale_spread_max_deg: float = within(1.0, 0, 180)
 
 
 def _rot(yaw_deg: float) -> np.ndarray:

@@ -37,14 +37,15 @@ import numpy as np
 
 from perception.match_result import MatchResult, rejected, translation_for
 from planning.city.raster import RasterFrame
+from planning.param_bounds import Bounded, within
 
 
 @dataclass(frozen=True)
-class ThesisMatchParams:
-    bin_deg: float = 1.0
-    r_pa_min: float = 0.70
-    r_fspd_min: float = 0.20
-    second_peak_exclusion_px: int = 20
+class ThesisMatchParams(Bounded):
+    bin_deg: float = within(1.0, 0.1, 45)
+    r_pa_min: float = within(0.70, 0, 1)
+    r_fspd_min: float = within(0.20, 0, 1)
+    second_peak_exclusion_px: int = within(20, 0, 10000)
 
 
 def _orientation(mu20, mu02, mu11):

@@ -24,7 +24,7 @@ from perception.contour import rasterize_edges, roof_boundaries
 from perception.edges import from_map, from_segments
 from perception.filters import filter_roofs
 from perception.height_grid import HeightGrid
-from perception.landing import LandingParams, ZoneVerdict, rank_zones, vet_zone
+from perception.landing import LandingParams, ZoneVerdict, check_zone, rank_zones, vet_zone
 from perception.match_result import MatchResult
 from perception.matching import MatchParams, match_fast
 from perception.matching_thesis import ThesisMatchParams, match_thesis
@@ -33,20 +33,22 @@ from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
 from planning.city.raster import map_contours
 from planning.errors import InputError
+from planning.param_bounds import Bounded, within
 from planning.timing import StageTimer
 
 MIN_OUTLINE_EDGES = 20
 
 
 @dataclass(frozen=True)
-class LandingCheckParams:
+class LandingCheckParams(Bounded):
     filters: FilterParams = field(default_factory=FilterParams)
     contour: ContourParams = field(default_factory=ContourParams)
     match: MatchParams = field(default_factory=MatchParams)
     landing: LandingParams = field(default_factory=LandingParams)
     thesis_match: ThesisMatchParams = field(default_factory=ThesisMatchParams)
     matcher: str = "fast"  # or "thesis", the moment-based baseline
-    search_radius_m: float = 10.0
+    # how far from the prior the scan may sit: the match window grows with its square
+    search_radius_m: float = within(10.0, 0.5, 500.0)
 
 
 @dataclass(frozen=True)
@@ -160,6 +162,8 @@ def check_landing(
     """Localize the scan ``xyz`` (vehicle frame) in ``city`` near ``prior_map_xy``; vet the zones."""
     if not zones_map:
         raise InputError("give at least one landing zone (4 corners in map coordinates)")
+    for i, z in enumerate(zones_map):
+        check_zone(z, i)
     timer = StageTimer()
     loc = localize(xyz, city, prior_map_xy, sensor, params, timer)
     match, edges, counts = loc.match, loc.edges_cloud, loc.counts

@@ -27,6 +27,11 @@ def _coerce(value: Any, annotation: Any, where: str) -> Any:
         if value is None:
             return None
         return _coerce(value, options[0], where)
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise InputError(f"{where}: expected a list, got {value!r}")
+        (element, *_) = typing.get_args(annotation)
+        return tuple(_coerce(v, element, where) for v in value)
     if annotation is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise InputError(f"{where}: expected a number, got {value!r}")
@@ -60,7 +65,7 @@ def params_from_mapping(cls: type[P], values: dict[str, Any], where: str) -> P:
     kwargs = {k: _coerce(v, hints[k], f"{where}: {k}") for k, v in values.items()}
     try:
         return cls(**kwargs)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, InputError) as exc:
         raise InputError(f"{where}: {exc}") from None
 
 

@@ -12,7 +12,7 @@ import argparse
 
 import numpy as np
 
-from gcs.cmd.args import floats, points
+from gcs.cmd.args import floats, number_within, points
 from gcs.cmd.output import print_json
 from perception.cloud import read_cloud
 from perception.params import FilterParams
@@ -111,7 +111,12 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--matcher", choices=["fast", "thesis"], default="fast", help="fast (default) or the thesis baseline"
     )
-    p.add_argument("--search-radius-m", type=float, default=10.0)
+    p.add_argument(
+        "--search-radius-m",
+        type=number_within(0.5, 500.0, "m"),
+        default=10.0,
+        help="how far from --prior the scan may sit (default 10 m)",
+    )
     p.add_argument("--params", help="TOML file with a [filters] table")
     p.add_argument("--json", action="store_true")
     p.add_argument("--png", help="write a picture of the check")

@@ -5,74 +5,79 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from planning.errors import InputError
+from planning.param_bounds import Bounded, within
 
 
 @dataclass(frozen=True)
-class CameraParams:
+class CameraParams(Bounded):
     """Sec. 2.3.2, table 2.1: AOV 45 deg, range 10-300 m, elevation (from the zenith of the
     surface point) up to 50 deg, theta_0 = 3 deg off the edge of the view."""
 
-    aov_deg: float = 45.0
-    range_min_m: float = 10.0
-    range_max_m: float = 300.0
-    alpha_max_deg: float = 50.0
-    theta0_deg: float = 3.0
+    aov_deg: float = within(45.0, 1, 179)
+    range_min_m: float = within(10.0, 0, 10000)
+    range_max_m: float = within(300.0, 1, 10000)
+    alpha_max_deg: float = within(50.0, 0, 90)
+    theta0_deg: float = within(3.0, 0, 45)
     # a surface seen closer than this to edge-on is not imaged usefully
-    incidence_max_deg: float = 80.0
+    incidence_max_deg: float = within(80.0, 0, 90)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.range_min_m < self.range_max_m:
+            raise InputError(f"range_min_m {self.range_min_m} must be below range_max_m {self.range_max_m}")
 
 
 @dataclass(frozen=True)
-class PsoParams:
+class PsoParams(Bounded):
     """Sec. 2.5.2, table 2.1: 50 particles, 50 iterations, stop after 10 flat iterations."""
 
-    particles: int = 50
-    iterations: int = 50
-    stall_iterations: int = 10
-    inertia: float = 0.6
-    c_personal: float = 1.4
-    c_global: float = 1.4
+    particles: int = within(50, 1, 10000)
+    iterations: int = within(50, 1, 10000)
+    stall_iterations: int = within(10, 1, 10000)
+    inertia: float = within(0.6, 0, 2)
+    c_personal: float = within(1.4, 0, 10)
+    c_global: float = within(1.4, 0, 10)
     # the thesis draws one radius per surface point in [R_min, R_max]; this caps the draw
-    radius_max_m: float = 60.0
+    radius_max_m: float = within(60.0, 1, 10000)
 
 
 @dataclass(frozen=True)
-class UavParams:
+class UavParams(Bounded):
     """Tables 2.7/2.8: climb/dive 30-45 deg, minimum turn radius 10 m (45 in table 2.8)."""
 
-    turn_radius_min_m: float = 10.0
-    climb_max_deg: float = 30.0
-    airspeed_m_s: float = 15.0
-    clearance_m: float = 5.0  # from every building and the terrain
-    altitude_min_m: float = 10.0
-    separation_m: float = 10.0  # several UAVs fly loops this many metres of altitude apart
+    turn_radius_min_m: float = within(10.0, 1, 5000)
+    climb_max_deg: float = within(30.0, 1, 89)
+    airspeed_m_s: float = within(15.0, 1, 300)
+    clearance_m: float = within(5.0, 0, 1000)  # from every building and the terrain
+    altitude_min_m: float = within(10.0, 0, 10000)
+    separation_m: float = within(10.0, 0, 1000)  # several UAVs fly loops this many metres of altitude apart
 
 
 @dataclass(frozen=True)
-class GaParams:
+class GaParams(Bounded):
     """Sec. 2.6.2, table 2.7: 10 % mutation, 600 offspring."""
 
-    mutation: float = 0.1
-    offspring: int = 600
-    population: int = 40
+    mutation: float = within(0.1, 0, 1)
+    offspring: int = within(600, 1, 1000000)
+    population: int = within(40, 2, 100000)
 
 
 @dataclass(frozen=True)
-class CoverageParams:
+class CoverageParams(Bounded):
     camera: CameraParams = field(default_factory=CameraParams)
     pso: PsoParams = field(default_factory=PsoParams)
     uav: UavParams = field(default_factory=UavParams)
     ga: GaParams = field(default_factory=GaParams)
-    horizon_step_deg: float = 3.0  # direction bins of the per-point visibility map
+    horizon_step_deg: float = within(3.0, 0.1, 90)  # direction bins of the per-point visibility map
     hazard_fitness: str = "min_distance"  # or "exposure" (eq. 2-6, both variants)
     selector: str = "setcover"  # or "ga"
-    seed: int = 0
+    seed: int = within(0, 0, 9223372036854775807)
     # the height greedy views fly at; None: clear of the tallest building by 2 x clearance
-    cruise_altitude_m: float | None = None
+    cruise_altitude_m: float | None = within(None, 1, 10000)
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.selector not in ("setcover", "ga"):
             raise InputError(f"selector {self.selector!r} is not setcover or ga")
         if self.hazard_fitness not in ("min_distance", "exposure"):
             raise InputError(f"hazard_fitness {self.hazard_fitness!r} is not min_distance or exposure")
-        if not self.horizon_step_deg > 0:
-            raise InputError(f"horizon_step_deg must be positive, got {self.horizon_step_deg}")

@@ -74,3 +74,17 @@ def test_plane_fit_property():
         pts = rng.uniform(-5, 5, (200, 1)) * u + rng.uniform(-5, 5, (200, 1)) * v + [3, 4, 5]
         _, normal = fit_plane(pts)
         assert abs(abs(normal @ n) - 1) < 1e-9
+
+
+def test_a_zone_whose_corners_cross_or_that_has_no_area_is_refused_before_the_scan_is_read():
+    import pytest
+
+    from planning.errors import InputError
+
+    bowtie = np.array([[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0]])  # corners out of order
+    sliver = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 0.1], [0.0, 0.1]])
+    xyz = np.zeros((10, 3))
+    with pytest.raises(InputError, match="landing zone 1: its corners cross"):
+        check_landing(xyz, CITY, [_zone(0.5, 0.5), bowtie], prior_map_xy=(0.0, 0.0))
+    with pytest.raises(InputError, match=r"landing zone 0: area 0.20 m2, at least 0.25 m2"):
+        check_landing(xyz, CITY, [sliver], prior_map_xy=(0.0, 0.0))
