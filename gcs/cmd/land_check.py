@@ -13,19 +13,19 @@ import argparse
 import numpy as np
 
 from gcs.cmd.args import floats, number_within, points
+from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import print_json
 from perception.cloud import read_cloud
 from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
 from perception.scan_geometry import ScanGeometry
-from planning.city import load_city
 from planning.errors import InputError
 from planning.geo import ProjectedToLocal
 from planning.params import load_params
 
 
 def run(args: argparse.Namespace) -> int:
-    city = load_city(args.map, crs=args.map_crs)
+    city = load_map(args.map, args)
     clouds = [read_cloud(c) for c in args.cloud]
     crs = city.report.source_crs
     to_local = ProjectedToLocal(crs, frame=city.frame) if crs else None
@@ -90,7 +90,7 @@ def add_parser(sub) -> None:
         " (the vehicle turned between them) are checked as one",
     )
     p.add_argument("--map", required=True)
-    p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one")
+    add_map_crs_options(p)
     p.add_argument(
         "--zone",
         action="append",

@@ -6,8 +6,8 @@ import argparse
 
 import numpy as np
 
+from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import print_json
-from planning.city import load_city
 from planning.city.model import City
 
 
@@ -47,7 +47,7 @@ def map_summary(city: City) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    city = load_city(args.file, crs=args.map_crs)
+    city = load_map(args.file, args)
     s = map_summary(city)
     if args.json:
         print_json(s)
@@ -79,6 +79,6 @@ def run(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("info", help="summarize a map file (OSM XML/PBF, GeoJSON)")
     p.add_argument("file")
-    p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one (e.g. EPSG:28992)")
+    add_map_crs_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)

@@ -16,9 +16,9 @@ import numpy as np
 import shapely
 
 from gcs.cmd.args import floats, number_within, points
+from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.progress import ProgressPrinter
-from planning.city import load_city
 from planning.city.model import Hazard
 from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, UavParams
 from planning.coverage.planner import plan_coverage
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         if not args.map or not args.area:
             raise InputError('give --scenario FILE, or --map FILE with --area "LAT,LON;LAT,LON;..."')
-        city = load_city(args.map, crs=args.map_crs)
+        city = load_map(args.map, args)
         corners = points(args.area, None, 2, "--area")
         local = np.array([city.frame.to_local(lat, lon)[:2] for lat, lon in corners])
         area = shapely.Polygon(local)
@@ -163,7 +163,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser("coverage", help="continuous-coverage loops for fixed-wing UAVs")
     p.add_argument("--scenario", help="TOML scenario (data/scenarios/)")
     p.add_argument("--map", help="map file, with --area")
-    p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one")
+    add_map_crs_options(p)
     p.add_argument("--area", metavar="LAT,LON;LAT,LON;...", help="the area to cover, WGS84")
     p.add_argument(
         "--interval-m",

@@ -7,9 +7,9 @@ import time
 from pathlib import Path
 
 from gcs.cmd.args import floats, points
+from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.defaults import DEFAULT_MAP
-from planning.city import load_city
 from planning.city.model import City
 from planning.params import load_params
 from planning.perch import Foi, PerchParams, Poi, plan_perch
@@ -28,7 +28,7 @@ def target_from_args(city: City, args: argparse.Namespace) -> Target:
 
 def run(args: argparse.Namespace) -> int:
     params = load_params(PerchParams, args.params, table="perch")
-    city = load_city(args.map, crs=getattr(args, "map_crs", None))
+    city = load_map(args.map, args)
     target = target_from_args(city, args)
     # spatial indexes belong to loading the map, not to planning
     city.tree  # noqa: B018
@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("perch", help="perch spots on roof edges that see a POI or an FOI")
     p.add_argument("--map", default=str(DEFAULT_MAP), help="map file (default: bundled Singapore CBD)")
-    p.add_argument("--map-crs", help="CRS of a GeoJSON that does not declare one")
+    add_map_crs_options(p)
     group = p.add_mutually_exclusive_group(required=True)
     group.add_argument("--poi", metavar="LAT,LON,ALT_M", help="point of interest, WGS84 degrees and metres")
     group.add_argument("--poi-local", metavar="X,Y,Z", help="point of interest in local metres")

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from gcs.cmd.args import wait_seconds
+from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
 from missions.procedures.perch_and_stare import (
     ABORTED,
@@ -66,10 +67,9 @@ def run(args: argparse.Namespace) -> int:
     from gcs.signing import read_signing_key
     from gcs.vehicle import Vehicle
     from missions.procedures.procedure_file import load_procedure
-    from planning.city.load import load_city
 
     spec = load_procedure(args.procedure)
-    city = load_city(spec.map_path, crs=spec.map_crs)
+    city = load_map(spec.map_path, crs=spec.map_crs)
     target = spec.target(city)
     home = spec.home_map_m(city)
     key = read_signing_key(args.signing_key) if args.signing_key else None

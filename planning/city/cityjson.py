@@ -14,7 +14,6 @@ produce 2D footprints; the format is plain JSON.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +22,9 @@ from pyproj import CRS
 from pyproj.exceptions import CRSError
 
 from planning.city.assemble import RawBuilding, assemble_city
+from planning.city.crs_choice import choose_crs
 from planning.city.heights import HeightRules
+from planning.city.json_doc import read_json
 from planning.city.model import City, LoadReport
 from planning.errors import InputError
 from planning.geo import LocalFrame, ProjectedToLocal
@@ -95,12 +96,13 @@ def _vertices(doc: dict, path) -> np.ndarray:
 
 
 def load_cityjson(
-    path: Path, frame: LocalFrame | None = None, crs: str | None = None, rules: HeightRules = HeightRules()
+    path: Path,
+    frame: LocalFrame | None = None,
+    crs: str | None = None,
+    rules: HeightRules = HeightRules(),
+    force_crs: bool = False,
 ) -> City:
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    doc = read_json(Path(path))
     if not isinstance(doc, dict) or doc.get("type") != "CityJSON":
         raise InputError(f'{path}: not a CityJSON file (no "type": "CityJSON")')
     vertices = _vertices(doc, path)
@@ -138,7 +140,9 @@ def load_cityjson(
     if not raws:
         raise InputError(f"{path}: no Building objects with geometry")
     meta = doc.get("metadata") or {}
-    projected_crs = crs or _horizontal_crs(meta.get("referenceSystem"), Path(path))
+    declared = meta.get("referenceSystem")
+    chosen = choose_crs(str(declared) if declared else None, crs, force_crs, Path(path), report)
+    projected_crs = _horizontal_crs(chosen, Path(path))
     bounds = shapely.bounds([r.geometry for r in raws])
     centre = ((bounds[:, 0].min() + bounds[:, 2].max()) / 2, (bounds[:, 1].min() + bounds[:, 3].max()) / 2)
     projected = ProjectedToLocal(projected_crs, frame, centre)

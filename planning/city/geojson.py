@@ -8,14 +8,15 @@ file declares a CRS (the 2008 ``crs`` member) or the caller names one. Features 
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import shapely
 
 from planning.city.assemble import RawBuilding, assemble_city, frame_at_centre
+from planning.city.crs_choice import choose_crs
 from planning.city.heights import HeightRules, parse_length_m
+from planning.city.json_doc import read_json
 from planning.city.model import City, LoadReport
 from planning.errors import InputError
 from planning.geo import LocalFrame, ProjectedToLocal
@@ -30,9 +31,11 @@ def _declared_crs(doc: dict) -> str | None:
     name = crs.get("properties", {}).get("name")
     if not isinstance(name, str):
         return None
-    if "CRS84" in name or name.endswith("EPSG::4326"):
-        return None
     return name
+
+
+def _is_lon_lat(name: str) -> bool:
+    return "CRS84" in name or name.endswith(("EPSG::4326", "EPSG:4326"))
 
 
 def _number(props: dict, *keys: str) -> float | None:
@@ -53,7 +56,7 @@ def _raw(index: int, feature: dict, path: Path, rules: HeightRules) -> RawBuildi
         return None
     try:
         geom = shapely.geometry.shape(geometry)
-    except (ValueError, TypeError, KeyError, IndexError):
+    except (ValueError, TypeError, KeyError, IndexError, shapely.errors.GEOSException):
         geom = shapely.Polygon()
     props = feature.get("properties") or {}
     tags = {str(k): str(v) for k, v in props.items() if v is not None and not isinstance(v, dict | list)}
@@ -76,16 +79,20 @@ def _raw(index: int, feature: dict, path: Path, rules: HeightRules) -> RawBuildi
 
 
 def load_geojson(
-    path: Path, frame: LocalFrame | None = None, crs: str | None = None, rules: HeightRules = HeightRules()
+    path: Path,
+    frame: LocalFrame | None = None,
+    crs: str | None = None,
+    rules: HeightRules = HeightRules(),
+    force_crs: bool = False,
 ) -> City:
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    doc = read_json(path)
     features = doc.get("features") if isinstance(doc, dict) else None
     if not isinstance(features, list):
         raise InputError(f"{path}: expected a GeoJSON FeatureCollection with 'features'")
     report = LoadReport(source=str(path))
+    crs = choose_crs(_declared_crs(doc), crs, force_crs, path, report)
+    if crs is not None and _is_lon_lat(crs):
+        crs = None  # GeoJSON's own longitude, latitude
     raws = []
     for i, feature in enumerate(features):
         raw = _raw(i, feature, path, rules) if isinstance(feature, dict) else None
@@ -96,7 +103,6 @@ def load_geojson(
             raws.append(raw)
     if not raws:
         raise InputError(f"{path}: no polygon features found")
-    crs = crs or _declared_crs(doc)
     bounds = shapely.bounds([r.geometry for r in raws if not r.geometry.is_empty])
     if crs is None:
         if np.nanmax(np.abs(bounds[:, [1, 3]])) > 90 or np.nanmax(np.abs(bounds[:, [0, 2]])) > 180:

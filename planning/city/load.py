@@ -19,8 +19,10 @@ def load_city(
     frame: LocalFrame | None = None,
     crs: str | None = None,
     rules: HeightRules = HeightRules(),
+    force_crs: bool = False,
 ) -> City:
-    """A ``City`` from OSM XML/PBF, GeoJSON or CityJSON; ``crs`` overrides the file's declared CRS."""
+    """A ``City`` from OSM XML/PBF, GeoJSON or CityJSON; ``crs`` is for a file that declares
+    none (``planning.city.crs_choice``: with ``force_crs`` it overrides a declared one)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: map file not found")
@@ -32,11 +34,11 @@ def load_city(
     if name.endswith(CITYJSON_SUFFIXES):
         from planning.city.cityjson import load_cityjson
 
-        return load_cityjson(path, frame, crs, rules)
+        return load_cityjson(path, frame, crs, rules, force_crs)
     if name.endswith(GEOJSON_SUFFIXES):
         from planning.city.geojson import load_geojson
 
-        return load_geojson(path, frame, crs, rules)
+        return load_geojson(path, frame, crs, rules, force_crs)
     raise InputError(
         f"{path}: unknown map format; expected one of "
         + ", ".join(OSM_SUFFIXES + CITYJSON_SUFFIXES + GEOJSON_SUFFIXES)

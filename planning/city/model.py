@@ -98,6 +98,7 @@ class LoadReport:
     repaired: int = 0
     dropped: dict[str, int] = field(default_factory=dict)
     source_crs: str | None = None  # a projected CRS the source was in (None: WGS84)
+    warnings: list[str] = field(default_factory=list)  # for the operator, printed by the CLI
 
     def drop(self, reason: str) -> None:
         self.dropped[reason] = self.dropped.get(reason, 0) + 1

@@ -123,6 +123,19 @@ def test_geojson_with_declared_projected_crs(tmp_path):
     city = load_city(path)
     assert city.buildings[0].footprint.area == pytest.approx(200, rel=1e-3)
     assert 51.9 < city.frame.origin_lat_deg < 52.1
+    # a --map-crs left over from another map does not move it 5,000 km; it is named
+    ignored = load_city(path, crs="EPSG:3857")
+    assert ignored.frame == city.frame and ignored.report.source_crs == "urn:ogc:def:crs:EPSG::28992"
+    assert ignored.report.warnings == [
+        f"{path}: the file declares urn:ogc:def:crs:EPSG::28992; --map-crs EPSG:3857 ignored"
+        " (--force-map-crs to override)"
+    ]
+    assert load_city(path, crs="EPSG:28992").report.warnings == []  # the same CRS by another name
+    forced = load_city(path, crs="EPSG:3857", force_crs=True)
+    assert abs(forced.frame.origin_lat_deg - city.frame.origin_lat_deg) > 40
+    assert "forced" in forced.report.warnings[0]
+    with pytest.raises(InputError, match="unknown --map-crs 'EPSG:99999'"):
+        load_city(path, crs="EPSG:99999")
 
 
 @pytest.mark.parametrize(
@@ -132,6 +145,9 @@ def test_geojson_with_declared_projected_crs(tmp_path):
         ('{"type": "FeatureCollection"}', ".geojson", "FeatureCollection"),
         ("<osm><node", ".osm", "not a readable OSM file|no buildings"),
         ("x", ".shp", "unknown map format"),
+        ("[" * 100_000 + "]" * 100_000, ".geojson", "nested too deeply"),
+        ('{"type": "FeatureCollection", "features": [NaN]}', ".geojson", "NaN is not a JSON number"),
+        ('{"type": "CityJSON", "x": Infinity}', ".city.json", "Infinity is not a JSON number"),
     ],
 )
 def test_malformed_maps_are_clear_errors(tmp_path, content, suffix, message):
