@@ -36,6 +36,7 @@ from pathlib import Path
 
 from gcs.link import Link
 from gcs.rtt import RttEstimator
+from planning.atomic_file import write_bytes_atomic
 from planning.errors import VantageError
 
 DATA_MAX = 239
@@ -290,7 +291,7 @@ class FtpClient:
                 raise FtpError(
                     f"{remote}: CRC32 mismatch (vehicle {remote_crc:08x}, received {ftp_crc32(data):08x})"
                 )
-        target.write_bytes(data)
+        write_bytes_atomic(target, data)
         part.unlink(missing_ok=True)
         return target
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planning.atomic_file import atomic_path
 from planning.errors import InputError
 
 MIN_POINTS = 3
@@ -170,31 +171,33 @@ def _read_las(path: Path) -> PointCloud:
 
 
 def write_cloud(path: str | Path, cloud: PointCloud, binary: bool = True) -> Path:
+    """Write ``cloud`` whole or not at all (``planning.atomic_file``), format by suffix."""
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix in (".ply", ".pcd"):
-        import open3d as o3d
-
-        pcd = o3d.t.geometry.PointCloud(o3d.core.Tensor(cloud.xyz.astype(np.float64)))
-        for k, v in cloud.fields.items():
-            pcd.point[k] = o3d.core.Tensor(np.asarray(v).reshape(len(cloud), -1).astype(np.float32))
-        if not o3d.t.io.write_point_cloud(str(path), pcd, write_ascii=not binary):
-            raise InputError(f"{path}: could not write the point cloud")
-    elif suffix in (".las", ".laz"):
-        import laspy
-
-        header = laspy.LasHeader(point_format=1, version="1.2")
-        header.offsets = cloud.xyz.min(axis=0)
-        header.scales = np.array([0.001, 0.001, 0.001])
-        las = laspy.LasData(header)
-        las.x, las.y, las.z = cloud.xyz.T
-        if "classification" in cloud.fields:
-            las.classification = cloud.fields["classification"].astype(np.uint8)
-        las.write(str(path))
-    elif suffix == ".npz":
-        np.savez_compressed(path, xyz=cloud.xyz, **cloud.fields)
-    elif suffix in (".xyz", ".txt"):
-        np.savetxt(path, cloud.xyz, fmt="%.4f")
-    else:
+    if suffix not in (".ply", ".pcd", ".las", ".laz", ".npz", ".xyz", ".txt"):
         raise InputError(f"{path}: unknown point cloud format; expected .ply, .pcd, .las, .laz, .npz or .xyz")
+    with atomic_path(path) as tmp:
+        if suffix in (".ply", ".pcd"):
+            import open3d as o3d
+
+            pcd = o3d.t.geometry.PointCloud(o3d.core.Tensor(cloud.xyz.astype(np.float64)))
+            for k, v in cloud.fields.items():
+                pcd.point[k] = o3d.core.Tensor(np.asarray(v).reshape(len(cloud), -1).astype(np.float32))
+            if not o3d.t.io.write_point_cloud(str(tmp), pcd, write_ascii=not binary):
+                raise InputError(f"{path}: could not write the point cloud")
+        elif suffix in (".las", ".laz"):
+            import laspy
+
+            header = laspy.LasHeader(point_format=1, version="1.2")
+            header.offsets = cloud.xyz.min(axis=0)
+            header.scales = np.array([0.001, 0.001, 0.001])
+            las = laspy.LasData(header)
+            las.x, las.y, las.z = cloud.xyz.T
+            if "classification" in cloud.fields:
+                las.classification = cloud.fields["classification"].astype(np.uint8)
+            las.write(str(tmp))
+        elif suffix == ".npz":
+            np.savez_compressed(tmp, xyz=cloud.xyz, **cloud.fields)
+        else:
+            np.savetxt(tmp, cloud.xyz, fmt="%.4f")
     return path

@@ -14,6 +14,7 @@ import shapely
 from matplotlib.collections import LineCollection
 
 from perception.pipeline import LandingReport
+from planning.atomic_file import atomic_path
 from planning.city.model import City
 
 
@@ -46,6 +47,7 @@ def draw_landing_report(xyz: np.ndarray, report: LandingReport, city: City, path
     ax.set_xlabel("x, vehicle frame (m)")
     ax.set_ylabel("y, vehicle frame (m)")
     fig.tight_layout()
-    fig.savefig(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp)
     plt.close(fig)
     return path

@@ -24,6 +24,7 @@ import shapely
 
 from gcs.cmd.output import dumps, print_json
 from gcs.defaults import DATA_DIR
+from planning.atomic_file import writable_folder, write_text_atomic
 
 PROCEDURE = DATA_DIR / "procedures" / "parliament_house.toml"
 # the district the planes cover: about 110 x 110 m around Raffles Place (lat, lon corners)
@@ -128,7 +129,7 @@ def coverage(city, out: Path, quiet: bool) -> dict:
                 f"  uploaded UAV {i + 1}'s mission and fence to simulated plane {2 + i} ({config.autopilot})"
             )
     draw_coverage_plan(city, plan, out / "coverage.png", [])
-    (out / "coverage.json").write_text(dumps(plan.as_dict()) + "\n", encoding="utf-8")
+    write_text_atomic(out / "coverage.json", dumps(plan.as_dict()) + "\n")
     return {
         "coverage_fraction": round(plan.coverage_fraction, 4),
         "reachable_points": int(plan.reachable.sum()),
@@ -153,8 +154,7 @@ def run(args: argparse.Namespace) -> int:
     from planning.perch.picture import draw_perch_plan
     from planning.perch.planner import plan_perch
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = writable_folder(args.out)
     spec = load_procedure(PROCEDURE)
     city = load_city(spec.map_path)
     quiet = args.json
@@ -175,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
         match=perch["match"],
         zone=perch["zone"],
     )
-    (out / "demo.json").write_text(dumps(summary) + "\n", encoding="utf-8")
+    write_text_atomic(out / "demo.json", dumps(summary) + "\n")
     if args.json:
         print_json(summary)
     else:

@@ -19,12 +19,15 @@ from perception.cloud import read_cloud
 from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
 from perception.scan_geometry import ScanGeometry
+from planning.atomic_file import check_writable
 from planning.errors import InputError
 from planning.geo import ProjectedToLocal
 from planning.params import load_params
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.png:
+        check_writable(args.png)
     city = load_map(args.map, args)
     clouds = [read_cloud(c) for c in args.cloud]
     crs = city.report.source_crs

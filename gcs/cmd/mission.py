@@ -19,6 +19,7 @@ from gcs.transfer_errors import TransferError
 from missions.formats import read_mission_file, write_mission_file
 from missions.items import Mission
 from missions.mavlink_enums import FRAME_NAME, MISSION_TYPES
+from planning.atomic_file import check_writable
 from planning.errors import InputError, VantageError
 
 
@@ -97,6 +98,7 @@ def run_upload(args: argparse.Namespace) -> int:
 
 
 def run_download(args: argparse.Namespace) -> int:
+    check_writable(args.output)  # before the vehicle is asked for anything
     link, client = _connect(args)
     progress = ProgressPrinter(enabled=not args.json)
     with link:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import shapely
@@ -19,6 +18,7 @@ from gcs.cmd.args import floats, number_within, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.progress import ProgressPrinter
+from planning.atomic_file import check_writable, writable_folder, write_text_atomic
 from planning.city.model import Hazard
 from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, UavParams
 from planning.coverage.planner import plan_coverage
@@ -64,6 +64,11 @@ def coverage_params(path, selector: str | None) -> CoverageParams:
 
 
 def run(args: argparse.Namespace) -> int:
+    for path in (args.output, args.png):
+        if path:
+            check_writable(path)  # before planning, not after minutes of it
+    if args.missions:
+        writable_folder(args.missions)
     if args.scenario and (args.map or args.area):
         raise InputError(
             "give --scenario FILE, or --map FILE with --area; not both (a scenario holds its own city)"
@@ -107,8 +112,7 @@ def run(args: argparse.Namespace) -> int:
         from missions.builders import coverage_missions
         from missions.formats.files import write_mission_file
 
-        folder = Path(args.missions)
-        folder.mkdir(parents=True, exist_ok=True)
+        folder = writable_folder(args.missions)
         written = []
         for i, m in enumerate(
             coverage_missions(
@@ -128,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
                 )
         out["missions"] = written
     if args.output:
-        Path(args.output).write_text(dumps(out) + "\n", encoding="utf-8")
+        write_text_atomic(args.output, dumps(out) + "\n")
     if args.png:
         from planning.coverage.picture import draw_coverage_plan
 

@@ -10,6 +10,7 @@ from gcs.cmd.args import floats, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.defaults import DEFAULT_MAP
+from planning.atomic_file import check_writable, write_text_atomic
 from planning.city.model import City
 from planning.params import load_params
 from planning.perch import Foi, PerchParams, Poi, plan_perch
@@ -27,6 +28,9 @@ def target_from_args(city: City, args: argparse.Namespace) -> Target:
 
 
 def run(args: argparse.Namespace) -> int:
+    for path in (args.output, args.png):
+        if path:
+            check_writable(path)
     params = load_params(PerchParams, args.params, table="perch")
     city = load_map(args.map, args)
     target = target_from_args(city, args)
@@ -40,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     result["map"] = str(args.map)
     result["target_local_m"] = target.points_m.round(3).tolist()
     if args.output:
-        Path(args.output).write_text(dumps(result) + "\n", encoding="utf-8")
+        write_text_atomic(args.output, dumps(result) + "\n")
     if args.png:
         from planning.perch.picture import draw_perch_plan
 

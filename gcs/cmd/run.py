@@ -26,6 +26,7 @@ from missions.procedures.perch_and_stare import (
     PerchAndStare,
     ProcedureResult,
 )
+from planning.atomic_file import writable_folder, write_text_atomic
 
 
 def terminal_approval(request: ApprovalRequest) -> bool:
@@ -54,7 +55,7 @@ def write_outputs(out_dir: Path, proc: PerchAndStare, result: ProcedureResult, c
     """The result as JSON and a picture of the last landing check, in ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     files = {"result": str(out_dir / "procedure.json")}
-    (out_dir / "procedure.json").write_text(dumps(result.as_dict()) + "\n", encoding="utf-8")
+    write_text_atomic(out_dir / "procedure.json", dumps(result.as_dict()) + "\n")
     if proc.last_check is not None:
         from perception.picture import draw_landing_report
 
@@ -73,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
     target = spec.target(city)
     home = spec.home_map_m(city)
     key = read_signing_key(args.signing_key) if args.signing_key else None
-    out_dir = Path(args.out)
+    # a flight whose log cannot be written is not started
+    out_dir = writable_folder(args.out)
     with (
         Vehicle.connect(args.connect, signing_key=key, wait_s=args.wait_s) as vehicle,
         interrupts_as_ctrl_c(),

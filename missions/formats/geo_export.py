@@ -8,6 +8,7 @@ from xml.sax.saxutils import escape
 
 from missions.items import Mission
 from missions.mavlink_enums import mavlink
+from planning.atomic_file import write_text_atomic
 
 _ALT_MODE = {mavlink.MAV_FRAME_GLOBAL: "absolute", mavlink.MAV_FRAME_GLOBAL_INT: "absolute"}
 
@@ -38,9 +39,7 @@ def write_geojson(path: Path, mission: Mission, name: str = "mission") -> None:
                 "geometry": {"type": "Point", "coordinates": [it.lon_deg, it.lat_deg, it.z]},
             }
         )
-    path.write_text(
-        json.dumps({"type": "FeatureCollection", "features": features}, indent=1) + "\n", encoding="utf-8"
-    )
+    write_text_atomic(path, json.dumps({"type": "FeatureCollection", "features": features}, indent=1) + "\n")
 
 
 def write_kml(path: Path, mission: Mission, name: str = "mission") -> None:
@@ -64,4 +63,4 @@ def write_kml(path: Path, mission: Mission, name: str = "mission") -> None:
 </Document>
 </kml>
 """
-    path.write_text(doc, encoding="utf-8")
+    write_text_atomic(path, doc)

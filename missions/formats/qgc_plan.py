@@ -21,6 +21,7 @@ from missions.items import (
     xy_from_params,
 )
 from missions.mavlink_enums import mavlink
+from planning.atomic_file import write_text_atomic
 from planning.errors import InputError
 
 FIRMWARE = {
@@ -80,7 +81,7 @@ def write_plan(
             ],
         },
     }
-    path.write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    write_text_atomic(path, json.dumps(doc, indent=2, allow_nan=False) + "\n")
 
 
 def _fence_to_json(fence: Mission | None) -> dict:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from missions.items import Mission, MissionItem, xy_from_params
 from missions.mavlink_enums import mavlink
+from planning.atomic_file import write_text_atomic
 from planning.errors import InputError
 
 HEADER = "QGC WPL 110"
@@ -52,7 +53,7 @@ def write_waypoints(path: Path, mission: Mission) -> None:
                 ]
             )
         )
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_text_atomic(path, "\n".join(lines) + "\n")
 
 
 def read_waypoints(path: Path) -> Mission:

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planning.atomic_file import atomic_path
 from planning.city.model import City
 from planning.coverage.planner import CoveragePlan
 
@@ -60,6 +61,7 @@ def draw_coverage_plan(city: City, plan: CoveragePlan, path: str | Path, hazards
     ax3.set_ylabel("north (m)")
     ax3.set_zlabel("up (m)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return path

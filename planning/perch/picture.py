@@ -12,6 +12,7 @@ import numpy as np
 import shapely
 from matplotlib.collections import LineCollection, PolyCollection
 
+from planning.atomic_file import atomic_path
 from planning.city.model import City
 from planning.perch.result import PerchPlan
 from planning.perch.target import Target
@@ -106,6 +107,7 @@ def draw_perch_plan(
     ax.legend(loc="lower left", fontsize=8)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp)
     plt.close(fig)
     return path
