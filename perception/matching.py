@@ -96,7 +96,7 @@ class MatchParams(Bounded):
     r_fspd_min: float = within(0.20, 0, 1)
     inlier_min: float = within(0.30, 0, 1)
     score_min: float = within(0.28, 0, 1)  # the outline's share on the map's times (1 - contradiction)
-    support_min_m: float = within(2.5, 0, 1000)  # metres of matched outline holding the weakest direction
+    support_min_m: float = within(2.5, 0, 1e6)  # metres of matched outline holding the weakest direction
     scale_constraint_min: float = within(0.06, 0, 10)  # below it the outline cannot fix scale: fit rigidly
     # how far the vehicle frame's scale may be off (its odometry's specification): where the
     # outline cannot fix scale, rigid fits at 1 -+ this and half of it that fit at least
