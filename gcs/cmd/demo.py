@@ -105,7 +105,7 @@ def coverage(city, out: Path, quiet: bool) -> dict:
     params = CoverageParams()
     plan = plan_coverage(city, area, 4.0, 2, params)
     planned_s = time.perf_counter() - started
-    missions = coverage_missions(plan, city.frame, area, [], params.uav.turn_radius_min_m)
+    missions = coverage_missions(plan, city.frame, area, [], params.uav.turn_radius_min_m).per_uav
     uploads = []
     for i, m in enumerate(missions):
         config = SimConfig(vehicle="plane", autopilot="px4" if i else "ardupilot")

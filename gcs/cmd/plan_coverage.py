@@ -114,11 +114,20 @@ def run(args: argparse.Namespace) -> int:
 
         folder = writable_folder(args.missions)
         written = []
-        for i, m in enumerate(
-            coverage_missions(
-                plan, city.frame, area, hazards, params.uav.turn_radius_min_m, args.gimbal, camera=args.camera
-            )
-        ):
+        built = coverage_missions(
+            plan,
+            city.frame,
+            area,
+            hazards,
+            params.uav.turn_radius_min_m,
+            args.gimbal,
+            keep_out_m=params.hazard_keep_out_m,
+            camera=args.camera,
+        )
+        for note in built.fence_notes:
+            print(f"note: fence: {note}", file=sys.stderr)
+        out["fence_notes"] = built.fence_notes
+        for i, m in enumerate(built.per_uav):
             written.append(
                 str(write_mission_file(folder / f"uav{i + 1}.{args.mission_format}", m, "px4", "plane"))
             )

@@ -437,7 +437,7 @@ class VantageApp(App):
         from missions.builders import coverage_missions
 
         turn = self.coverage_params.uav.turn_radius_min_m
-        return coverage_missions(self.coverage_plan, self.city.frame, self.coverage_area, [], turn)
+        return coverage_missions(self.coverage_plan, self.city.frame, self.coverage_area, [], turn).per_uav
 
     def action_export(self) -> None:
         from missions.formats.files import write_mission_file

@@ -8,10 +8,15 @@ hazards of 1 / d. Both are minimized; lower is safer.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 K_EXPOSURE = 1.0e4
 S_FLOOR_M = 1.0
+# the loops keep this much further out than a keep-out circle, so that the straight legs
+# an autopilot flies between their waypoints (chords of the loop) stay outside it too
+KEEP_OUT_MARGIN_M = 3.0
 
 
 def _distances(samples_m: np.ndarray, hazards_m: np.ndarray) -> np.ndarray:
@@ -41,3 +46,41 @@ def path_hazard(samples_m: np.ndarray, hazards_m, kind: str) -> float:
     if kind == "min_distance":
         return closeness(samples_m, hazards_m)
     raise ValueError(f"hazard fitness {kind!r} is not 'exposure' or 'min_distance'")
+
+
+@dataclass(frozen=True)
+class KeepOut:
+    """Hazards views and loops must stay ``radius_m`` from, horizontally (a fence's cylinders)."""
+
+    hazards_m: np.ndarray  # (H, 3)
+    radius_m: float
+
+    def outside(self, positions_m: np.ndarray) -> np.ndarray:
+        return (
+            horizontal_distance_m(np.asarray(positions_m, float).reshape(-1, 3), self.hazards_m)
+            >= self.radius_m
+        )
+
+
+def horizontal_distance_m(samples_m: np.ndarray, hazards_m) -> np.ndarray:
+    """(S,) horizontal distance of each sample to the nearest hazard (inf without hazards)."""
+    h = np.asarray(hazards_m, float).reshape(-1, 3)
+    if not len(h):
+        return np.full(len(samples_m), np.inf)
+    return np.linalg.norm(samples_m[:, None, :2] - h[None, :, :2], axis=-1).min(axis=1)
+
+
+def pushed_out(samples_m: np.ndarray, hazards_m, radius_m: float) -> np.ndarray:
+    """``samples_m`` with every sample closer than ``radius_m`` (horizontally) to a hazard
+    moved radially out onto that circle; heights kept."""
+    out = np.array(samples_m, float)
+    for h in np.asarray(hazards_m, float).reshape(-1, 3):
+        d = out[:, :2] - h[:2]
+        r = np.linalg.norm(d, axis=1)
+        inside = r < radius_m
+        if inside.any():
+            direction = np.where(
+                r[inside, None] > 1e-9, d[inside] / np.maximum(r[inside, None], 1e-9), [1.0, 0.0]
+            )
+            out[inside, :2] = h[:2] + direction * radius_m
+    return out

@@ -72,6 +72,10 @@ class CoverageParams(Bounded):
     hazard_fitness: str = "min_distance"  # or "exposure" (eq. 2-6, both variants)
     selector: str = "setcover"  # or "ga"
     seed: int = within(0, 0, 9223372036854775807)
+    # a hard keep-out: no loop comes horizontally closer to a hazard than this, and the
+    # fence's exclusion circle is this big (0: the thesis's hazards, whose exposure is
+    # minimized; the circle is then sized to what the loops keep)
+    hazard_keep_out_m: float = within(0.0, 0, 5000)
     # the height greedy views fly at; None: clear of the tallest building by 2 x clearance
     cruise_altitude_m: float | None = within(None, 1, 10000)
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import splev, splprep
 
+from planning.coverage.hazard import KeepOut, horizontal_distance_m, pushed_out
 from planning.coverage.params import UavParams
 
 SAMPLE_M = 1.0
@@ -120,7 +121,9 @@ def _thinned(points: np.ndarray, spacing_m: float) -> np.ndarray:
     return np.array(kept)
 
 
-def check_loop(samples: np.ndarray, uav: UavParams, clearance_fn) -> LoopCheck:
+def check_loop(
+    samples: np.ndarray, uav: UavParams, clearance_fn, keep_out: KeepOut | None = None
+) -> LoopCheck:
     # curvature as the turn between consecutive steps per metre: unlike |r' x r''| / |r'|^3
     # it also sees a loop that folds back on itself along a line (a cusp)
     step = np.diff(np.vstack([samples, samples[:1]]), axis=0)
@@ -139,6 +142,10 @@ def check_loop(samples: np.ndarray, uav: UavParams, clearance_fn) -> LoopCheck:
         out.append(f"clearance {clearance.min():.1f} m < {uav.clearance_m:g} m")
     if samples[:, 2].min() < uav.altitude_min_m - 1e-6:
         out.append(f"altitude {samples[:, 2].min():.1f} m < {uav.altitude_min_m:g} m")
+    if keep_out is not None:
+        gap = float(horizontal_distance_m(samples, keep_out.hazards_m).min())
+        if gap < keep_out.radius_m - 1e-6:
+            out.append(f"passes {gap:.1f} m from a hazard < {keep_out.radius_m:g} m keep-out")
     return LoopCheck(
         float(kappa.max()), float(climb.max()), float(clearance.min()), float(samples[:, 2].min()), tuple(out)
     )
@@ -178,8 +185,40 @@ def _candidates(pts: np.ndarray, uav: UavParams, tolerance_m: float):
         yield _circle(centre, radius, float(pts[:, 2].mean()), n), radius / max(spread, 1e-9), 0.0
 
 
+def _kept_out(samples: np.ndarray, uav: UavParams, keep_out: KeepOut) -> np.ndarray | None:
+    """The loop bent round the keep-out circles it enters: the samples inside pushed onto
+    the circle (a little beyond), thinned to half a turn radius, splined again (None: too
+    little of it is left to spline)."""
+    pushed = pushed_out(samples, keep_out.hazards_m, keep_out.radius_m + 0.5)
+    kept = _thinned(pushed, uav.turn_radius_min_m / 2)
+    return _spline_samples(kept, 0.0) if len(kept) >= 4 else None
+
+
+def _moved_out(samples: np.ndarray, keep_out: KeepOut) -> np.ndarray:
+    """The loop moved as a whole (its turns and climbs unchanged) away from the hazard it
+    comes closest to, until it keeps out (a little beyond): a loiter circle round a photo
+    position near a hazard is flown beside it instead."""
+    gaps = np.linalg.norm(samples[:, None, :2] - keep_out.hazards_m[None, :, :2], axis=-1)
+    h = keep_out.hazards_m[int(np.argmin(gaps.min(axis=0)))]
+    away = samples[:, :2].mean(axis=0) - h[:2]
+    away = away / np.linalg.norm(away) if np.linalg.norm(away) > 1e-9 else np.array([1.0, 0.0])
+    step = keep_out.radius_m + 0.5 - gaps.min()
+    for _ in range(8):  # moving off the nearest point can bring another nearer; a few rounds
+        moved = samples + np.array([*(away * step), 0.0])
+        deficit = keep_out.radius_m + 0.5 - horizontal_distance_m(moved, keep_out.hazards_m).min()
+        if deficit <= 0:
+            break
+        step += deficit
+    return moved
+
+
 def fly_loops(
-    points_m: np.ndarray, uav: UavParams, clearance_fn, tolerance_m: float = 8.0, wanted: int = 4
+    points_m: np.ndarray,
+    uav: UavParams,
+    clearance_fn,
+    tolerance_m: float = 8.0,
+    wanted: int = 4,
+    keep_out: KeepOut | None = None,
 ) -> list[Loop]:
     """Up to ``wanted`` loops through (or near) ``points_m`` (tour order) within every limit,
     in the order tried - through the points, thinned, flown with the turn-rate limit,
@@ -188,14 +227,23 @@ def fly_loops(
     pts = np.array(points_m, float)
     pts[:, 2] = np.maximum(pts[:, 2], uav.altitude_min_m)
     found, best = [], None
-    for samples, widen, smoothing in _candidates(pts, uav, tolerance_m):
-        chk = check_loop(samples, uav, clearance_fn)
-        length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
-        loop = Loop(samples, length, chk, widen, smoothing)
-        if chk.ok:
-            found.append(loop)
-            if len(found) == wanted:
-                break
-        elif best is None or len(chk.violations) < len(best.check.violations):
-            best = loop
-    return found or [best]
+    for candidate, widen, smoothing in _candidates(pts, uav, tolerance_m):
+        tries = [candidate]
+        if (
+            keep_out is not None
+            and horizontal_distance_m(candidate, keep_out.hazards_m).min() < keep_out.radius_m
+        ):
+            bent = _kept_out(candidate, uav, keep_out)
+            tries += [bent] if bent is not None else []
+            tries.append(_moved_out(candidate, keep_out))
+        for samples in tries:
+            chk = check_loop(samples, uav, clearance_fn, keep_out)
+            length = float(np.linalg.norm(np.diff(np.vstack([samples, samples[:1]]), axis=0), axis=1).sum())
+            loop = Loop(samples, length, chk, widen, smoothing)
+            if chk.ok:
+                found.append(loop)
+            elif best is None or len(chk.violations) < len(best.check.violations):
+                best = loop
+        if len(found) >= wanted:
+            break
+    return found[:wanted] or [best]

@@ -26,7 +26,7 @@ import shapely
 from planning.city.model import City
 from planning.coverage.altitude import level_views
 from planning.coverage.camera import aim, imaged, reachable, view_freedom
-from planning.coverage.hazard import closeness, exposure, path_hazard
+from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure, path_hazard
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
 from planning.coverage.path import Loop, check_loop, fly_loops
@@ -138,7 +138,7 @@ def cruise_altitude(city: City, area, params: CoverageParams) -> float:
     )
 
 
-def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m) -> list[View]:
+def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m, keep_out=None) -> list[View]:
     cam, pso = params.camera, params.pso
     uncovered = reach.copy()
     freedom = view_freedom(surface, horizon, cam)  # hardest first: the fewest admissible directions
@@ -151,7 +151,9 @@ def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m) -> li
         if len(score) > SCORE_SAMPLE:  # rank particles on a random sample of what is left
             score = np.sort(rng.choice(score, SCORE_SAMPLE, replace=False))
             score = np.union1d(score, [target])
-        fit = ViewFitness(surface, horizon, cam, None, score, altitude_m=cruise_m, avoid_m=hazards)
+        fit = ViewFitness(
+            surface, horizon, cam, None, score, altitude_m=cruise_m, avoid_m=hazards, keep_out=keep_out
+        )
         radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
         v = pso_view(fit, target, radius, pso, rng)
         if v.fitness <= 0:
@@ -162,9 +164,11 @@ def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m) -> li
     return views
 
 
-def _per_point_views(surface, horizon, reach, params, rng, hazards, cruise_m=None) -> list[View]:
+def _per_point_views(
+    surface, horizon, reach, params, rng, hazards, cruise_m=None, keep_out=None
+) -> list[View]:
     cam, pso = params.camera, params.pso
-    fit = ViewFitness(surface, horizon, cam, hazards if len(hazards) else None)
+    fit = ViewFitness(surface, horizon, cam, hazards if len(hazards) else None, keep_out=keep_out)
     views = []
     for target in np.flatnonzero(reach):
         radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
@@ -205,13 +209,18 @@ def plan_coverage(
         sight = SightLines(scene_mesh(city))
         horizon = Horizon(surface.xyz_m, surface.normal, sight, params.horizon_step_deg)
         reach = reachable(surface, horizon, cam)
+    keep_out = None
+    if params.hazard_keep_out_m > 0 and len(hazards):
+        # the loops keep a margin beyond the fence's circle: the legs between waypoints are chords
+        keep_out = KeepOut(hazards, params.hazard_keep_out_m + KEEP_OUT_MARGIN_M)
     say("stage I (PSO)")
     with timer.stage("stage1_views"):
         make = _greedy_views if stage1 == "greedy" else _per_point_views
         cruise = cruise_altitude(city, area, params)
-        views = make(surface, horizon, reach, params, rng, hazards, cruise)
+        views = make(surface, horizon, reach, params, rng, hazards, cruise, keep_out)
     if not views:
-        raise NoSolutionError("no camera configuration images any surface point")
+        where = f" from outside the {params.hazard_keep_out_m:g} m hazard keep-out" if keep_out else ""
+        raise NoSolutionError(f"no camera configuration{where} images any surface point")
     say("stage II (selection)")
     with timer.stage("stage2_selection"):
         pos = np.array([v.position_m for v in views])
@@ -275,7 +284,7 @@ def plan_coverage(
         for t in tours:
             # of the flyable loops, scored by what their photos (with repair photos along
             # them) image: within half a percent of the best, the safest, else the shortest
-            options = fly_loops(chosen_pos[t], params.uav, clearance)
+            options = fly_loops(chosen_pos[t], params.uav, clearance, keep_out=keep_out)
             results = []
             for loop in options:
                 vps, got = _photos(loop, t, views, chosen, surface, sight, cam)
@@ -295,7 +304,7 @@ def plan_coverage(
             floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m
             dz = max(floor - float(loops[i].samples_m[:, 2].min()), 0.0)
             if dz > 0:  # a raised loop takes its photos afresh
-                loops[i] = _raised(loops[i], dz, params.uav, clearance)
+                loops[i] = _raised(loops[i], dz, params.uav, clearance, keep_out)
                 photos[i] = None
     if len(loops) > 1:
         gap = min(
@@ -385,11 +394,11 @@ def _photos(loop, tour, views, chosen, surface, sight, cam):
     return vps, seen_all
 
 
-def _raised(loop: Loop, dz_m: float, uav, clearance) -> Loop:
+def _raised(loop: Loop, dz_m: float, uav, clearance, keep_out: KeepOut | None) -> Loop:
     if dz_m == 0:
         return loop
     samples = loop.samples_m + np.array([0.0, 0.0, dz_m])
-    return replace(loop, samples_m=samples, check=check_loop(samples, uav, clearance))
+    return replace(loop, samples_m=samples, check=check_loop(samples, uav, clearance, keep_out))
 
 
 def _nearest_neighbour(cost: np.ndarray) -> list[int]:

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planning.coverage.camera import imaged, place
+from planning.coverage.hazard import KeepOut
 from planning.coverage.horizon import Horizon
 from planning.coverage.params import CameraParams, PsoParams
 from planning.coverage.surface import SurfacePoints
@@ -51,6 +52,7 @@ class ViewFitness:
         altitude_m: float | None = None,
         avoid_m=None,
         standoff_m: float = 50.0,
+        keep_out: KeepOut | None = None,
     ):
         self.surface, self.horizon, self.cam = surface, horizon, cam
         self.hazards = (
@@ -64,6 +66,7 @@ class ViewFitness:
             np.asarray(avoid_m, float).reshape(-1, 3) if avoid_m is not None and len(avoid_m) else None
         )
         self.standoff_m = standoff_m
+        self.keep_out = keep_out  # a camera position inside it is infeasible
 
     def radii(self, target: int, radius_m: float, alpha) -> np.ndarray:
         alpha = np.atleast_1d(np.asarray(alpha, float))
@@ -76,15 +79,25 @@ class ViewFitness:
         pos, axis = place(self.surface.xyz_m[target], r, alpha, beta, self.cam)
         own = imaged(pos, axis, self.surface, self.horizon, self.cam, np.array([target]))[:, 0]
         own &= (r >= self.cam.range_min_m) & (r <= self.cam.range_max_m)
+        if self.keep_out is not None:
+            own &= self.keep_out.outside(pos)
+        f = np.full(len(r), -1.0)
+        if not own.any():  # nothing to score (a keep-out can rule out a whole swarm)
+            return f, pos, axis
+        p, a = pos[own], axis[own]
         if self.hazards is not None:
-            f = np.linalg.norm(pos[:, None, :] - self.hazards[None], axis=-1).sum(axis=1)
+            f[own] = np.linalg.norm(p[:, None, :] - self.hazards[None], axis=-1).sum(axis=1)
         else:
-            pts = self.score_points
-            f = imaged(pos, axis, self.surface, self.horizon, self.cam, pts).sum(axis=1).astype(float)
+            got = (
+                imaged(p, a, self.surface, self.horizon, self.cam, self.score_points)
+                .sum(axis=1)
+                .astype(float)
+            )
             if self.avoid is not None:
-                d = np.linalg.norm(pos[:, None, :] - self.avoid[None], axis=-1).min(axis=1)
-                f = f * (1 - 0.5 * np.exp(-d / self.standoff_m))
-        return np.where(own, f, -1.0), pos, axis
+                d = np.linalg.norm(p[:, None, :] - self.avoid[None], axis=-1).min(axis=1)
+                got = got * (1 - 0.5 * np.exp(-d / self.standoff_m))
+            f[own] = got
+        return f, pos, axis
 
 
 def pso_view(
