@@ -15,6 +15,11 @@ import numpy as np
 import shapely
 
 from planning.city.model import City
+from planning.errors import InputError
+
+# the planner's visibility and selection stages scale with the samples; a city block at the
+# thesis's intervals is some thousands, so this is far beyond any plan that would finish
+MAX_GROUND_SAMPLES = 1_000_000
 
 GROUND, ROOF, FACADE = 0, 1, 2
 KIND_NAMES = {GROUND: "ground", ROOF: "roof", FACADE: "facade"}
@@ -74,6 +79,15 @@ def inside_solids(city: City, xyz: np.ndarray) -> np.ndarray:
 
 
 def sample_surface(city: City, area: shapely.Polygon, interval_m: float) -> SurfacePoints:
+    x0, y0, x1, y1 = area.bounds
+    cells = (np.ceil((x1 - x0) / interval_m) + 2) * (np.ceil((y1 - y0) / interval_m) + 2)
+    if cells > MAX_GROUND_SAMPLES:
+        # refused before the grid is allocated (a 22 x 33 km area at 0.1 m asked for 550 GiB)
+        raise InputError(
+            f"the area ({x1 - x0:,.0f} m x {y1 - y0:,.0f} m) at a {interval_m:g} m interval needs"
+            f" {cells:,.0f} ground samples; at most {MAX_GROUND_SAMPLES:,}: coarsen the interval or"
+            " cover a smaller area"
+        )
     xyz, normal, kind, owner = [], [], [], []
 
     def add(p, n, k, b):

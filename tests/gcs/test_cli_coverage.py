@@ -104,6 +104,13 @@ def test_plan_coverage_names_a_bad_table_or_value(tmp_path, capsys):
         ('[coverage]\nhazard_fitness = "worst"\n', "worst"),
         ("[coverage]\nuav = 3\n", "uav"),
         ('[pso]\nparticles = "many"\n', "particles"),
+        ("[pso]\nparticles = 0\n", "[pso]: particles must be within 1..10000, got 0"),
+        ("[ga]\npopulation = 0\n", "[ga]: population must be within 2..100000, got 0"),
+        (
+            "[camera]\nrange_min_m = 300\nrange_max_m = 10\n",
+            "range_min_m 300.0 must be below range_max_m 10.0",
+        ),
+        ("[coverage]\nhazard_keep_out_m = -5\n", "hazard_keep_out_m must be within 0..5000"),
     ):
         params.write_text(text)
         assert main(small) == 2 and named in capsys.readouterr().err
@@ -120,6 +127,11 @@ def test_plan_coverage_names_a_bad_table_or_value(tmp_path, capsys):
     [
         (["--scenario", str(DATA / "scenarios" / "thesis_20m.toml")], "not both"),
         (["--area", "40.0,-74.0;40.001,-74.0;40.001,-74.001"], "km from the map's buildings"),
+        # a whole region at the finest interval: refused before a 550 GiB grid is asked for
+        (
+            ["--area", "1.20,103.70;1.40,103.70;1.40,104.0;1.20,104.0", "--interval-m", "0.1"],
+            "ground samples; at most 1,000,000",
+        ),
     ],
 )
 def test_a_map_and_an_area_that_cannot_go_together_are_refused(capsys, extra, message):
