@@ -7,6 +7,7 @@ extent (all points on a line or a spot), is a clear error naming the file.
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,7 +72,7 @@ def read_cloud(path: str | Path) -> PointCloud:
         if suffix in (".las", ".laz"):
             return _read_las(path)
         if suffix == ".npz":
-            with np.load(path) as data:
+            with np.load(path, allow_pickle=False) as data:
                 if "xyz" not in data:
                     raise InputError(f"{path}: NPZ cloud needs an 'xyz' array of shape (N, 3)")
                 fields = {k: data[k] for k in data.files if k != "xyz"}
@@ -82,8 +83,10 @@ def read_cloud(path: str | Path) -> PointCloud:
             if data.shape[1] < 3:
                 raise InputError(f"{path}: XYZ text needs at least 3 columns, found {data.shape[1]}")
             return _checked(data[:, :3], {}, str(path))
-    except (ValueError, OSError) as exc:
-        raise InputError(f"{path}: not a readable {suffix[1:].upper()} point cloud ({exc})") from None
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+        raise InputError(
+            f"{path}: not a readable {suffix[1:].upper()} point cloud ({exc or type(exc).__name__})"
+        ) from None
     raise InputError(f"{path}: unknown point cloud format; expected .ply, .pcd, .las, .laz, .npz or .xyz")
 
 
@@ -163,7 +166,7 @@ def _read_las(path: Path) -> PointCloud:
 
     try:
         las = laspy.read(str(path))
-    except laspy.errors.LaspyException as exc:
+    except (laspy.errors.LaspyException, ValueError, OSError, EOFError, RuntimeError) as exc:
         raise InputError(f"{path}: not a readable LAS/LAZ file ({exc})") from None
     xyz = np.column_stack([las.x, las.y, las.z]).astype(np.float64)
     fields = {"classification": np.asarray(las.classification), "intensity": np.asarray(las.intensity)}

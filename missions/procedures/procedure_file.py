@@ -33,6 +33,9 @@ from planning.params import params_from_mapping, read_toml
 from planning.perch.params import PerchParams
 from planning.perch.target import Foi, Poi
 
+TARGET_KEYS = {"poi", "poi_local", "foi_local"}
+# the procedure's home and target must lie on its map: the transit is planned over it
+MAX_OFF_MAP_M = 2_000.0
 KNOWN = {
     "map",
     "map_crs",
@@ -60,14 +63,27 @@ class ProcedureSpec:
 
     def target(self, city: City):
         t, where = self.target_table, f"{self.source} [target]"
+        unknown = sorted(set(t) - TARGET_KEYS)
+        if unknown:
+            raise InputError(
+                f"{where}: unknown key {unknown[0]!r}; expected one of {', '.join(sorted(TARGET_KEYS))}"
+            )
         given = [k for k in ("poi", "poi_local", "foi_local") if k in t]
         if len(given) != 1:
             raise InputError(f"{where}: give exactly one of poi, poi_local, foi_local")
-        value = np.asarray(t[given[0]], float)
+        try:
+            value = np.asarray(t[given[0]], float)
+        except (TypeError, ValueError):
+            raise InputError(f"{where}: {given[0]} must be numbers, got {t[given[0]]!r}") from None
+        if not np.isfinite(value).all():
+            raise InputError(f"{where}: {given[0]} must be finite numbers")
         if given[0] == "poi":
             if value.shape != (3,):
                 raise InputError(f"{where}: poi is [lat, lon, alt_m]")
-            return Poi(tuple(float(v) for v in city.frame.to_local(*value)))
+            _check_lat_lon(value[:2], f"{where}: poi")
+            local = city.frame.to_local(*value)
+            _check_near_map(city, local[:2], f"{where}: poi")
+            return Poi(tuple(float(v) for v in local))
         if given[0] == "poi_local":
             if value.shape != (3,):
                 raise InputError(f"{where}: poi_local is [x, y, z] in metres")
@@ -82,6 +98,7 @@ class ProcedureSpec:
 
         if self.home_lat_lon is not None:
             x, y, _ = city.frame.to_local(*self.home_lat_lon)
+            _check_near_map(city, (x, y), f"{self.source} [vehicle]: home")
         elif default_xy is not None:
             x, y = default_xy
         else:
@@ -89,6 +106,24 @@ class ProcedureSpec:
         hits = city.tree.query(shapely.Point(x, y), predicate="intersects") if len(city) else []
         z = float(city.top_m[hits].max()) if len(hits) else 0.0
         return np.array([float(x), float(y), z])
+
+
+def _check_lat_lon(lat_lon, where: str) -> None:
+    lat, lon = (float(v) for v in lat_lon)
+    if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+        raise InputError(f"{where} [{lat:g}, {lon:g}] is not a latitude, longitude (-90..90, -180..180)")
+
+
+def _check_near_map(city: City, xy, where: str) -> None:
+    """A place the procedure flies from or looks at lies on (or beside) its map."""
+    if not len(city):
+        return
+    x0, y0, x1, y1 = city.bounds_m
+    off = float(np.hypot(max(x0 - xy[0], 0.0, xy[0] - x1), max(y0 - xy[1], 0.0, xy[1] - y1)))
+    if off > MAX_OFF_MAP_M:
+        raise InputError(
+            f"{where} lies {off / 1000:,.1f} km off the map (at most {MAX_OFF_MAP_M / 1000:g} km)"
+        )
 
 
 def _table(data: dict, name: str, source: Path) -> dict:
@@ -113,8 +148,14 @@ def load_procedure(path: str | Path) -> ProcedureSpec:
         raise InputError(f"{source}: map {map_path} not found")
     vehicle = _table(data, "vehicle", source)
     home = vehicle.get("home")
-    if home is not None and (not isinstance(home, list) or len(home) != 2):
-        raise InputError(f"{source} [vehicle]: home is [lat, lon]")
+    if home is not None and (
+        not isinstance(home, list)
+        or len(home) != 2
+        or not all(isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v) for v in home)
+    ):
+        raise InputError(f"{source} [vehicle]: home is [lat, lon], two finite numbers")
+    if home is not None:
+        _check_lat_lon(home, f"{source} [vehicle]: home")
     extra = sorted(set(vehicle) - {"home"})
     if extra:
         raise InputError(f"{source} [vehicle]: unknown key {extra[0]!r}")

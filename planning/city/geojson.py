@@ -101,9 +101,10 @@ def load_geojson(
             report.drop("not a polygon feature")
         else:
             raws.append(raw)
-    if not raws:
+    shaped = [r.geometry for r in raws if not r.geometry.is_empty]
+    if not shaped:
         raise InputError(f"{path}: no polygon features found")
-    bounds = shapely.bounds([r.geometry for r in raws if not r.geometry.is_empty])
+    bounds = shapely.bounds(shaped)
     if crs is None:
         if np.nanmax(np.abs(bounds[:, [1, 3]])) > 90 or np.nanmax(np.abs(bounds[:, [0, 2]])) > 180:
             raise InputError(
