@@ -56,3 +56,19 @@ def number_within(low: float, high: float, unit: str):
         return value
 
     return parse
+
+
+def integer_within(low: int, high: int, what: str):
+    """An argparse type for a whole number within ``low``..``high`` (``what`` for the message)."""
+    import argparse
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {what} within {low}..{high}")
+        return value
+
+    return parse

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from gcs.cmd.args import wait_seconds
+from gcs.cmd.args import integer_within, wait_seconds
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
 from gcs.ftp import FtpClient
@@ -59,7 +59,12 @@ def add_parser(sub) -> None:
     get.add_argument("--dir", default=".", help="local directory (the name is made safe)")
     for q in (ls, get):
         q.add_argument("--connect", required=True, metavar="URL")
-        q.add_argument("--component", type=int, default=1, help="FTP server's component id (default 1)")
+        q.add_argument(
+            "--component",
+            type=integer_within(1, 255, "a component id"),
+            default=1,
+            help="FTP server's component id (default 1)",
+        )
         q.add_argument("--wait-s", type=wait_seconds, default=10.0)
         q.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
         q.add_argument("--json", action="store_true")

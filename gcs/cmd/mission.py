@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from gcs.cmd.args import wait_seconds
+from gcs.cmd.args import integer_within, wait_seconds
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
 from gcs.link import Link
@@ -160,8 +160,18 @@ def _common(p, connect: bool = True) -> None:
             "--wait-s", type=wait_seconds, default=10.0, help="how long to wait for the vehicle's heartbeat"
         )
         p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
-        p.add_argument("--source-system", type=int, default=255, help="our MAVLink system id (default 255)")
-        p.add_argument("--source-component", type=int, default=190, help="our component id (default 190)")
+        p.add_argument(
+            "--source-system",
+            type=integer_within(1, 255, "a system id"),
+            default=255,
+            help="our MAVLink system id (default 255)",
+        )
+        p.add_argument(
+            "--source-component",
+            type=integer_within(1, 255, "a component id"),
+            default=190,
+            help="our component id (default 190)",
+        )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 

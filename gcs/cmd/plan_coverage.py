@@ -14,7 +14,7 @@ from dataclasses import replace
 import numpy as np
 import shapely
 
-from gcs.cmd.args import floats, number_within, points
+from gcs.cmd.args import floats, integer_within, number_within, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.progress import ProgressPrinter
@@ -184,7 +184,7 @@ def add_parser(sub) -> None:
         default=2.0,
         help="surface sampling with --map (default 2 m)",
     )
-    p.add_argument("--uavs", type=int, default=1)
+    p.add_argument("--uavs", type=integer_within(1, 20, "a number of UAVs"), default=1)
     p.add_argument("--hazard", action="append", metavar="X,Y,Z", help="a hazard in local metres (repeat)")
     p.add_argument("--params", help="TOML with [camera] [pso] [uav] [ga] [coverage] tables")
     p.add_argument("--selector", choices=["setcover", "ga"], help="vantage-set selection (default setcover)")

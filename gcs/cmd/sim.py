@@ -14,7 +14,7 @@ import signal
 import threading
 import time
 
-from gcs.cmd.args import floats
+from gcs.cmd.args import floats, integer_within, number_within
 from gcs.cmd.output import print_json
 from planning.errors import InputError
 
@@ -110,16 +110,42 @@ def add_parser(sub) -> None:
     p.add_argument("--autopilot", choices=("ardupilot", "px4"), default="ardupilot")
     p.add_argument("--map", default="", help="OSM/GeoJSON map whose buildings it flies among ('none': empty)")
     p.add_argument("--home", metavar="LAT,LON", help="where it starts (default: a free spot mid-map)")
-    p.add_argument("--speedup", type=float, default=1.0, help="simulated seconds per wall second")
+    p.add_argument(
+        "--speedup", type=number_within(0.1, 100, "x"), default=1.0, help="simulated seconds per wall second"
+    )
     p.add_argument("--gps-denied", action="store_true", help="fly on a drifting local estimate, no GPS")
-    p.add_argument("--drift-max-m", type=float, default=6.0, help="GPS-denied offset bound")
-    p.add_argument("--drift-yaw-max-deg", type=float, default=8.0, help="GPS-denied heading error bound")
-    p.add_argument("--seed", type=int, default=0, help="drift and LiDAR noise seed")
-    p.add_argument("--lidar-step-deg", type=float, default=0.5, help="the LiDAR's angular resolution")
-    p.add_argument("--lidar-noise-m", type=float, default=0.005, help="the LiDAR's range noise (1 sigma)")
+    p.add_argument(
+        "--drift-max-m", type=number_within(0, 100, "m"), default=6.0, help="GPS-denied offset bound"
+    )
+    p.add_argument(
+        "--drift-yaw-max-deg",
+        type=number_within(0, 45, "deg"),
+        default=8.0,
+        help="GPS-denied heading error bound",
+    )
+    p.add_argument(
+        "--seed", type=integer_within(0, 2**32 - 1, "a seed"), default=0, help="drift and LiDAR noise seed"
+    )
+    p.add_argument(
+        "--lidar-step-deg",
+        type=number_within(0.05, 10, "deg"),
+        default=0.5,
+        help="the LiDAR's angular resolution",
+    )
+    p.add_argument(
+        "--lidar-noise-m",
+        type=number_within(0, 1, "m"),
+        default=0.005,
+        help="the LiDAR's range noise (1 sigma)",
+    )
     p.add_argument("--signing-key", metavar="FILE", help="accept only commands signed with this key")
-    p.add_argument("--sysid", type=int, default=1)
+    p.add_argument("--sysid", type=integer_within(1, 255, "a system id"), default=1)
     p.add_argument("--files", metavar="DIR", help="directory served over MAVLink FTP (scans land here)")
-    p.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (0: run)")
+    p.add_argument(
+        "--duration",
+        type=number_within(0, 1e6, "s"),
+        default=0.0,
+        help="stop after this many seconds (0: run)",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from gcs.cmd.args import number_within
 from planning.errors import InputError
 
 
@@ -22,7 +23,9 @@ def add_parser(sub) -> None:
     p.add_argument("--map", help="map file (default: the procedure's, the bundled Singapore CBD)")
     p.add_argument("--connect", metavar="URL", help="a vehicle, e.g. udp:127.0.0.1:14550 (SITL)")
     p.add_argument("--sim", action="store_true", help="start a simulated GPS-denied copter in-process")
-    p.add_argument("--speedup", type=float, default=1.0, help="the simulator's speed-up")
+    p.add_argument(
+        "--speedup", type=number_within(0.1, 100, "x"), default=1.0, help="the simulator's speed-up"
+    )
     p.add_argument(
         "--procedure", help="perch-and-stare procedure file (default: data/procedures/parliament_house.toml)"
     )
