@@ -1,8 +1,8 @@
 """The ``vantage`` command line: one entry point, subcommands in ``gcs.cmd``.
 
-Every error a user can cause ends as one line on stderr and a non-zero exit code
-(2 bad input, 3 no solution, 4 no vehicle, 5 timeout, 6 rejected by the vehicle,
-7 verification failed, 130 cancelled, 1 other); never a traceback.
+Every error a user can cause ends as one line on stderr and a non-zero exit code, one
+meaning per code (``planning.errors.ExitCode``, the README's table); never a traceback.
+A bug ends as one line too, exit 1, its traceback in a crash log.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import argparse
 import os
 import sys
 
-from planning.errors import VantageError
+from planning.errors import ExitCode, VantageError
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -81,12 +81,38 @@ def main(argv: list[str] | None = None) -> int:
         return exc.exit_code
     except KeyboardInterrupt:
         print("vantage: interrupted", file=sys.stderr)
-        return 130
+        return ExitCode.CANCELLED
     except BrokenPipeError:
         # the reader went away (``vantage mission show | head``): nothing left to say to it
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return 141
+        return ExitCode.BROKEN_PIPE
+    except Exception as exc:  # a bug: one line for the operator, the traceback kept for us
+        log = _crash_log(exc)
+        print(f"vantage: internal error: {type(exc).__name__}: {exc} (traceback in {log})", file=sys.stderr)
+        return ExitCode.INTERNAL
+
+
+def _crash_log(exc: BaseException) -> str:
+    """The traceback of ``exc`` in a file of its own ($XDG_STATE_HOME/vantage, else the
+    temporary folder); its path, or a note that it could not be written."""
+    import tempfile
+    import time
+    import traceback
+    from pathlib import Path
+
+    text = "".join(traceback.format_exception(exc))
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    state = Path(os.environ.get("XDG_STATE_HOME") or Path.home() / ".local" / "state") / "vantage"
+    for folder in (state, Path(tempfile.gettempdir())):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            path = folder / f"crash-{stamp}-{os.getpid()}.log"
+            path.write_text(f"vantage {' '.join(sys.argv[1:])}\n{text}", encoding="utf-8")
+            return str(path)
+        except OSError:
+            continue
+    return "no log: the state and temporary folders are not writable"
 
 
 if __name__ == "__main__":

@@ -20,13 +20,13 @@ from gcs.conventions import Autopilot, Conventions
 from gcs.flight_modes import FlightMode
 from gcs.link import Link
 from gcs.mavlink import enum_name, mavlink
-from planning.errors import VantageError
+from planning.errors import ExitCode, VantageError
 
 
 class CommandError(VantageError):
     """The vehicle refused a command, or never acknowledged it."""
 
-    exit_code = 9
+    exit_code = ExitCode.COMMAND_REFUSED
 
     def __init__(self, message: str, result: int | None = None) -> None:
         super().__init__(message)

@@ -37,7 +37,7 @@ from pathlib import Path
 from gcs.link import Link
 from gcs.rtt import RttEstimator
 from planning.atomic_file import write_bytes_atomic
-from planning.errors import VantageError
+from planning.errors import ExitCode, VantageError
 
 DATA_MAX = 239
 HEADER = struct.Struct("<HBBBBBBI")  # seq, session, opcode, size, req_opcode, burst_complete, pad, offset
@@ -64,11 +64,11 @@ NAK_EOF = 6
 class FtpError(VantageError):
     """The vehicle refused or never answered an FTP request."""
 
-    exit_code = 8
+    exit_code = ExitCode.FTP_FAILED
 
 
 class FtpCancelled(FtpError):
-    exit_code = 130
+    exit_code = ExitCode.CANCELLED
 
 
 @dataclass(frozen=True)

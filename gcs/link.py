@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from gcs.conventions import Autopilot
 from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavlink, mavutil
-from planning.errors import InputError, VantageError
+from planning.errors import ExitCode, InputError, VantageError
 
 URL_SCHEMES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:", "serial:")
 
@@ -26,7 +26,7 @@ URL_SCHEMES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:", "serial:")
 class NoVehicleError(VantageError):
     """No vehicle heartbeat within the timeout."""
 
-    exit_code = 4
+    exit_code = ExitCode.NO_VEHICLE
 
 
 @dataclass(frozen=True)

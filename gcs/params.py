@@ -19,14 +19,14 @@ from gcs.conventions import float32
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import mavlink
 from gcs.rtt import RttEstimator
-from planning.errors import InputError, VantageError
+from planning.errors import ExitCode, InputError, VantageError
 
 PARAM_TIMEOUT_S = 1.0
 STALL_TIMEOUT_S = 20.0
 
 
 class ParamError(VantageError):
-    exit_code = 5
+    exit_code = ExitCode.TIMEOUT
 
 
 def _name(msg) -> str:

@@ -17,14 +17,14 @@ from __future__ import annotations
 import time
 
 from gcs.link import Link, VehicleInfo
-from planning.errors import VantageError
+from planning.errors import ExitCode, VantageError
 
 MAVLINK_EPOCH_UNIX_S = 1420070400  # 2015-01-01, where signing timestamps count from
 TRIES = 3
 
 
 class SigningSetupError(VantageError):
-    exit_code = 9
+    exit_code = ExitCode.COMMAND_REFUSED
 
 
 def signing_timestamp(now_unix_s: float | None = None) -> int:

@@ -33,7 +33,7 @@ from pathlib import Path
 from gcs.link import Link
 from gcs.mission_transfer import MissionClient
 from gcs.mock_links import free_udp_port
-from planning.errors import VantageError
+from planning.errors import ExitCode, VantageError
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_SITL = REPO.parent / "shared" / "sitl"
@@ -63,7 +63,7 @@ class SerialLink(enum.StrEnum):
 class SitlError(VantageError):
     """SITL could not be found, did not start, or died."""
 
-    exit_code = 10
+    exit_code = ExitCode.SITL_FAILED
 
 
 class SitlDied(SitlError):

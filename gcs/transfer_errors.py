@@ -6,13 +6,13 @@ Shared by the mission protocol (``gcs.mission_transfer``) and the older point pr
 
 from __future__ import annotations
 
-from planning.errors import VantageError
+from planning.errors import ExitCode, VantageError
 
 
 class TransferError(VantageError):
     """A transfer that did not complete; ``retries`` and ``seconds`` say what it spent."""
 
-    exit_code = 5
+    exit_code = ExitCode.TIMEOUT
 
     def __init__(self, message: str, result: int | None = None) -> None:
         super().__init__(message)
@@ -22,19 +22,19 @@ class TransferError(VantageError):
 
 
 class TransferTimeout(TransferError):
-    exit_code = 5
+    exit_code = ExitCode.TIMEOUT
 
 
 class TransferRejected(TransferError):
-    exit_code = 6
+    exit_code = ExitCode.REJECTED
 
 
 class VerificationFailed(TransferError):
-    exit_code = 7
+    exit_code = ExitCode.VERIFY_FAILED
 
 
 class TransferCancelled(TransferError):
-    exit_code = 130
+    exit_code = ExitCode.CANCELLED
 
 
 class UnsupportedItems(TransferRejected):

@@ -25,14 +25,14 @@ from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient
 from gcs.telemetry import Telemetry, VehicleState
 from missions.items import Mission
-from planning.errors import VantageError
+from planning.errors import ExitCode, VantageError
 
 LAND_OVER_TOLERANCE_M = 0.3
 LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2  # the simulator's LiDAR; a real one names its own
 
 
 class CaptureTimeout(VantageError):
-    exit_code = 5
+    exit_code = ExitCode.TIMEOUT
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ import shapely
 from gcs.cmd.output import dumps, print_json
 from gcs.defaults import DATA_DIR
 from planning.atomic_file import writable_folder, write_text_atomic
+from planning.errors import ExitCode
 
 PROCEDURE = DATA_DIR / "procedures" / "parliament_house.toml"
 # the district the planes cover: about 110 x 110 m around Raffles Place (lat, lon corners)
@@ -180,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(summary)
     else:
         print_summary(perch, cover, out)
-    return 0 if perch["outcome"] == "perching" else 3
+    return ExitCode.OK if perch["outcome"] == "perching" else ExitCode.NOT_FEASIBLE
 
 
 def print_summary(perch: dict, cover: dict, out: Path) -> None:

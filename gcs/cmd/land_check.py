@@ -20,7 +20,7 @@ from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.atomic_file import check_writable
-from planning.errors import InputError
+from planning.errors import ExitCode, InputError
 from planning.geo import ProjectedToLocal
 from planning.params import load_params
 
@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
                 f"({z.reason})"
             )
         print("  stages (ms): " + ", ".join(f"{k} {v * 1000:.1f}" for k, v in report.timing_s.items()))
-    return 0 if report.land else 3
+    return ExitCode.OK if report.land else ExitCode.NOT_FEASIBLE
 
 
 def _sensor(text: str) -> ScanGeometry:

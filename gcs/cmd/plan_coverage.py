@@ -23,7 +23,7 @@ from planning.city.model import Hazard
 from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, UavParams
 from planning.coverage.planner import plan_coverage
 from planning.coverage.scenario import load_scenario
-from planning.errors import InputError
+from planning.errors import ExitCode, InputError
 from planning.params import params_from_mapping, read_toml
 
 STAGES = [
@@ -148,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
         draw_coverage_plan(city, plan, args.png, hazards)
     if args.json:
         print_json(out)
-        return 0 if plan.feasible else 3
+        return ExitCode.OK if plan.feasible else ExitCode.NOT_FEASIBLE
     print(
         f"coverage {plan.coverage_fraction:.2%} of {int(plan.reachable.sum())} reachable surface points "
         f"({plan.unreachable_points} unreachable), {len(plan.uavs)} UAV(s)"
@@ -169,7 +169,7 @@ def run(args: argparse.Namespace) -> int:
     for label, p in (("plan", args.output), ("picture", args.png)):
         if p:
             print(f"  {label}: {p}")
-    return 0 if plan.feasible else 3
+    return ExitCode.OK if plan.feasible else ExitCode.NOT_FEASIBLE
 
 
 def add_parser(sub) -> None:

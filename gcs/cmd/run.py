@@ -27,6 +27,7 @@ from missions.procedures.perch_and_stare import (
     ProcedureResult,
 )
 from planning.atomic_file import writable_folder, write_text_atomic
+from planning.errors import ExitCode
 
 
 def terminal_approval(request: ApprovalRequest) -> bool:
@@ -106,7 +107,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 # how the flight ended, as the shell sees it (the README's exit-code table)
-EXIT_CODES = {PERCHING: 0, ABORTED: 130, LINK_LOST: 4, FAILED: 3}
+EXIT_CODES = {
+    PERCHING: ExitCode.OK,
+    ABORTED: ExitCode.CANCELLED,
+    LINK_LOST: ExitCode.NO_VEHICLE,
+    FAILED: ExitCode.NOT_FEASIBLE,
+}
 
 
 @contextlib.contextmanager

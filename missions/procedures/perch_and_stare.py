@@ -40,7 +40,7 @@ from perception.localizability import predict_localization
 from perception.pipeline import LandingCheckParams, LandingReport, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
-from planning.errors import InputError, VantageError
+from planning.errors import ExitCode, InputError, VantageError
 from planning.geo import LocalFrame, wrap_deg
 from planning.perch.params import PerchParams
 from planning.perch.planner import plan_perch
@@ -54,27 +54,27 @@ YAW_TOLERANCE_DEG = 3.0  # facing the asked heading, for a scan whose sweep turn
 
 
 class LinkLost(VantageError):
-    exit_code = 4
+    exit_code = ExitCode.NO_VEHICLE
 
 
 class Cancelled(VantageError):
-    exit_code = 130
+    exit_code = ExitCode.CANCELLED
 
 
 class StateTimeout(VantageError):
-    exit_code = 5
+    exit_code = ExitCode.TIMEOUT
 
 
 class PreflightFailed(VantageError):
     """A check before anything is sent failed; the vehicle was not touched."""
 
-    exit_code = 3
+    exit_code = ExitCode.NOT_FEASIBLE
 
 
 class VehicleDown(VantageError):
     """The vehicle disarmed or declared an emergency in the air (a crash, a failsafe)."""
 
-    exit_code = 3
+    exit_code = ExitCode.NOT_FEASIBLE
 
 
 MULTICOPTER_TYPES = {
@@ -622,8 +622,8 @@ class PerchAndStare:
 
 
 class _NoPerch(VantageError):
-    exit_code = 3
+    exit_code = ExitCode.NOT_FEASIBLE
 
 
 class _Refused(VantageError):
-    exit_code = 6
+    exit_code = ExitCode.REJECTED
