@@ -53,6 +53,8 @@ class VehicleState:
     battery_pct: float = math.nan
     armed: bool = False
     mode: str = ""
+    # what the mode does (gcs.flight_modes: auto, guided, hold, rtl, land, takeoff; "" unknown)
+    behaviour: str = ""
     custom_mode: int = 0
     autopilot: str = ""
     mav_type: str = ""
@@ -140,6 +142,7 @@ class Telemetry:
                 armed=bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED),
                 custom_mode=msg.custom_mode,
                 mode=mode.name if mode is not None else f"mode {msg.custom_mode}",
+                behaviour=mode.behaviour if mode is not None else "",
                 autopilot=enum_name("MAV_AUTOPILOT", msg.autopilot),
                 mav_type=enum_name("MAV_TYPE", msg.type),
             )

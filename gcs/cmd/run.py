@@ -22,6 +22,7 @@ from missions.procedures.perch_and_stare import (
     FAILED,
     LINK_LOST,
     PERCHING,
+    TAKEN_OVER,
     ApprovalRequest,
     PerchAndStare,
     ProcedureResult,
@@ -110,6 +111,7 @@ def run(args: argparse.Namespace) -> int:
 EXIT_CODES = {
     PERCHING: ExitCode.OK,
     ABORTED: ExitCode.CANCELLED,
+    TAKEN_OVER: ExitCode.CANCELLED,
     LINK_LOST: ExitCode.NO_VEHICLE,
     FAILED: ExitCode.NOT_FEASIBLE,
 }

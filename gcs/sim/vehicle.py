@@ -307,6 +307,12 @@ class SimVehicle:
         what = f"building {self.world.building_name(i)}" if i is not None and surface > 0.5 else "the ground"
         self.crash(f"hit {what} at ({x:.1f}, {y:.1f}, {z:.1f}) m at {k.ground_speed_m_s:.1f} m/s", surface)
 
+    def rc_mode_switch(self, name: str) -> None:
+        """What a pilot's transmitter does: the mode changes with no MAVLink command seen by
+        the GCS (tests take the vehicle over this way)."""
+        self._set_mode(name, "RC")
+        self.say(M.MAV_SEVERITY_INFO, f"RC mode switch: {self.mode.name}")
+
     def crash(self, what: str, surface_m: float | None = None) -> None:
         """End the flight as a crash does on ArduCopter: stopped, down, disarmed, a CRITICAL
         text. Called on contact; tests call it to crash the vehicle on purpose."""

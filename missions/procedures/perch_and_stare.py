@@ -47,6 +47,10 @@ from planning.perch.planner import plan_perch
 from planning.perch.result import Perch
 
 PERCHING, ABORTED, FAILED, LINK_LOST = "perching", "aborted", "failed", "link_lost"
+TAKEN_OVER = "taken_over"  # the operator (or a failsafe) switched the vehicle to a mode of its own
+# what the procedure flies in; PX4 also loiters on its own when a mission ends
+PROCEDURE_BEHAVIOURS = {"auto", "guided", "land", "takeoff"}
+PX4_OWN_MODES = {"LOITER"}
 ARRIVED_SPEED_M_S = 0.3
 SETPOINT_RESEND_S = 0.2  # PX4 leaves OFFBOARD when setpoints come slower than 2 Hz
 ORIGIN_RESEND_S = 1.0
@@ -63,6 +67,12 @@ class Cancelled(VantageError):
 
 class StateTimeout(VantageError):
     exit_code = ExitCode.TIMEOUT
+
+
+class TakenOver(VantageError):
+    """The vehicle left the procedure's modes: someone else flies it now; command nothing."""
+
+    exit_code = ExitCode.CANCELLED
 
 
 class PreflightFailed(VantageError):
@@ -194,6 +204,7 @@ class PerchAndStare:
         self._last_scan: tuple[np.ndarray, ScanGeometry] | None = None  # (cloud, geometry)
         self._airborne = False  # from the take-off on, a disarm is a crash or a failsafe
         self._landing = False  # the landing ends disarmed on purpose
+        self._in_our_mode = False  # seen flying in a mode of the procedure's since take-off
         self._seen_armed = False  # telemetry has shown the arming (a disarm before it is stale state)
         self._texts_before_flight: frozenset[str] = frozenset()  # status texts older than the take-off
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
@@ -242,6 +253,8 @@ class PerchAndStare:
         if self._seen_armed and not st.armed and not self._landing:
             texts = "; ".join(st.status_texts[-3:])
             raise VehicleDown(f"the vehicle disarmed while {what} (crash or failsafe?): {texts}")
+        if self._airborne and st.armed:
+            self._check_mode(st.mode, st.behaviour, what)
         if self._airborne and not self._landing:
             # the crash text comes at once; the disarm shows only in the next 1 Hz HEARTBEAT
             crash = [
@@ -250,6 +263,19 @@ class PerchAndStare:
             if crash:
                 raise VehicleDown(f"the vehicle reported a crash while {what}: {crash[-1]}")
         return st
+
+    def _check_mode(self, mode: str, behaviour: str, what: str) -> None:
+        """A switch from one of the procedure's modes to another (an RC switch, the TUI of
+        another GCS, a failsafe's RTL) hands the vehicle to whoever made it. Only a change
+        away from a mode seen since take-off counts: the heartbeat can still show the
+        pre-arm mode for a second after the procedure's own switch."""
+        ours = behaviour in PROCEDURE_BEHAVIOURS or (
+            self.vehicle.autopilot == "px4" and mode in PX4_OWN_MODES
+        )
+        if ours:
+            self._in_our_mode = True
+        elif behaviour and self._in_our_mode:
+            raise TakenOver(f"the vehicle was switched to {mode} while {what} (not by the procedure)")
 
     # --- the run ---------------------------------------------------------------------------
     def run(self) -> ProcedureResult:
@@ -261,6 +287,13 @@ class PerchAndStare:
             self._run()
         except LinkLost as exc:
             self._safe_stop(LINK_LOST, str(exc))
+        except TakenOver as exc:
+            # commanding a hold now would take the vehicle back from whoever has it
+            self.result.outcome, self.result.reason = (
+                TAKEN_OVER,
+                f"{exc}; the procedure commands nothing more",
+            )
+            self._go("released", self.result.reason)
         except Cancelled as exc:
             self._safe_stop(ABORTED, str(exc))
         except KeyboardInterrupt:

@@ -20,7 +20,14 @@ from gcs.sim.copter import CopterParams
 from gcs.sim.estimate import DriftParams
 from gcs.sim.in_process import start_simulated
 from gcs.sim.lidar import box_mesh
-from missions.procedures.perch_and_stare import ABORTED, FAILED, LINK_LOST, PERCHING, PerchAndStare
+from missions.procedures.perch_and_stare import (
+    ABORTED,
+    FAILED,
+    LINK_LOST,
+    PERCHING,
+    TAKEN_OVER,
+    PerchAndStare,
+)
 from missions.procedures.procedure_file import load_procedure
 from tests.conftest import DATA
 from tests.gcs.sim.conftest import wait_until
@@ -249,6 +256,34 @@ def test_a_crash_is_noticed_within_a_second(singapore, tmp_path):
         assert r.outcome == FAILED and "crash" in r.reason and "hit a crane" in r.reason, r.reason
         assert crashed_at and ended - crashed_at[0] < 1.0  # in the approach or the scan
         assert "descending" not in states(r) and not s.sim.armed
+
+
+def test_a_pilot_taking_over_is_noticed_and_not_fought(singapore, tmp_path):
+    """An RC mode switch in the approach: the procedure stops within a heartbeat and sends
+    nothing more (a hold now would take the vehicle back from the pilot)."""
+    session, home = flight(singapore)
+    with session as s:
+        switched_at = []
+        approaching = threading.Event()
+
+        def pilot_switches_to_loiter():
+            approaching.wait(60)
+            time.sleep(0.2)
+            s.sim.rc_mode_switch("LOITER")
+            switched_at.append(time.monotonic())
+
+        watcher = threading.Thread(target=pilot_switches_to_loiter, daemon=True)
+        watcher.start()
+        on_transition = lambda t: t.state == "approach" and approaching.set()  # noqa: E731
+        r = procedure(s, singapore, home, tmp_path, on_transition=on_transition).run()
+        ended = time.monotonic()
+        watcher.join(5)
+        assert r.outcome == TAKEN_OVER and "switched to LOITER" in r.reason, r.reason
+        assert switched_at and ended - switched_at[0] < 1.5  # the next 1 Hz heartbeat
+        assert states(r)[-2:] == ["released", "done"] and "hold" not in states(r)
+        s.sim.rc_mode_switch("POSHOLD")  # the pilot flies on; nobody switches it back
+        time.sleep(1.0)
+        assert s.sim.mode.name == "POSHOLD" and s.sim.armed
 
 
 def test_abort_at_the_approval_holds_over_the_perch(singapore, tmp_path):
