@@ -361,7 +361,8 @@ class PerchAndStare:
 
     def _preflight(self) -> None:
         """Refuse, before anything is sent, a vehicle this procedure must not fly: not a
-        multicopter, already armed, on a stale link, low on battery, or (when it knows its
+        multicopter, already armed, on a stale link, in a returning or landing mode (a
+        failsafe, another operator), low on battery, or (when it knows its
         global position) standing elsewhere than the procedure's home, from where every
         leg is planned. Each failed check is named."""
         p, st = self.params, self.vehicle.state
@@ -374,6 +375,10 @@ class PerchAndStare:
             failed.append("the vehicle is already armed (the procedure starts on the ground)")
         if st.link.heartbeat_age_s > p.link_timeout_s:
             failed.append(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s")
+        if st.behaviour in ("rtl", "land"):
+            failed.append(
+                f"the vehicle is in {st.mode} (a failsafe, or another operator's command): clear it first"
+            )
         if math.isfinite(st.battery_pct) and st.battery_pct < p.min_battery_pct:
             failed.append(f"battery {st.battery_pct:.0f} % is below {p.min_battery_pct:.0f} %")
         if math.isfinite(st.lat_deg) and math.isfinite(st.lon_deg):
@@ -386,7 +391,7 @@ class PerchAndStare:
                 )
         if failed:
             raise PreflightFailed("pre-flight: " + "; ".join(failed))
-        self._go("planning", "pre-flight checks passed (multicopter, disarmed, link, battery, home)")
+        self._go("planning", "pre-flight checks passed (multicopter, disarmed, link, mode, battery, home)")
 
     def _set_origin_if_needed(self) -> None:
         st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)

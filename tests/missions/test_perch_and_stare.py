@@ -236,6 +236,17 @@ def test_a_plane_is_refused_before_anything_is_sent(singapore, tmp_path):
         assert not s.sim.armed and s.sim.missions.missions[0] == []
 
 
+def test_a_vehicle_in_a_failsafe_mode_is_refused_before_arming(singapore, tmp_path):
+    home = SPEC.home_map_m(singapore)
+    config = SimConfig(speedup=30.0, home_map_m=(float(home[0]), float(home[1])))
+    with start_simulated(singapore, config) as s:
+        s.sim.rc_mode_switch("RTL")
+        wait_until(lambda: s.vehicle.state.mode == "RTL", 5, "the mode in the heartbeat")
+        r = procedure(s, singapore, home, tmp_path).run()
+        assert r.outcome == FAILED and "the vehicle is in RTL" in r.reason, r.reason
+        assert not s.sim.armed and s.sim.missions.missions[0] == []
+
+
 def test_a_crash_is_noticed_within_a_second(singapore, tmp_path):
     session, home = flight(singapore)
     with session as s:

@@ -23,7 +23,9 @@ TAKEOFF_M = 10.0
 
 
 def _connect(sitl) -> Vehicle:
-    return Vehicle.connect(sitl.url, wait_s=15.0, stream_hz=2.0)
+    # 1 Hz of heartbeats in SITL's time: at 1 Hz of wall time a loaded machine's gaps of
+    # over a second were 5 s to a SITL at speedup 5, its GCS failsafe's timeout
+    return Vehicle.connect(sitl.url, wait_s=15.0, stream_hz=2.0, heartbeat_hz=float(sitl.speedup))
 
 
 def _arm_in_guided(v: Vehicle, timeout_s: float = 60.0) -> int:
