@@ -330,3 +330,28 @@ def test_bad_procedure_files_are_named(tmp_path, bad):
     f.write_text("\n".join(lines).replace('"../osm/', f'"{DATA}/osm/'))
     with pytest.raises(InputError, match=key.split("_")[0]):
         load_procedure(f)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("home = [", "home = [95.0, 103.85] #", r"home \[95, 103.85\] is not a latitude, longitude"),
+        ("home = [", "home = [1.40, 103.85] #", r"home lies 11.4 km off the map \(at most 2 km\)"),
+        ("home = [", 'home = ["north", 1] #', "home is \\[lat, lon\\], two finite numbers"),
+        ("poi = [", "poi_lcoal = [0, 0, 0]\npoi = [", "unknown key 'poi_lcoal'"),
+        ("poi = [", "poi = [1.2841, 200.0, 0.0] #", r"poi \[1.2841, 200\] is not a latitude, longitude"),
+    ],
+)
+def test_a_home_or_target_off_the_earth_or_the_map_is_named_before_connecting(
+    singapore, tmp_path, old, new, message
+):
+    from planning.errors import InputError
+
+    text = (DATA / "procedures" / "parliament_house.toml").read_text().replace('"../osm/', f'"{DATA}/osm/')
+    assert old in text
+    f = tmp_path / "p.toml"
+    f.write_text(text.replace(old, new, 1))
+    with pytest.raises(InputError, match=message):
+        spec = load_procedure(f)
+        spec.target(singapore)
+        spec.home_map_m(singapore)

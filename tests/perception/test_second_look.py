@@ -101,3 +101,26 @@ def test_land_check_cli_merges_two_scans_from_one_hover(tmp_path, capsys):
     assert two["cloud"]["points"] == sum(len(s.xyz_vehicle) for s in scans) and two["cloud"]["file"] == files
     code, _ = check(files, sensors[:1])
     assert code == 2 and "one --sensor per cloud: 2 clouds, 1 --sensor" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--search-radius-m", "1e5"], "argument --search-radius-m: '1e5': expected 0.5..500 m"),
+        (["--zone=-40,-66;-38,-64;-38,-66;-40,-64"], "landing zone 1: its corners cross"),
+    ],
+)
+def test_land_check_refuses_what_it_cannot_check_in_one_line(tmp_path, capsys, extra, message):
+    from gcs.cli import main
+    from perception.cloud import PointCloud, write_cloud
+    from tests.conftest import DATA
+
+    cloud = write_cloud(tmp_path / "scan.npz", PointCloud(np.random.default_rng(0).uniform(0, 9, (100, 3))))
+    argv = ["land-check", str(cloud), "--map", str(DATA / "osm" / "singapore_cbd_buildings.geojson")]
+    argv += ["--zone=-40,-66;-38,-66;-38,-64;-40,-64", "--prior=-39,-65", *extra]
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's own refusal
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
