@@ -59,6 +59,8 @@ NAK_NAMES = {
     10: "file not found",
 }
 NAK_EOF = 6
+# what an open answers while another session holds the vehicle's one open file
+STALE_SESSION_NAKS = {1, 4, 5}  # failed, invalid session, no sessions available
 
 
 class FtpError(VantageError):
@@ -160,6 +162,7 @@ class FtpClient:
         # session and opcode) repeat the last one's, and every new client starting at 1
         # would be answered with the previous client's last reply (a failed open's NAK)
         self._seq = secrets.randbelow(0x8000)
+        self.sessions_reset = 0  # how often a stale session had to be cleared to open
         self._lock = threading.Lock()
         self.rtt = RttEstimator(timeout_s, 2.0)
         self.requests_sent = 0
@@ -224,6 +227,18 @@ class FtpClient:
             raise FtpError(f"{what}: {NAK_NAMES.get(r.nak, r.nak)}")
         return r
 
+    def _open_ro(self, remote: str) -> FtpReply:
+        """Open ``remote`` for reading. A vehicle that refuses because a session is already
+        open (another GCS's, or ours from a run that died mid-download: ArduPilot keeps one
+        file open and answers "failed" or "invalid session" until it is closed) has its
+        sessions reset, as the spec allows, and is asked once more."""
+        r = self.request(OP_OPEN_RO, data=remote.encode())
+        if r.opcode == OP_NAK and r.nak in STALE_SESSION_NAKS:
+            self._ok(self.request(OP_RESET), "reset sessions")
+            self.sessions_reset += 1
+            r = self.request(OP_OPEN_RO, data=remote.encode())
+        return self._ok(r, f"open {remote}")
+
     # -- operations ----------------------------------------------------------------------------
     def list_dir(self, path: str) -> list[DirEntry]:
         out: list[DirEntry] = []
@@ -264,7 +279,7 @@ class FtpClient:
         local_dir.mkdir(parents=True, exist_ok=True)
         target = local_dir / safe_local_name(remote)
         part = target.with_name(target.name + ".part")
-        opened = self._ok(self.request(OP_OPEN_RO, data=remote.encode()), f"open {remote}")
+        opened = self._open_ro(remote)
         session = opened.session
         size = struct.unpack_from("<I", opened.data.ljust(4, b"\0"))[0]
         have = bytearray(size)

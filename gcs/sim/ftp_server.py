@@ -62,6 +62,7 @@ class FtpServer:
         self._budget = 0.0
         self._budget_at = time.monotonic()
         self.requests = 0
+        self.replayed = 0  # repeated requests answered from the cache (tests read it)
 
     # --- incoming -------------------------------------------------------------------------
     def handle(self, msg) -> bool:
@@ -79,6 +80,7 @@ class FtpServer:
         # a repeat of the same request (seq, session, opcode: what ArduPilot compares) gets
         # the cached reply; a new session's request that happens to reuse a seq does not
         if last is not None and last[0] == (seq, session, opcode) and opcode != OP_BURST:
+            self.replayed += 1
             self._send(target, last[1])
             return True
         reply = self._reply(seq, session, opcode, size, offset, data, target)
