@@ -1,10 +1,17 @@
-"""MAVLink FTP download throughput: Vantage's client beside MAVSDK's own Ftp client and
-pymavlink's mavftp, on the same server through the same lossy relay (10 ms one way).
-Two servers: MAVSDK's FtpServer (an independent implementation) and the simulator's
-(ArduPilot conventions: honours the burst size, ends a burst with NAK end-of-file).
+"""MAVLink FTP download throughput: Vantage's client beside MAVSDK's own Ftp client,
+MAVProxy's ftp module and pymavlink's mavftp, on the same server through the same lossy
+relay (10 ms one way). Three servers: ArduCopter 4.0.7 SITL (a fresh one for every run,
+from ../shared/sitl or $VANTAGE_SITL_DIR), MAVSDK's FtpServer (an independent
+implementation) and the simulator's (ArduPilot conventions: honours the burst size, ends
+a burst with NAK end-of-file).
 
 Run: .venv/bin/python benchmarks/ftp.py [--sizes-mb 1 10] [--losses 0 0.05 0.1] [--seeds 1]
-     [--servers mavsdk sim] [--clients vantage-burst vantage-reads mavsdk mavftp]
+     [--servers sitl mavsdk sim] [--clients vantage-burst vantage-reads mavsdk mavproxy mavftp]
+
+Every client's time is that of the download alone, from the request to the last byte,
+after the vehicle was found: MAVProxy's is what it prints itself ("Wrote N bytes ... in
+T s", after its start-up and parameter download), mavftp's is the program's wall time
+less its measured start-up.
 
 Figures from the issue, measured for MAVSDK 4.1's client against its FtpServer through
 a relay with 10 ms one-way delay: 1 MB in 9.7 s with burst reads and no loss, 40 s at
@@ -37,10 +44,34 @@ from tests.mavsdk_peers import MavsdkVehicle
 TIMEOUT_S = 180.0
 
 
+def mavproxy_client(port, remote, out_dir, burst: bool, relay=None):
+    """MAVProxy's ftp module, typed into its console; (file, the seconds it reports)."""
+    import re
+
+    from benchmarks.peers import MavproxyShell
+
+    out = Path(out_dir) / Path(remote).name
+    shell = MavproxyShell(f"udpout:127.0.0.1:{port}")
+    try:
+        shell.wait_for("Received", 120)  # its parameter download first, not sharing the link
+        shell.send("module load ftp")
+        time.sleep(1.0)
+        shell.send(f"ftp get {remote} {out}")
+        line = shell.wait_for("Wrote ", TIMEOUT_S)
+        if line is None:
+            raise TimeoutError(f"MAVProxy wrote nothing within {TIMEOUT_S:.0f} s")
+        seconds = float(re.search(r" in ([0-9.]+)s", line)[1])
+        return out, seconds
+    finally:
+        shell.close()
+
+
 def vantage(port, remote, out_dir, burst: bool):
     with Link.open(f"udpout:127.0.0.1:{port}") as link:
         link.wait_vehicle(10)
-        return FtpClient(link, burst=burst).download(remote, out_dir)
+        t = time.perf_counter()
+        got = FtpClient(link, burst=burst).download(remote, out_dir)
+        return got, time.perf_counter() - t
 
 
 def mavsdk_client(port, remote, out_dir, burst: bool):
@@ -55,6 +86,7 @@ def mavsdk_client(port, remote, out_dir, burst: bool):
             raise RuntimeError("MAVSDK found no autopilot")
         ftp = Ftp(system)
         done, result = threading.Event(), []
+        t = time.perf_counter()
 
         def cb(res, _progress, _ud):
             if int(res) != 2:  # NEXT is progress; anything else ends the transfer
@@ -64,9 +96,10 @@ def mavsdk_client(port, remote, out_dir, burst: bool):
         ftp.download_async(remote, str(out_dir), burst, cb)
         if not done.wait(TIMEOUT_S):
             raise TimeoutError(f"no result in {TIMEOUT_S:.0f} s")
+        took = time.perf_counter() - t
         if result[-1] != 1:  # SUCCESS
             raise RuntimeError(f"MAVSDK ftp result {result[-1]}")
-        return Path(out_dir) / Path(remote).name
+        return Path(out_dir) / Path(remote).name, took
     finally:
         m.destroy()
 
@@ -117,7 +150,33 @@ def mavftp_startup_s() -> float:
     return time.perf_counter() - t
 
 
+class SitlServer:
+    """A fresh ArduCopter SITL per run, the file in its working directory (SITL serves the
+    host's file system from its root); it sends first, so the relay listens for it."""
+
+    back_sends = True
+
+    def __init__(self, root: Path) -> None:
+        from gcs.sitl import Sitl
+
+        self.sitl = Sitl.start("copter")
+        try:
+            self.sitl.wait_ready()
+            (self.sitl.workdir / "scan.bin").write_bytes((root / "scan.bin").read_bytes())
+        except BaseException:
+            self.sitl.stop()
+            raise
+        self.remote = str(self.sitl.workdir / "scan.bin")
+        self.port = int(self.sitl.url.rsplit(":", 1)[1])
+
+    def close(self) -> None:
+        self.sitl.stop()
+
+
 class MavsdkServer:
+    back_sends = False
+    remote = "/scan.bin"
+
     def __init__(self, root: Path) -> None:
         from mavsdk.plugins.ftp_server import FtpServer
 
@@ -133,6 +192,9 @@ class MavsdkServer:
 class SimServer:
     """The simulator's FTP server (ArduPilot conventions), listening on UDP."""
 
+    back_sends = False
+    remote = "/scan.bin"
+
     def __init__(self, root: Path) -> None:
         from gcs.link import open_connection
         from gcs.sim.config import SimConfig
@@ -146,11 +208,12 @@ class SimServer:
         self.sim.stop()
 
 
-SERVERS = {"mavsdk": MavsdkServer, "sim": SimServer}
+SERVERS = {"sitl": SitlServer, "mavsdk": MavsdkServer, "sim": SimServer}
 CLIENTS = {
     "vantage-burst": ("vantage (burst)", vantage, True),
     "vantage-reads": ("vantage (windowed reads)", vantage, False),
     "mavsdk": ("mavsdk Ftp (burst)", mavsdk_client, True),
+    "mavproxy": ("MAVProxy ftp (burst)", mavproxy_client, True),
     "mavftp": ("pymavlink mavftp (burst)", mavftp_client, True),
 }
 
@@ -160,9 +223,12 @@ def main() -> None:
     ap.add_argument("--sizes-mb", type=float, nargs="+", default=[1, 10])
     ap.add_argument("--losses", type=float, nargs="+", default=[0.0, 0.05, 0.10])
     ap.add_argument("--seeds", type=int, default=1)
-    ap.add_argument("--servers", nargs="+", default=["mavsdk", "sim"], choices=sorted(SERVERS))
+    ap.add_argument("--servers", nargs="+", default=["sitl", "mavsdk", "sim"], choices=sorted(SERVERS))
     ap.add_argument("--clients", nargs="+", default=sorted(CLIENTS), choices=sorted(CLIENTS))
+    ap.add_argument("--timeout-s", type=float, default=TIMEOUT_S, help="a client slower than this fails")
     args = ap.parse_args()
+    global TIMEOUT_S
+    TIMEOUT_S = args.timeout_s
     startup = mavftp_startup_s() if "mavftp" in args.clients else 0.0
     if startup:
         print(f"(mavftp start-up measured at {startup:.2f} s and subtracted from its times)")
@@ -179,15 +245,19 @@ def main() -> None:
                     for seed in range(args.seeds):
                         server = SERVERS[server_name](root)
                         relay = UdpRelay(
-                            ("127.0.0.1", server.port), FaultModel(drop=loss, delay_s=0.01, seed=seed)
+                            ("127.0.0.1", server.port),
+                            FaultModel(drop=loss, delay_s=0.01, seed=seed),
+                            back_sends=server.back_sends,
                         )
                         try:
                             with relay:
                                 out = Path(tempfile.mkdtemp())
                                 t = time.perf_counter()
                                 extra = {"relay": relay} if fn is mavftp_client else {}
-                                got = fn(relay.front_port, "/scan.bin", out, burst, **extra)
+                                got = fn(relay.front_port, server.remote, out, burst, **extra)
                                 took = time.perf_counter() - t - (startup if fn is mavftp_client else 0.0)
+                                if isinstance(got, tuple):  # a client that reports its own time
+                                    got, took = got
                                 times.append(took)
                                 ok += Path(got).read_bytes() == data
                         except Exception as exc:  # a failed or timed-out client is a row, not a crash
