@@ -219,6 +219,7 @@ CLIENTS = {
 
 
 def main() -> None:
+    global TIMEOUT_S
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--sizes-mb", type=float, nargs="+", default=[1, 10])
     ap.add_argument("--losses", type=float, nargs="+", default=[0.0, 0.05, 0.10])
@@ -227,7 +228,6 @@ def main() -> None:
     ap.add_argument("--clients", nargs="+", default=sorted(CLIENTS), choices=sorted(CLIENTS))
     ap.add_argument("--timeout-s", type=float, default=TIMEOUT_S, help="a client slower than this fails")
     args = ap.parse_args()
-    global TIMEOUT_S
     TIMEOUT_S = args.timeout_s
     startup = mavftp_startup_s() if "mavftp" in args.clients else 0.0
     if startup:
