@@ -15,9 +15,11 @@ import threading
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass
+from pathlib import Path
 
 from gcs.conventions import Autopilot
 from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavlink, mavutil
+from gcs.tlog import TlogWriter
 from planning.errors import ExitCode, InputError, VantageError
 
 URL_SCHEMES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:", "serial:")
@@ -103,8 +105,11 @@ class Subscription:
 class Link:
     """One MAVLink connection shared by every protocol client of the GCS."""
 
-    def __init__(self, conn, *, heartbeat_hz: float = 1.0, name: str = "") -> None:
+    def __init__(
+        self, conn, *, heartbeat_hz: float = 1.0, name: str = "", tlog: TlogWriter | None = None
+    ) -> None:
         self.conn = conn
+        self.tlog = tlog  # every packet in and out, as a .tlog (gcs.tlog)
         self.name = name or getattr(conn, "address", "")
         self._send_lock = threading.Lock()
         self._subs_lock = threading.Lock()
@@ -136,11 +141,19 @@ class Link:
         component_id: int = GCS_COMPONENT_ID,
         signing_key: bytes | None = None,
         heartbeat_hz: float = 1.0,
+        tlog_path: str | Path | None = None,
     ) -> Link:
-        conn = open_connection(url, system_id, component_id)
+        """``tlog_path``: record the session there (``gcs.tlog``)."""
+        tlog = TlogWriter(tlog_path) if tlog_path is not None else None
+        try:
+            conn = open_connection(url, system_id, component_id)
+        except BaseException:
+            if tlog is not None:
+                tlog.close()
+            raise
         if signing_key is not None:
             conn.setup_signing(signing_key, sign_outgoing=True)
-        return cls(conn, heartbeat_hz=heartbeat_hz, name=url)
+        return cls(conn, heartbeat_hz=heartbeat_hz, name=url, tlog=tlog)
 
     @property
     def mav(self):
@@ -150,6 +163,8 @@ class Link:
     def send(self, msg) -> None:
         with self._send_lock:
             self.conn.mav.send(msg)
+            if self.tlog is not None:
+                self.tlog.record(msg.get_msgbuf())
 
     def subscribe(self, types: Iterable[str] | None = None) -> Subscription:
         sub = Subscription(frozenset(types) if types is not None else None)
@@ -184,6 +199,8 @@ class Link:
             self._heartbeat.join(timeout=2.0)
         with contextlib.suppress(Exception):
             self.conn.close()
+        if self.tlog is not None:
+            self.tlog.close()
 
     def __enter__(self) -> Link:
         return self
@@ -228,6 +245,8 @@ class Link:
                     self.rx_bad_signature += 1
                 continue
             self.rx_messages += 1
+            if self.tlog is not None:
+                self.tlog.record(msg.get_msgbuf())
             if kind == "HEARTBEAT":
                 self._note_heartbeat(msg)
             with self._subs_lock:

@@ -27,6 +27,12 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "data"
 
 
+@pytest.fixture(autouse=True)
+def _telemetry_logs_in_the_tests_own_folder(tmp_path_factory, monkeypatch):
+    """Commands record a .tlog by default (gcs.tlog); in tests, not in the user's home."""
+    monkeypatch.setenv("VANTAGE_LOG_DIR", str(tmp_path_factory.getbasetemp() / "tlogs"))
+
+
 @pytest.fixture(scope="session")
 def singapore():
     from planning.city import load_city

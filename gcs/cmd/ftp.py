@@ -7,6 +7,7 @@ import argparse
 from gcs.cmd.args import integer_within, wait_seconds
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
+from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.ftp import FtpClient
 from gcs.link import Link
 from planning.errors import VantageError
@@ -16,7 +17,7 @@ def _open(args) -> tuple[Link, FtpClient]:
     from gcs.signing import read_signing_key
 
     key = read_signing_key(args.signing_key) if args.signing_key else None
-    link = Link.open(args.connect, signing_key=key)
+    link = Link.open(args.connect, signing_key=key, tlog_path=session_tlog(args, "ftp"))
     try:
         vehicle = link.wait_vehicle(args.wait_s)
     except VantageError:
@@ -59,6 +60,7 @@ def add_parser(sub) -> None:
     get.add_argument("--dir", default=".", help="local directory (the name is made safe)")
     for q in (ls, get):
         q.add_argument("--connect", required=True, metavar="URL")
+        add_tlog_options(q)
         q.add_argument(
             "--component",
             type=integer_within(1, 255, "a component id"),

@@ -12,6 +12,7 @@ import time
 from gcs.cmd.args import integer_within, wait_seconds
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
+from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link
 from gcs.mission_transfer import MissionClient
 from gcs.point_protocol import inclusion_only
@@ -28,7 +29,11 @@ def _connect(args) -> tuple[Link, MissionClient]:
 
     key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
     link = Link.open(
-        args.connect, signing_key=key, system_id=args.source_system, component_id=args.source_component
+        args.connect,
+        signing_key=key,
+        system_id=args.source_system,
+        component_id=args.source_component,
+        tlog_path=session_tlog(args, "mission"),
     )
     try:
         target = link.wait_vehicle(args.wait_s)
@@ -160,6 +165,7 @@ def _common(p, connect: bool = True) -> None:
             "--wait-s", type=wait_seconds, default=10.0, help="how long to wait for the vehicle's heartbeat"
         )
         p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+        add_tlog_options(p)
         p.add_argument(
             "--source-system",
             type=integer_within(1, 255, "a system id"),

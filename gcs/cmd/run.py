@@ -17,6 +17,7 @@ from pathlib import Path
 from gcs.cmd.args import wait_seconds
 from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
+from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from missions.procedures.perch_and_stare import (
     ABORTED,
     FAILED,
@@ -53,11 +54,17 @@ def print_transition(t) -> None:
     print(f"  {t.t_s:7.1f} s  {t.state:<11} {t.reason}", flush=True)
 
 
-def write_outputs(out_dir: Path, proc: PerchAndStare, result: ProcedureResult, city) -> dict[str, str]:
-    """The result as JSON and a picture of the last landing check, in ``out_dir``."""
+def write_outputs(
+    out_dir: Path, proc: PerchAndStare, result: ProcedureResult, city, tlog: Path | None = None
+) -> dict[str, str]:
+    """The result as JSON (naming the session's telemetry log) and a picture of the last
+    landing check, in ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     files = {"result": str(out_dir / "procedure.json")}
-    write_text_atomic(out_dir / "procedure.json", dumps(result.as_dict()) + "\n")
+    record = {**result.as_dict(), "tlog": str(tlog) if tlog else None}
+    write_text_atomic(out_dir / "procedure.json", dumps(record) + "\n")
+    if tlog is not None:
+        files["tlog"] = str(tlog)
     if proc.last_check is not None:
         from perception.picture import draw_landing_report
 
@@ -78,8 +85,9 @@ def run(args: argparse.Namespace) -> int:
     key = read_signing_key(args.signing_key) if args.signing_key else None
     # a flight whose log cannot be written is not started
     out_dir = writable_folder(args.out)
+    tlog = session_tlog(args, "run")
     with (
-        Vehicle.connect(args.connect, signing_key=key, wait_s=args.wait_s) as vehicle,
+        Vehicle.connect(args.connect, signing_key=key, wait_s=args.wait_s, tlog_path=tlog) as vehicle,
         interrupts_as_ctrl_c(),
     ):
         proc = PerchAndStare(
@@ -95,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
             on_transition=None if args.json else print_transition,
         )
         result = proc.run()
-    files = write_outputs(out_dir, proc, result, city)
+    files = write_outputs(out_dir, proc, result, city, tlog)
     if args.json:
         print_json({**result.as_dict(), "files": files})
     else:
@@ -142,4 +150,5 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the log and the result as JSON")
     p.add_argument("--out", default="out/run", help="scans, pictures and the result JSON")
     p.add_argument("--wait-s", type=wait_seconds, default=15.0, help="how long to wait for the vehicle")
+    add_tlog_options(p)
     p.set_defaults(func=run)

@@ -11,6 +11,7 @@ import argparse
 
 from gcs.cmd.args import wait_seconds
 from gcs.cmd.output import print_json
+from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link
 from gcs.signing import read_signing_key
 from gcs.signing_setup import setup_signing
@@ -18,7 +19,7 @@ from gcs.signing_setup import setup_signing
 
 def run_setup(args: argparse.Namespace) -> int:
     key = read_signing_key(args.key)
-    with Link.open(args.connect) as link:
+    with Link.open(args.connect, tlog_path=session_tlog(args, "signing")) as link:
         target = link.wait_vehicle(args.wait_s)
         tries = setup_signing(link, target, key)
     if args.json:
@@ -36,6 +37,7 @@ def add_parser(sub) -> None:
     actions = p.add_subparsers(dest="signing_command", required=True, metavar="ACTION")
     s = actions.add_parser("setup", help="send SETUP_SIGNING and check that the vehicle signs with the key")
     s.add_argument("--connect", required=True, metavar="URL")
+    add_tlog_options(s)
     s.add_argument("--key", required=True, metavar="FILE", help="the key file `vantage keygen` wrote")
     s.add_argument(
         "--wait-s", type=wait_seconds, default=10.0, help="how long to wait for the vehicle's heartbeat"

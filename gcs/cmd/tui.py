@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from gcs.cmd.args import number_within
+from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from planning.errors import InputError
 
 
@@ -15,7 +16,10 @@ def run(args: argparse.Namespace) -> int:
     if args.connect and args.sim:
         raise InputError("give --connect URL or --sim, not both")
     key = read_signing_key(args.signing_key) if args.signing_key else None
-    return run_tui(args.map, args.connect, args.sim, args.procedure, args.speedup, key)
+    tlog = session_tlog(args, "tui") if args.connect else None
+    return run_tui(
+        args.map, args.connect, args.sim, args.procedure, args.speedup, key, tlog, not args.no_tlog
+    )
 
 
 def add_parser(sub) -> None:
@@ -30,4 +34,5 @@ def add_parser(sub) -> None:
         "--procedure", help="perch-and-stare procedure file (default: data/procedures/parliament_house.toml)"
     )
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+    add_tlog_options(p)
     p.set_defaults(func=run)

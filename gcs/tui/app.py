@@ -106,6 +106,7 @@ class VantageApp(App):
     ) -> None:
         super().__init__()
         self.signing_key = signing_key
+        self.record_tlog = True  # each vehicle connected from the TUI is recorded (gcs.tlog)
         self._owned: list = []  # sessions the app started, and stops
         self.city, self.spec, self.session = city, spec, session
         self.sessions = [s for s in (session, *more_sessions) if s is not None]
@@ -557,7 +558,12 @@ class VantageApp(App):
 
         self.call_from_thread(self.log_event, f"connecting to {url}...")
         try:
-            session = ConnectedVehicle(Vehicle.connect(url, signing_key=self.signing_key))
+            from gcs.tlog import new_log_path
+
+            tlog = new_log_path("tui") if self.record_tlog else None
+            session = ConnectedVehicle(Vehicle.connect(url, signing_key=self.signing_key, tlog_path=tlog))
+            if tlog is not None:
+                self.call_from_thread(self.log_event, f"telemetry log {tlog}")
         except Exception as exc:
             self.call_from_thread(self.log_event, f"[red]could not connect to {url}:[/] {exc}")
             return
@@ -732,7 +738,11 @@ def run_tui(
     procedure=None,
     speedup: float = 1.0,
     signing_key: bytes | None = None,
+    tlog_path=None,
+    record_tlog: bool = True,
 ) -> int:
+    """``tlog_path``: where the ``connect`` session is recorded; ``record_tlog``: whether
+    vehicles connected from inside the TUI are."""
     from gcs.defaults import DATA_DIR
     from missions.procedures.procedure_file import load_procedure
     from planning.city.load import load_city
@@ -751,9 +761,11 @@ def run_tui(
     elif connect:
         from gcs.vehicle import Vehicle
 
-        session = ConnectedVehicle(Vehicle.connect(connect, signing_key=signing_key))
+        session = ConnectedVehicle(Vehicle.connect(connect, signing_key=signing_key, tlog_path=tlog_path))
     try:
-        VantageApp(city, spec, session, signing_key=signing_key).run()
+        app = VantageApp(city, spec, session, signing_key=signing_key)
+        app.record_tlog = record_tlog
+        app.run()
     finally:
         if session is not None:
             with contextlib.suppress(Exception):

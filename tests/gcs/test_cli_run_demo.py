@@ -62,6 +62,17 @@ def test_run_flies_the_procedure_file_over_udp(singapore, tmp_path, capsys):
     states = [t["state"] for t in out["log"]]
     assert states[0] == "planning" and "approval" in states and states[-2] == "perching"
     assert (tmp_path / "procedure.json").exists() and (tmp_path / "landing.png").exists()
+    # the session's telemetry log is named in the result and holds the flight, both ways
+    from gcs.mavlink import mavutil
+
+    record = json.loads((tmp_path / "procedure.json").read_text())
+    assert record["tlog"] == out["files"]["tlog"]
+    log = mavutil.mavlink_connection(record["tlog"])
+    kinds = set()
+    while (m := log.recv_match()) is not None:
+        kinds.add(m.get_type())
+    assert {"MISSION_COUNT", "COMMAND_LONG", "SET_POSITION_TARGET_LOCAL_NED"} <= kinds  # ours
+    assert {"HEARTBEAT", "MISSION_ACK", "COMMAND_ACK", "LOCAL_POSITION_NED", "CAMERA_IMAGE_CAPTURED"} <= kinds
 
 
 def test_run_without_yes_and_without_a_terminal_does_not_descend(singapore, tmp_path, capsys, monkeypatch):

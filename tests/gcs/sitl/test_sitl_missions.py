@@ -69,9 +69,24 @@ def _polygon_fence() -> Mission:
 def test_cli_upload_to_arducopter_verifies_everything_but_its_home(sitl_copter, tmp_path, capsys):
     plan = tmp_path / "m.waypoints"
     write_mission_file(plan, {"mission": flight_plan(30)})
-    assert main(["mission", "upload", str(plan), "--connect", sitl_copter.url, "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    tlog = tmp_path / "upload.tlog"
+    assert (
+        main(["mission", "upload", str(plan), "--connect", sitl_copter.url, "--json", "--tlog", str(tlog)])
+        == 0
+    )
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
     assert out["ok"] and out["verified"] and out["items"] == 30, out
+    # the session's telemetry log, as pymavlink reads it: both sides of the transfer
+    from gcs.mavlink import mavutil
+
+    assert f"telemetry log {tlog}" in captured.err
+    log, kinds = mavutil.mavlink_connection(str(tlog)), []
+    while (m := log.recv_match()) is not None:
+        kinds.append(m.get_type())
+    assert "BAD_DATA" not in kinds
+    assert kinds.count("MISSION_ITEM_INT") >= 31 * 2  # ours, and SITL's for the verification
+    assert {"MISSION_COUNT", "MISSION_ACK", "HEARTBEAT", "MISSION_REQUEST_INT"} <= set(kinds)
 
     got = tmp_path / "got.plan"
     assert main(["mission", "download", "--connect", sitl_copter.url, "-o", str(got)]) == 0

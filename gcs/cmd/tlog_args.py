@@ -1,0 +1,29 @@
+"""The telemetry-log options every command that connects to a vehicle shares."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from gcs.tlog import LOG_DIR_ENV, new_log_path
+
+
+def add_tlog_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--tlog",
+        metavar="FILE",
+        help="record the session here (default: a new .tlog in $" + LOG_DIR_ENV + ","
+        " else ~/.local/state/vantage/tlogs)",
+    )
+    g.add_argument("--no-tlog", action="store_true", help="record no telemetry log")
+
+
+def session_tlog(args: argparse.Namespace, command: str) -> Path | None:
+    """Where this session is recorded (None with --no-tlog); the path is said on stderr."""
+    if getattr(args, "no_tlog", False):
+        return None
+    path = Path(args.tlog) if getattr(args, "tlog", None) else new_log_path(command)
+    print(f"vantage: telemetry log {path}", file=sys.stderr)
+    return path
