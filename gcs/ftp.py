@@ -143,6 +143,18 @@ def safe_local_name(remote: str) -> str:
     return base[:128] or "download"
 
 
+def _first_long_run(got: bytearray, min_chunks: int) -> int | None:
+    """The first chunk of the first stretch of over ``min_chunks`` missing chunks, or None."""
+    k = got.find(b"\0")
+    while k >= 0:
+        end = got.find(b"\1", k)
+        end = len(got) if end < 0 else end
+        if end - k > min_chunks:
+            return k
+        k = got.find(b"\0", end)
+    return None
+
+
 class FtpClient:
     """The GCS side of MAVLink FTP over a shared ``Link``."""
 
@@ -325,14 +337,16 @@ class FtpClient:
 
         try:
             stalled = 0
-            while (first := got.find(b"\0")) >= 0:
+            while got.find(b"\0") >= 0:
                 if cancel is not None and cancel.is_set():
                     raise FtpCancelled("download cancelled")
                 before = got.count(1)
-                nxt = got.find(b"\1", first)
-                run = (chunks if nxt < 0 else nxt) - first  # missing chunks from the first gap on
-                if run > 4 * self.in_flight and self.burst:  # a long stretch: burst it
-                    self._burst(sub, session, first * DATA_MAX, store, got)
+                long_run = _first_long_run(got, 4 * self.in_flight) if self.burst else None
+                if long_run is not None:
+                    # a long missing stretch is burst; the few chunks a lossy burst dropped
+                    # wait for the end: read one by one they would also pull in the rest
+                    # of the file at the windowed-read rate (5 % loss had cost 5x)
+                    self._burst(sub, session, long_run * DATA_MAX, store, got)
                 else:
                     self._read_gaps(sub, session, store, got, size)
                 if progress is not None:
