@@ -22,6 +22,7 @@ def build_parser() -> argparse.ArgumentParser:
         land_check,
         map_info,
         mission,
+        param,
         plan_coverage,
         plan_perch,
         run,
@@ -44,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     mission.add_parser(mission_parser.add_subparsers(dest="mission_command", required=True, metavar="ACTION"))
     land_check.add_parser(sub)
     ftp.add_parser(sub)
+    param.add_parser(sub)
     keygen.add_parser(sub)
     signing.add_parser(sub)
     sim.add_parser(sub)

@@ -1,11 +1,13 @@
-"""Reading and setting single vehicle parameters over the MAVLink parameter protocol.
+"""Vehicle parameters over the MAVLink parameter protocol: one, or the whole list.
 
 ``ParamClient.get`` sends PARAM_REQUEST_READ by name and waits for the PARAM_VALUE of that
-name; ``set`` sends PARAM_SET and succeeds only when the vehicle echoes the new value (the
-spec's confirmation: a vehicle that refuses a value echoes the old one). Both re-send
-after a timeout that follows the measured round trip (``gcs.rtt``) until
-``stall_timeout_s`` passes, the same standard as the mission transfer. Values travel as
-the vehicle's float32, as ArduPilot encodes every type (a "cast", not bytewise).
+name; ``fetch_all`` asks for the whole list (PARAM_REQUEST_LIST) and then, by index, for
+every entry the stream lost, until each of ``param_count`` has arrived; ``set`` sends
+PARAM_SET and succeeds only when the vehicle echoes the new value (the spec's
+confirmation: a vehicle that refuses a value echoes the old one). All re-send after a
+timeout that follows the measured round trip (``gcs.rtt``) until ``stall_timeout_s``
+passes without progress, the same standard as the mission transfer. Values travel as the
+vehicle's float32, as ArduPilot encodes every type (a "cast", not bytewise).
 
 The legacy fence and rally protocols need FENCE_TOTAL / RALLY_TOTAL and FENCE_ACTION;
 ``vantage param`` builds on the same client.
@@ -14,6 +16,7 @@ The legacy fence and rally protocols need FENCE_TOTAL / RALLY_TOTAL and FENCE_AC
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 from gcs.conventions import float32
 from gcs.link import Link, VehicleInfo
@@ -27,6 +30,22 @@ STALL_TIMEOUT_S = 20.0
 
 class ParamError(VantageError):
     exit_code = ExitCode.TIMEOUT
+
+
+@dataclass(frozen=True)
+class ParamValue:
+    name: str
+    value: float  # as the vehicle holds it (float32; an integer type's value is whole)
+    type: int  # MAV_PARAM_TYPE
+    index: int
+
+    @property
+    def is_integer(self) -> bool:
+        return self.type != mavlink.MAV_PARAM_TYPE_REAL32 and self.type != mavlink.MAV_PARAM_TYPE_REAL64
+
+
+LIST_QUIET_S = 0.5  # the list stream has paused this long: ask for what is missing
+LIST_WINDOW = 8  # PARAM_REQUEST_READs by index outstanding at once
 
 
 def _name(msg) -> str:
@@ -76,6 +95,65 @@ class ParamClient:
                     if sends == 1:
                         self.rtt.sample(time.monotonic() - sent_at)
                     return float(msg.param_value)
+        finally:
+            self.link.unsubscribe(sub)
+
+    def fetch_all(self, progress=None) -> dict[str, ParamValue]:
+        """Every parameter of the vehicle, by name. The list ArduPilot streams in answer to
+        PARAM_REQUEST_LIST loses entries on a lossy link; each missing index is then asked
+        for on its own, a window at a time, re-asked on a timeout, until all have come or
+        ``stall_timeout_s`` passes with none new (``ParamError``, naming what is missing)."""
+        sub = self.link.subscribe({"PARAM_VALUE"})
+        got: dict[int, ParamValue] = {}
+        count: int | None = None
+        asked: dict[int, float] = {}  # index -> when it was last asked for
+        filling = False  # the list stream has paused: asking for the gaps by index
+        t = self.target
+        try:
+            self.link.send(self.link.mav.param_request_list_encode(t.system_id, t.component_id))
+            last_new = last_any = time.monotonic()
+            while count is None or len(got) < count:
+                msg = sub.get(0.05)
+                now = time.monotonic()
+                if msg is not None and msg.get_srcSystem() == t.system_id:
+                    last_any = now
+                    count = msg.param_count if count is None else count
+                    if 0 <= msg.param_index < msg.param_count and msg.param_index not in got:
+                        name = _name(msg)
+                        got[msg.param_index] = ParamValue(
+                            name, float(msg.param_value), msg.param_type, msg.param_index
+                        )
+                        self.types[name] = msg.param_type
+                        asked.pop(msg.param_index, None)
+                        last_new = now
+                        if progress is not None:
+                            progress(len(got), count)
+                    continue
+                if now - last_new > self.stall_timeout_s:
+                    missing = "all" if count is None else f"{count - len(got)} of {count}"
+                    raise ParamError(
+                        f"parameter list: {missing} missing after {self.stall_timeout_s:g} s without progress"
+                    )
+                if count is None:
+                    if now - last_any > 2 * PARAM_TIMEOUT_S:  # the list request itself was lost
+                        self.retries += 1
+                        self.link.send(self.link.mav.param_request_list_encode(t.system_id, t.component_id))
+                        last_any = now
+                    continue
+                if not filling and now - last_any < LIST_QUIET_S:
+                    continue  # the stream is still flowing
+                filling = True
+                timeout = self.rtt.timeout_s
+                due = [k for k in range(count) if k not in got and now - asked.get(k, -1e9) > timeout]
+                outstanding = sum(1 for k, at in asked.items() if now - at <= timeout)
+                for k in due[: max(LIST_WINDOW - outstanding, 0)]:
+                    if k in asked:
+                        self.retries += 1
+                    asked[k] = now
+                    self.link.send(
+                        self.link.mav.param_request_read_encode(t.system_id, t.component_id, b"", k)
+                    )
+            return {p.name: p for p in sorted(got.values(), key=lambda p: p.index)}
         finally:
             self.link.unsubscribe(sub)
 

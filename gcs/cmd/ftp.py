@@ -4,25 +4,16 @@ from __future__ import annotations
 
 import argparse
 
-from gcs.cmd.args import integer_within, wait_seconds
+from gcs.cmd.args import integer_within
+from gcs.cmd.connection import add_connection_options, open_vehicle_link
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
-from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.ftp import FtpClient
 from gcs.link import Link
-from planning.errors import VantageError
 
 
 def _open(args) -> tuple[Link, FtpClient]:
-    from gcs.signing import read_signing_key
-
-    key = read_signing_key(args.signing_key) if args.signing_key else None
-    link = Link.open(args.connect, signing_key=key, tlog_path=session_tlog(args, "ftp"))
-    try:
-        vehicle = link.wait_vehicle(args.wait_s)
-    except VantageError:
-        link.close()
-        raise
+    link, vehicle = open_vehicle_link(args, "ftp")
     return link, FtpClient(link, vehicle.system_id, args.component)
 
 
@@ -59,16 +50,13 @@ def add_parser(sub) -> None:
     get.add_argument("remote")
     get.add_argument("--dir", default=".", help="local directory (the name is made safe)")
     for q in (ls, get):
-        q.add_argument("--connect", required=True, metavar="URL")
-        add_tlog_options(q)
+        add_connection_options(q)
         q.add_argument(
             "--component",
             type=integer_within(1, 255, "a component id"),
             default=1,
             help="FTP server's component id (default 1)",
         )
-        q.add_argument("--wait-s", type=wait_seconds, default=10.0)
-        q.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
         q.add_argument("--json", action="store_true")
     ls.set_defaults(func=run_ls)
     get.set_defaults(func=run_get)

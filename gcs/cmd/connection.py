@@ -1,0 +1,40 @@
+"""Connecting a command to its vehicle: the options every connecting command shares
+(``--connect``, ``--wait-s``, ``--signing-key``, the telemetry log), and one way to open
+the link and find the vehicle on it."""
+
+from __future__ import annotations
+
+import argparse
+
+from gcs.cmd.args import wait_seconds
+from gcs.cmd.tlog_args import add_tlog_options, session_tlog
+from gcs.link import Link, VehicleInfo
+from planning.errors import VantageError
+
+
+def add_connection_options(p: argparse.ArgumentParser, wait_s: float = 10.0) -> None:
+    p.add_argument(
+        "--connect",
+        required=True,
+        metavar="URL",
+        help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, tcpin:HOST:PORT, /dev/ttyUSB0,57600",
+    )
+    p.add_argument(
+        "--wait-s", type=wait_seconds, default=wait_s, help="how long to wait for the vehicle's heartbeat"
+    )
+    p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+    add_tlog_options(p)
+
+
+def open_vehicle_link(args: argparse.Namespace, command: str, **link_options) -> tuple[Link, VehicleInfo]:
+    """The link (recorded to the session's tlog) and the vehicle heard on it; the link is
+    closed again if no vehicle answers."""
+    from gcs.signing import read_signing_key
+
+    key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
+    link = Link.open(args.connect, signing_key=key, tlog_path=session_tlog(args, command), **link_options)
+    try:
+        return link, link.wait_vehicle(args.wait_s)
+    except VantageError:
+        link.close()
+        raise
