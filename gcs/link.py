@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gcs.conventions import Autopilot
+from gcs.forwarding import Forwarder
 from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavlink, mavutil
 from gcs.tlog import TlogWriter
 from planning.errors import ExitCode, InputError, VantageError
@@ -106,10 +107,18 @@ class Link:
     """One MAVLink connection shared by every protocol client of the GCS."""
 
     def __init__(
-        self, conn, *, heartbeat_hz: float = 1.0, name: str = "", tlog: TlogWriter | None = None
+        self,
+        conn,
+        *,
+        heartbeat_hz: float = 1.0,
+        name: str = "",
+        tlog: TlogWriter | None = None,
+        forward_to: list | None = None,
     ) -> None:
+        """``forward_to``: pymavlink connections of other ground stations (``gcs.forwarding``)."""
         self.conn = conn
         self.tlog = tlog  # every packet in and out, as a .tlog (gcs.tlog)
+        self.forwarder = Forwarder(forward_to, self.write_raw) if forward_to else None
         self.name = name or getattr(conn, "address", "")
         self._send_lock = threading.Lock()
         self._subs_lock = threading.Lock()
@@ -121,6 +130,7 @@ class Link:
         self.rx_messages = 0
         self.rx_bad = 0
         self.rx_bad_signature = 0  # messages a key of ours refused
+        self.rx_for_others = 0  # addressed to another system (a GCS we forward for): not dispatched
         self.signed_by: set[int] = set()  # systems whose messages carry a signature
         self.last_heartbeat_s: dict[int, float] = {}
         self._reader = threading.Thread(target=self._read_loop, name=f"mavlink-rx {self.name}", daemon=True)
@@ -142,18 +152,26 @@ class Link:
         signing_key: bytes | None = None,
         heartbeat_hz: float = 1.0,
         tlog_path: str | Path | None = None,
+        forward_urls: Iterable[str] = (),
     ) -> Link:
-        """``tlog_path``: record the session there (``gcs.tlog``)."""
+        """``tlog_path``: record the session there (``gcs.tlog``); ``forward_urls``: other
+        ground stations that share the link (``gcs.forwarding``, MAVProxy's ``--out``)."""
         tlog = TlogWriter(tlog_path) if tlog_path is not None else None
+        opened = []
         try:
             conn = open_connection(url, system_id, component_id)
+            opened.append(conn)
+            outs = [open_connection(u, system_id, component_id) for u in forward_urls]
         except BaseException:
+            for c in opened:
+                with contextlib.suppress(Exception):
+                    c.close()
             if tlog is not None:
                 tlog.close()
             raise
         if signing_key is not None:
             conn.setup_signing(signing_key, sign_outgoing=True)
-        return cls(conn, heartbeat_hz=heartbeat_hz, name=url, tlog=tlog)
+        return cls(conn, heartbeat_hz=heartbeat_hz, name=url, tlog=tlog, forward_to=outs)
 
     @property
     def mav(self):
@@ -165,6 +183,14 @@ class Link:
             self.conn.mav.send(msg)
             if self.tlog is not None:
                 self.tlog.record(msg.get_msgbuf())
+
+    def write_raw(self, packet: bytes) -> None:
+        """A packet another ground station sent, to the vehicle as it is (``gcs.forwarding``)."""
+        with self._send_lock:
+            with contextlib.suppress(OSError):
+                self.conn.write(packet)
+            if self.tlog is not None:
+                self.tlog.record(packet)
 
     def subscribe(self, types: Iterable[str] | None = None) -> Subscription:
         sub = Subscription(frozenset(types) if types is not None else None)
@@ -197,6 +223,8 @@ class Link:
         self._reader.join(timeout=2.0)
         if self._heartbeat is not None:
             self._heartbeat.join(timeout=2.0)
+        if self.forwarder is not None:
+            self.forwarder.close()
         with contextlib.suppress(Exception):
             self.conn.close()
         if self.tlog is not None:
@@ -247,6 +275,11 @@ class Link:
             self.rx_messages += 1
             if self.tlog is not None:
                 self.tlog.record(msg.get_msgbuf())
+            if self.forwarder is not None:
+                self.forwarder.from_vehicle(bytes(msg.get_msgbuf()))
+            if getattr(msg, "target_system", 0) not in (0, self.conn.mav.srcSystem):
+                self.rx_for_others += 1
+                continue  # addressed to another ground station sharing the link: not ours
             if kind == "HEARTBEAT":
                 self._note_heartbeat(msg)
             with self._subs_lock:

@@ -66,11 +66,19 @@ class Vehicle:
         stream_hz: float = 4.0,
         heartbeat_hz: float = 1.0,
         tlog_path=None,
+        forward_urls=(),
     ) -> Vehicle:
         """``heartbeat_hz``: the GCS heartbeat's rate; a SITL sped up N times needs N Hz to
         see the 1 Hz a real vehicle sees (its GCS failsafe counts simulated seconds).
-        ``tlog_path``: record the session there."""
-        link = Link.open(url, signing_key=signing_key, heartbeat_hz=heartbeat_hz, tlog_path=tlog_path)
+        ``tlog_path``: record the session there; ``forward_urls``: other ground stations
+        sharing the link (``gcs.forwarding``)."""
+        link = Link.open(
+            url,
+            signing_key=signing_key,
+            heartbeat_hz=heartbeat_hz,
+            tlog_path=tlog_path,
+            forward_urls=forward_urls,
+        )
         try:
             info = link.wait_vehicle(wait_s, system_id)
         except BaseException:

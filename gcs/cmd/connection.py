@@ -24,6 +24,18 @@ def add_connection_options(p: argparse.ArgumentParser, wait_s: float = 10.0) -> 
     )
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
     add_tlog_options(p)
+    add_out_option(p)
+
+
+def add_out_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--out",
+        action="append",
+        default=[],
+        metavar="URL",
+        help="share the link with another ground station (repeat; as MAVProxy's --out; give it its own"
+        " system id)",
+    )
 
 
 def open_vehicle_link(args: argparse.Namespace, command: str, **link_options) -> tuple[Link, VehicleInfo]:
@@ -32,7 +44,13 @@ def open_vehicle_link(args: argparse.Namespace, command: str, **link_options) ->
     from gcs.signing import read_signing_key
 
     key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
-    link = Link.open(args.connect, signing_key=key, tlog_path=session_tlog(args, command), **link_options)
+    link = Link.open(
+        args.connect,
+        signing_key=key,
+        tlog_path=session_tlog(args, command),
+        forward_urls=getattr(args, "out", None) or (),
+        **link_options,
+    )
     try:
         return link, link.wait_vehicle(args.wait_s)
     except VantageError:

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from gcs.cmd.args import wait_seconds
+from gcs.cmd.connection import add_out_option
 from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
@@ -84,10 +85,12 @@ def run(args: argparse.Namespace) -> int:
     home = spec.home_map_m(city)
     key = read_signing_key(args.signing_key) if args.signing_key else None
     # a flight whose log cannot be written is not started
-    out_dir = writable_folder(args.out)
+    out_dir = writable_folder(args.out_dir)
     tlog = session_tlog(args, "run")
     with (
-        Vehicle.connect(args.connect, signing_key=key, wait_s=args.wait_s, tlog_path=tlog) as vehicle,
+        Vehicle.connect(
+            args.connect, signing_key=key, wait_s=args.wait_s, tlog_path=tlog, forward_urls=args.out
+        ) as vehicle,
         interrupts_as_ctrl_c(),
     ):
         proc = PerchAndStare(
@@ -148,7 +151,10 @@ def add_parser(sub) -> None:
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
     p.add_argument("--yes", action="store_true", help="approve the descent in advance")
     p.add_argument("--json", action="store_true", help="print the log and the result as JSON")
-    p.add_argument("--out", default="out/run", help="scans, pictures and the result JSON")
+    p.add_argument(
+        "--out-dir", default="out/run", help="scans, pictures and the result JSON (default: out/run)"
+    )
     p.add_argument("--wait-s", type=wait_seconds, default=15.0, help="how long to wait for the vehicle")
     add_tlog_options(p)
+    add_out_option(p)
     p.set_defaults(func=run)

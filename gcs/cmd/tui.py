@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from gcs.cmd.args import number_within
+from gcs.cmd.connection import add_out_option
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from planning.errors import InputError
 
@@ -18,7 +19,7 @@ def run(args: argparse.Namespace) -> int:
     key = read_signing_key(args.signing_key) if args.signing_key else None
     tlog = session_tlog(args, "tui") if args.connect else None
     return run_tui(
-        args.map, args.connect, args.sim, args.procedure, args.speedup, key, tlog, not args.no_tlog
+        args.map, args.connect, args.sim, args.procedure, args.speedup, key, tlog, not args.no_tlog, args.out
     )
 
 
@@ -35,4 +36,5 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
     add_tlog_options(p)
+    add_out_option(p)
     p.set_defaults(func=run)

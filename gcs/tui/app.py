@@ -740,6 +740,7 @@ def run_tui(
     signing_key: bytes | None = None,
     tlog_path=None,
     record_tlog: bool = True,
+    forward_urls=(),
 ) -> int:
     """``tlog_path``: where the ``connect`` session is recorded; ``record_tlog``: whether
     vehicles connected from inside the TUI are."""
@@ -761,7 +762,9 @@ def run_tui(
     elif connect:
         from gcs.vehicle import Vehicle
 
-        session = ConnectedVehicle(Vehicle.connect(connect, signing_key=signing_key, tlog_path=tlog_path))
+        session = ConnectedVehicle(
+            Vehicle.connect(connect, signing_key=signing_key, tlog_path=tlog_path, forward_urls=forward_urls)
+        )
     try:
         app = VantageApp(city, spec, session, signing_key=signing_key)
         app.record_tlog = record_tlog

@@ -53,7 +53,7 @@ def test_run_flies_the_procedure_file_over_udp(singapore, tmp_path, capsys):
     sim, port = simulator(singapore)
     try:
         code = main(["run", str(PROCEDURE), "--connect", f"udpin:127.0.0.1:{port}", "--yes", "--json",
-                     "--out", str(tmp_path)])  # fmt: skip
+                     "--out-dir", str(tmp_path)])  # fmt: skip
     finally:
         sim.stop()
     out = json.loads(capsys.readouterr().out)
@@ -79,7 +79,9 @@ def test_run_without_yes_and_without_a_terminal_does_not_descend(singapore, tmp_
     monkeypatch.setattr("sys.stdin.isatty", lambda: False)
     sim, port = simulator(singapore, gps_denied=False)
     try:
-        code = main(["run", str(PROCEDURE), "--connect", f"udpin:127.0.0.1:{port}", "--out", str(tmp_path)])
+        code = main(
+            ["run", str(PROCEDURE), "--connect", f"udpin:127.0.0.1:{port}", "--out-dir", str(tmp_path)]
+        )
         assert sim.armed and not sim.kin.on_ground  # holding over the perch
         assert sim.mode.name == "LOITER"
     finally:
@@ -97,7 +99,7 @@ def test_an_interrupted_run_holds_and_writes_its_result(singapore, tmp_path, sig
     told to hold, procedure.json is written, and the exit code says it was aborted."""
     sim, port = simulator(singapore, gps_denied=False)
     cmd = [sys.executable, "-m", "gcs.cli", "run", str(PROCEDURE), "--connect", f"udpin:127.0.0.1:{port}",
-           "--yes", "--out", str(tmp_path)]  # fmt: skip
+           "--yes", "--out-dir", str(tmp_path)]  # fmt: skip
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO)
     try:
         seen = []
