@@ -25,6 +25,7 @@ def build_parser() -> argparse.ArgumentParser:
         param,
         plan_coverage,
         plan_perch,
+        replay,
         run,
         signing,
         sim,
@@ -50,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     signing.add_parser(sub)
     sim.add_parser(sub)
     run.add_parser(sub)
+    replay.add_parser(sub)
     tui.add_parser(sub)
     demo.add_parser(sub)
     return parser

@@ -14,12 +14,21 @@ def run(args: argparse.Namespace) -> int:
     from gcs.signing import read_signing_key
     from gcs.tui.app import run_tui
 
-    if args.connect and args.sim:
-        raise InputError("give --connect URL or --sim, not both")
+    if sum(map(bool, (args.connect, args.sim, args.replay))) > 1:
+        raise InputError("give one of --connect URL, --sim, --replay FILE")
     key = read_signing_key(args.signing_key) if args.signing_key else None
     tlog = session_tlog(args, "tui") if args.connect else None
     return run_tui(
-        args.map, args.connect, args.sim, args.procedure, args.speedup, key, tlog, not args.no_tlog, args.out
+        args.map,
+        args.connect,
+        args.sim,
+        args.procedure,
+        args.speedup,
+        key,
+        tlog,
+        not args.no_tlog,
+        args.out,
+        args.replay,
     )
 
 
@@ -28,6 +37,7 @@ def add_parser(sub) -> None:
     p.add_argument("--map", help="map file (default: the procedure's, the bundled Singapore CBD)")
     p.add_argument("--connect", metavar="URL", help="a vehicle, e.g. udp:127.0.0.1:14550 (SITL)")
     p.add_argument("--sim", action="store_true", help="start a simulated GPS-denied copter in-process")
+    p.add_argument("--replay", metavar="FILE.tlog", help="watch a recorded session (at --speedup)")
     p.add_argument(
         "--speedup", type=number_within(0.1, 100, "x"), default=1.0, help="the simulator's speed-up"
     )

@@ -741,9 +741,11 @@ def run_tui(
     tlog_path=None,
     record_tlog: bool = True,
     forward_urls=(),
+    replay_path=None,
 ) -> int:
     """``tlog_path``: where the ``connect`` session is recorded; ``record_tlog``: whether
-    vehicles connected from inside the TUI are."""
+    vehicles connected from inside the TUI are; ``replay_path``: a .tlog to watch instead
+    of a live vehicle (played at ``speedup``)."""
     from gcs.defaults import DATA_DIR
     from missions.procedures.procedure_file import load_procedure
     from planning.city.load import load_city
@@ -759,6 +761,10 @@ def run_tui(
         session = start_simulated(
             city, SimConfig(gps_denied=True, speedup=speedup, home_map_m=(float(home[0]), float(home[1])))
         )
+    elif replay_path:
+        from gcs.replay import ReplaySession
+
+        session = ReplaySession(replay_path, speedup)
     elif connect:
         from gcs.vehicle import Vehicle
 
