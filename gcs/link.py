@@ -23,6 +23,7 @@ from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavlink, mavutil
 from gcs.tlog import TlogWriter
 from planning.errors import ExitCode, InputError, VantageError
 
+VEHICLE_SETTLE_S = 1.1  # one heartbeat period and a little: long enough to hear every vehicle
 URL_SCHEMES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:", "serial:")
 
 
@@ -44,6 +45,14 @@ class VehicleInfo:
     @property
     def autopilot_name(self) -> Autopilot:
         return Autopilot.from_heartbeat(self.autopilot)
+
+    def describe(self) -> str:
+        kind = (
+            mavlink.enums["MAV_TYPE"][self.mav_type].name
+            if self.mav_type in mavlink.enums["MAV_TYPE"]
+            else "?"
+        )
+        return f"{self.autopilot_name} {kind.removeprefix('MAV_TYPE_').lower()}"
 
 
 def open_connection(url: str, system_id: int = GCS_SYSTEM_ID, component_id: int = GCS_COMPONENT_ID):
@@ -217,6 +226,22 @@ class Link:
                         f"no vehicle heartbeat on {self.name} within {timeout_s:g} s" + self.signing_hint(-1)
                     )
                 self._vehicle_seen.wait(left)
+
+    def the_vehicle(self, timeout_s: float = 10.0, system_id: int | None = None) -> VehicleInfo:
+        """The vehicle a command is for: the one with ``system_id``, or, without one, the only
+        one on the link. Heartbeats come at 1 Hz, so after the first vehicle is heard the link
+        listens ``VEHICLE_SETTLE_S`` more: with several, talking to whichever spoke first
+        would command the wrong aircraft of a fleet, so they are named and none is chosen."""
+        info = self.wait_vehicle(timeout_s, system_id)
+        if system_id is not None:
+            return info
+        time.sleep(VEHICLE_SETTLE_S)
+        with self._vehicle_seen:
+            heard = sorted(self.vehicles.values(), key=lambda v: v.system_id)
+        if len(heard) > 1:
+            names = ", ".join(f"system {v.system_id} ({v.describe()})" for v in heard)
+            raise InputError(f"{len(heard)} vehicles on {self.name}: {names}; pass --target-system N")
+        return info
 
     def close(self) -> None:
         self._stop.set()

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +28,8 @@ from gcs.telemetry import Telemetry, VehicleState
 from missions.items import Mission
 from planning.errors import ExitCode, VantageError
 
+STREAM_REQUEST_TRIES = 8
+STREAM_REQUEST_WAIT_S = 1.5
 LAND_OVER_TOLERANCE_M = 0.3
 LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2  # the simulator's LiDAR; a real one names its own
 
@@ -80,7 +83,7 @@ class Vehicle:
             forward_urls=forward_urls,
         )
         try:
-            info = link.wait_vehicle(wait_s, system_id)
+            info = link.the_vehicle(wait_s, system_id)
         except BaseException:
             link.close()
             raise
@@ -97,17 +100,33 @@ class Vehicle:
         by SET_MESSAGE_INTERVAL. PX4 streams by default and is left alone."""
         if self.info.autopilot_name is not Autopilot.ARDUPILOT:
             return
-        self.link.send(
-            self.link.mav.request_data_stream_encode(
-                self.info.system_id, self.info.component_id, mavlink.MAV_DATA_STREAM_ALL, round(rate_hz), 1
-            )
+        request = self.link.mav.request_data_stream_encode(
+            self.info.system_id, self.info.component_id, mavlink.MAV_DATA_STREAM_ALL, round(rate_hz), 1
         )
+        self.link.send(request)
+        # REQUEST_DATA_STREAM has no answer but the streams: a lost one is sent again until
+        # they flow (a lossy radio at connect had left the GCS with heartbeats only)
+        threading.Thread(target=self._until_streams_flow, args=(request,), daemon=True).start()
         with contextlib.suppress(CommandError):
             self.commands.long(
                 mavlink.MAV_CMD_SET_MESSAGE_INTERVAL,
                 float(mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE),
                 1e6 / rate_hz,
             )
+
+    def _until_streams_flow(self, request, tries: int = STREAM_REQUEST_TRIES) -> None:
+        sub = self.link.subscribe({"ATTITUDE", "SYS_STATUS", "GLOBAL_POSITION_INT", "LOCAL_POSITION_NED"})
+        try:
+            for _ in range(tries):
+                msg = sub.get(STREAM_REQUEST_WAIT_S)
+                while msg is not None and msg.get_srcSystem() != self.info.system_id:
+                    msg = sub.get(STREAM_REQUEST_WAIT_S)
+                if msg is not None:
+                    return
+                with contextlib.suppress(OSError):
+                    self.link.send(request)
+        finally:
+            self.link.unsubscribe(sub)
 
     def close(self) -> None:
         self.telemetry.close()

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import argparse
 
-from gcs.cmd.args import wait_seconds
+from gcs.cmd.args import integer_within, wait_seconds
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link, VehicleInfo
 from planning.errors import VantageError
@@ -25,6 +25,15 @@ def add_connection_options(p: argparse.ArgumentParser, wait_s: float = 10.0) -> 
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
     add_tlog_options(p)
     add_out_option(p)
+    add_target_option(p)
+
+
+def add_target_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--target-system",
+        type=integer_within(1, 255, "a system id"),
+        help="the vehicle's system id (needed where several share the link)",
+    )
 
 
 def add_out_option(p: argparse.ArgumentParser) -> None:
@@ -52,7 +61,7 @@ def open_vehicle_link(args: argparse.Namespace, command: str, **link_options) ->
         **link_options,
     )
     try:
-        return link, link.wait_vehicle(args.wait_s)
-    except VantageError:
+        return link, link.the_vehicle(args.wait_s, getattr(args, "target_system", None))
+    except (VantageError, KeyboardInterrupt):
         link.close()
         raise

@@ -10,7 +10,7 @@ import argparse
 import time
 
 from gcs.cmd.args import integer_within, wait_seconds
-from gcs.cmd.connection import add_out_option
+from gcs.cmd.connection import add_out_option, add_target_option
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
@@ -38,7 +38,7 @@ def _connect(args) -> tuple[Link, MissionClient]:
         forward_urls=args.out,
     )
     try:
-        target = link.wait_vehicle(args.wait_s)
+        target = link.the_vehicle(args.wait_s, args.target_system)
     except VantageError:
         link.close()
         raise
@@ -169,6 +169,7 @@ def _common(p, connect: bool = True) -> None:
         p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
         add_tlog_options(p)
         add_out_option(p)
+        add_target_option(p)
         p.add_argument(
             "--source-system",
             type=integer_within(1, 255, "a system id"),

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from gcs.cmd.args import wait_seconds
-from gcs.cmd.connection import add_out_option
+from gcs.cmd.connection import add_out_option, add_target_option
 from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
@@ -89,7 +89,12 @@ def run(args: argparse.Namespace) -> int:
     tlog = session_tlog(args, "run")
     with (
         Vehicle.connect(
-            args.connect, signing_key=key, wait_s=args.wait_s, tlog_path=tlog, forward_urls=args.out
+            args.connect,
+            signing_key=key,
+            wait_s=args.wait_s,
+            system_id=args.target_system,
+            tlog_path=tlog,
+            forward_urls=args.out,
         ) as vehicle,
         interrupts_as_ctrl_c(),
     ):
@@ -157,4 +162,5 @@ def add_parser(sub) -> None:
     p.add_argument("--wait-s", type=wait_seconds, default=15.0, help="how long to wait for the vehicle")
     add_tlog_options(p)
     add_out_option(p)
+    add_target_option(p)
     p.set_defaults(func=run)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 
 from gcs.cmd.args import wait_seconds
+from gcs.cmd.connection import add_target_option
 from gcs.cmd.output import print_json
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link
@@ -20,7 +21,7 @@ from gcs.signing_setup import setup_signing
 def run_setup(args: argparse.Namespace) -> int:
     key = read_signing_key(args.key)
     with Link.open(args.connect, tlog_path=session_tlog(args, "signing")) as link:
-        target = link.wait_vehicle(args.wait_s)
+        target = link.the_vehicle(args.wait_s, args.target_system)
         tries = setup_signing(link, target, key)
     if args.json:
         print_json({"ok": True, "system_id": target.system_id, "setup_messages": tries})
@@ -38,6 +39,7 @@ def add_parser(sub) -> None:
     s = actions.add_parser("setup", help="send SETUP_SIGNING and check that the vehicle signs with the key")
     s.add_argument("--connect", required=True, metavar="URL")
     add_tlog_options(s)
+    add_target_option(s)
     s.add_argument("--key", required=True, metavar="FILE", help="the key file `vantage keygen` wrote")
     s.add_argument(
         "--wait-s", type=wait_seconds, default=10.0, help="how long to wait for the vehicle's heartbeat"
