@@ -1,4 +1,4 @@
-"""The vehicle side of the parameter protocol, for the few parameters the simulator honours.
+"""The vehicle side of the parameter protocol, for the parameters the simulator honours.
 
 It answers PARAM_REQUEST_READ (by name or index), PARAM_REQUEST_LIST and PARAM_SET with
 PARAM_VALUE, as ArduPilot does: a set of an unknown name is ignored, a set is echoed with
@@ -21,9 +21,11 @@ def _name(raw) -> str:
 
 
 class ParamServer:
-    def __init__(self, conn, table: dict[str, tuple[float, int]]) -> None:
-        """``table``: name -> (value, MAV_PARAM_TYPE)."""
+    def __init__(self, conn, table: dict[str, tuple[float, int]], on_set=None) -> None:
+        """``table``: name -> (value, MAV_PARAM_TYPE); ``on_set(name, value)``: the vehicle
+        applies a new value (it is held, and echoed, after it returns)."""
         self.conn = conn
+        self.on_set = on_set
         self.values = {k: float32(v) for k, (v, _t) in table.items()}
         self.types = {k: t for k, (_v, t) in table.items()}
         self._names = list(table)
@@ -52,6 +54,10 @@ class ParamServer:
                 value = float32(msg.param_value)
                 if self.types[name] != REAL_TYPE:
                     value = float(int(value))
+                if name in READ_ONLY:
+                    value = self.values[name]  # kept; the echo says so
+                elif self.on_set is not None:
+                    self.on_set(name, value)
                 self.values[name] = value
                 self._send(name)
         return True
@@ -62,9 +68,26 @@ class ParamServer:
         )
 
 
-def sim_parameters() -> dict[str, tuple[float, int]]:
-    """The parameters the simulator keeps, under ArduPilot's names: FENCE_TOTAL and
-    RALLY_TOTAL (they size the legacy FENCE_POINT and RALLY_POINT lists) and FENCE_ACTION
-    (kept, as a ground station sets it around a fence upload; the simulator enforces no
-    fence)."""
-    return {"FENCE_TOTAL": (0.0, INT_TYPE), "FENCE_ACTION": (1.0, INT_TYPE), "RALLY_TOTAL": (0.0, INT_TYPE)}
+READ_ONLY = {"SYSID_THISMAV"}  # ArduPilot takes a new one only after a reboot; the simulator never
+
+
+def sim_parameters(
+    sysid: int, is_plane: bool, rtl_altitude_m: float, gcs_failsafe: bool, max_speed_m_s: float
+) -> dict[str, tuple[float, int]]:
+    """The parameters the simulator keeps, under ArduPilot's names and units, each one
+    honoured: FENCE_TOTAL and RALLY_TOTAL (they size the legacy FENCE_POINT and RALLY_POINT
+    lists), FENCE_ACTION (kept, as a ground station sets it around a fence upload; the
+    simulator enforces no fence), SYSID_THISMAV (read only), RTL_ALT (ArduPlane:
+    ALT_HOLD_RTL; cm above home), FS_GCS_ENABLE (0 off; otherwise the simulator holds
+    where it is after 5 s without a GCS heartbeat) and, on a copter, WPNAV_SPEED (cm/s)."""
+    table = {
+        "FENCE_TOTAL": (0.0, INT_TYPE),
+        "FENCE_ACTION": (1.0, INT_TYPE),
+        "RALLY_TOTAL": (0.0, INT_TYPE),
+        "SYSID_THISMAV": (float(sysid), INT_TYPE),
+        ("ALT_HOLD_RTL" if is_plane else "RTL_ALT"): (round(rtl_altitude_m * 100), INT_TYPE),
+        "FS_GCS_ENABLE": (1.0 if gcs_failsafe else 0.0, INT_TYPE),
+    }
+    if not is_plane:
+        table["WPNAV_SPEED"] = (round(max_speed_m_s * 100), REAL_TYPE)
+    return table

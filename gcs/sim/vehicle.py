@@ -23,6 +23,7 @@ import math
 import tempfile
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -58,6 +59,7 @@ ARDUCOPTER_UNARMABLE = {"AUTO", "RTL", "SMART_RTL", "AUTO_RTL", "LAND", "BRAKE",
 LOCAL_FRAMES = {M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_OFFSET_NED}
 GLOBAL_RELATIVE = {M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}
 GLOBAL_TERRAIN = {M.MAV_FRAME_GLOBAL_TERRAIN_ALT, M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT}
+GCS_FAILSAFE_S = 5.0  # ArduCopter 4.0's fixed GCS failsafe timeout, where FS_GCS_ENABLE turns it on
 
 
 class SimVehicle:
@@ -89,7 +91,19 @@ class SimVehicle:
             files_dir = Path(cfg.files_dir)
             files_dir.mkdir(parents=True, exist_ok=True)
         self.files_dir = files_dir
-        self.params = ParamServer(conn, sim_parameters())
+        self.rtl_altitude_m = cfg.rtl_altitude_m  # RTL_ALT
+        self.gcs_failsafe_s = cfg.gcs_failsafe_s  # FS_GCS_ENABLE
+        self.params = ParamServer(
+            conn,
+            sim_parameters(
+                self.sysid,
+                self.model.is_plane,
+                cfg.rtl_altitude_m,
+                cfg.gcs_failsafe_s is not None,
+                cfg.copter.max_speed_m_s,
+            ),
+            self._param_set,
+        )
         self.fence_points = LegacyPointStore(conn, self.params, fence=True)
         self.rally_points = LegacyPointStore(conn, self.params, fence=False)
         self.missions = MissionStore(
@@ -192,11 +206,20 @@ class SimVehicle:
             self.streams.tick(now)
             self.conn.select(0.01)
 
+    def _param_set(self, name: str, value: float) -> None:
+        """A parameter the GCS set, applied as ArduPilot applies it: at once."""
+        if name in ("RTL_ALT", "ALT_HOLD_RTL"):
+            self.rtl_altitude_m = value / 100.0
+        elif name == "FS_GCS_ENABLE":
+            self.gcs_failsafe_s = (self.config.gcs_failsafe_s or GCS_FAILSAFE_S) if value else None
+        elif name == "WPNAV_SPEED" and not self.model.is_plane:
+            self.model.params = replace(self.model.params, max_speed_m_s=value / 100.0)
+
     def _gcs_failsafe(self, now: float) -> None:
         """Without GCS heartbeats for ``gcs_failsafe_s``, an airborne vehicle flying for the
         GCS (auto or guided) holds where it is, as ArduPilot's FS_GCS and PX4's data-link
         loss action can be set to."""
-        limit = self.config.gcs_failsafe_s
+        limit = self.gcs_failsafe_s
         if limit is None or self.failsafe or not self.armed or self.kin.on_ground:
             return
         if now - self.last_gcs_heartbeat_s > limit and self.mode.behaviour in (fm.AUTO, fm.GUIDED, fm.LAND):
@@ -359,7 +382,7 @@ class SimVehicle:
     def _rtl_goal(self) -> Goal:
         k, home = self.kin, self.estimate.home_m
         if self.model.is_plane:
-            return Goal("loiter", (home[0], home[1], home[2] + self.config.rtl_altitude_m), radius_m=60.0)
+            return Goal("loiter", (home[0], home[1], home[2] + self.rtl_altitude_m), radius_m=60.0)
         if self.rtl_phase == "climb":
             return Goal("takeoff", (k.position_m[0], k.position_m[1], self.rtl_alt_m))
         if self.rtl_phase == "return":
@@ -436,14 +459,14 @@ class SimVehicle:
         self.hold_point = k.position_m.copy()
         if mode.behaviour == fm.RTL:
             self.rtl_phase = "climb"
-            self.rtl_alt_m = max(self.estimate.home_m[2] + self.config.rtl_altitude_m, k.position_m[2])
+            self.rtl_alt_m = max(self.estimate.home_m[2] + self.rtl_altitude_m, k.position_m[2])
         if mode.behaviour == fm.LAND and why != "land at":
             self.land_target = None
         if mode.behaviour != fm.GUIDED:
             self.guided_target, self.guided_yaw_deg = None, None
         if mode.behaviour == fm.TAKEOFF and self.takeoff_alt_m is None and self.armed:
             self.takeoff_alt_m = self.estimate.home_m[2] + (
-                self.config.rtl_altitude_m if self.model.is_plane else 2.5
+                self.rtl_altitude_m if self.model.is_plane else 2.5
             )
         self.say(M.MAV_SEVERITY_INFO, f"Mode {mode.name} ({why})")
         return M.MAV_RESULT_ACCEPTED, ""
