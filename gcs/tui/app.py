@@ -40,6 +40,7 @@ from gcs.tui.map_layers import LAYERS, MapScene, VehicleMark
 from gcs.tui.mission_pane import MissionPane
 from gcs.tui.modals import ApprovalScreen, ConfirmScreen, ConnectScreen, ModeScreen
 from gcs.tui.params_form import ParamsForm
+from gcs.tui.params_pane import ParamsPane
 from gcs.tui.vehicle_panel import VehiclePanel
 from planning.coverage.params import CoverageParams
 from planning.errors import VantageError
@@ -50,6 +51,7 @@ HELP = """[b]Vantage keys[/]
 m p v i l g tabs: map, plan, vehicle, mission, landing, log
 c  S        connect to a vehicle by URL, start a simulated copter
 U D K       upload the planned mission, download it (compared with the plan), clear it
+w  F        the parameters tab; fetch the vehicle's list (enter on a row edits, asking first)
 arrows + -  pan and zoom the map (mouse wheel zooms, a click moves the cursor)
 1..7        layers: buildings, hazards, surface, vantage points, paths, perches, vehicles
 t           target (point of interest) at the cursor      z  hazard at the cursor
@@ -74,6 +76,8 @@ class VantageApp(App):
         Binding("D", "mission('download')", "Download", show=False),
         Binding("K", "mission('clear')", "Clear", show=False),
         Binding("g", "tab('log')", "Log"),
+        Binding("w", "tab('parameters')", "Params", show=False),
+        Binding("F", "fetch_params", "Fetch params", show=False),
         Binding("t", "set_target", "Target"),
         Binding("z", "add_hazard", "Hazard", show=False),
         Binding("P", "plan_perch", "Plan perch"),
@@ -161,6 +165,8 @@ class VantageApp(App):
                     yield Static("no vehicle yet: c connects by URL, S starts a simulator", id="no-vehicle")
             with TabPane("Mission", id="mission"):
                 yield MissionPane(id="mission-pane")
+            with TabPane("Parameters", id="parameters"):
+                yield ParamsPane(id="params-pane")
             with TabPane("Landing", id="landing"), Horizontal():
                 yield CloudView(id="cloud")
                 yield Static("no scan yet: r runs perch-and-stare", id="verdict")
@@ -203,12 +209,23 @@ class VantageApp(App):
             ("Return to launch", lambda: self.action_vehicle("rtl")),
             ("Land", lambda: self.action_vehicle("land")),
             ("Flight mode...", self.action_mode),
+            ("Fetch the vehicle's parameters", self.action_fetch_params),
             ("Connect to a vehicle...", self.action_connect),
             ("Start a simulated copter", self.action_start_sim),
         ):
             yield SystemCommand(title, f"Vantage: {title.lower()}", action)
 
     # --- small actions ---------------------------------------------------------------------
+    def action_fetch_params(self) -> None:
+        if self.vehicle is None:
+            self.log_event("[red]no vehicle[/]: c connects by URL, S starts a simulator")
+            return
+        self.action_tab("parameters")
+        self.query_one("#params-pane", ParamsPane).fetch(self.vehicle)
+
+    def on_params_pane_changed(self, event: ParamsPane.Changed) -> None:
+        self.log_event(f"parameter {event.name}: {event.before:g} -> {event.after:g} (confirmed)")
+
     def action_tab(self, tab: str) -> None:
         self.query_one("#tabs", TabbedContent).active = tab
         if tab == "map":

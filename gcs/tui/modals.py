@@ -133,3 +133,33 @@ class ConnectScreen(ModalScreen[str | None]):
 
     def action_cancel(self) -> None:
         self.dismiss(None)
+
+
+class ValueScreen(ModalScreen[float | None]):
+    """A new value for a parameter: a finite number, or escape for none."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, name: str, current: str) -> None:
+        super().__init__()
+        self.param_name, self.current = name, current
+
+    def compose(self) -> ComposeResult:
+        from textual.widgets import Input
+
+        with Vertical(id="dialog"):
+            yield Label(f"{self.param_name} (now {self.current}): enter sets, escape cancels", id="question")
+            yield Input(self.current, id="value", type="number")
+
+    def on_input_submitted(self, event) -> None:
+        import math
+
+        try:
+            value = float(event.value)
+        except ValueError:
+            return
+        if math.isfinite(value):
+            self.dismiss(value)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)

@@ -250,3 +250,36 @@ def test_connect_by_url_and_start_a_simulator_from_the_ui(singapore, tmp_path):
         asyncio.run(go())
     finally:
         remote.stop()
+
+
+def test_parameters_tab_fetches_searches_and_sets_after_asking(singapore, tmp_path):
+    async def go():
+        with simulated_copter(singapore) as session:
+            app = VantageApp(singapore, SPEC, session, out_dir=tmp_path)
+            async with app.run_test(size=SIZE) as pilot:
+                await pilot.pause(0.1)
+                await pilot.press("F")
+                pane = app.query_one("#params-pane")
+                await until(pilot, lambda: "RTL_ALT" in pane.params, 10, "the parameter list")
+                table = app.query_one("#params-table")
+                app.query_one("#params-search").value = "rtl"
+                await until(pilot, lambda: table.row_count == 1, 3, "the search")
+                table.focus()
+                await pilot.press("enter")  # edit RTL_ALT ...
+                await pilot.pause(0.2)
+                value = app.screen.query_one("#value")
+                value.value = "4500"
+                await pilot.press("enter", "n")  # ... and decline: nothing is sent
+                await pilot.pause(0.5)
+                assert session.sim.rtl_altitude_m == 30.0
+                table.focus()
+                await pilot.press("enter")
+                await pilot.pause(0.2)
+                app.screen.query_one("#value").value = "4500"
+                await pilot.press("enter", "y")
+                await until(pilot, lambda: session.sim.rtl_altitude_m == 45.0, 5, "the set")
+                await until(
+                    pilot, lambda: any("RTL_ALT: 3000 -> 4500" in e for e in app.events), 3, "the log"
+                )
+
+    asyncio.run(go())
