@@ -5,6 +5,7 @@ the link and find the vehicle on it."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 from gcs.cmd.args import integer_within, wait_seconds
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
@@ -34,6 +35,19 @@ def add_target_option(p: argparse.ArgumentParser) -> None:
         type=integer_within(1, 255, "a system id"),
         help="the vehicle's system id (needed where several share the link)",
     )
+    p.add_argument(
+        "--target-component",
+        type=integer_within(1, 255, "a component id"),
+        help="the component commands go to (default: the autopilot's, from its heartbeat)",
+    )
+
+
+def chosen_vehicle(link: Link, args: argparse.Namespace) -> VehicleInfo:
+    """The vehicle ``--target-system`` names (or the only one), addressed at
+    ``--target-component`` if given."""
+    info = link.the_vehicle(args.wait_s, getattr(args, "target_system", None))
+    component = getattr(args, "target_component", None)
+    return dataclasses.replace(info, component_id=component) if component else info
 
 
 def add_out_option(p: argparse.ArgumentParser) -> None:
@@ -61,7 +75,7 @@ def open_vehicle_link(args: argparse.Namespace, command: str, **link_options) ->
         **link_options,
     )
     try:
-        return link, link.the_vehicle(args.wait_s, getattr(args, "target_system", None))
+        return link, chosen_vehicle(link, args)
     except (VantageError, KeyboardInterrupt):
         link.close()
         raise

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from gcs.cmd.args import integer_within
 from gcs.cmd.connection import add_connection_options, open_vehicle_link
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
@@ -14,7 +13,7 @@ from gcs.link import Link
 
 def _open(args) -> tuple[Link, FtpClient]:
     link, vehicle = open_vehicle_link(args, "ftp")
-    return link, FtpClient(link, vehicle.system_id, args.component)
+    return link, FtpClient(link, vehicle.system_id, vehicle.component_id)  # --target-component
 
 
 def run_ls(args: argparse.Namespace) -> int:
@@ -51,12 +50,6 @@ def add_parser(sub) -> None:
     get.add_argument("--dir", default=".", help="local directory (the name is made safe)")
     for q in (ls, get):
         add_connection_options(q)
-        q.add_argument(
-            "--component",
-            type=integer_within(1, 255, "a component id"),
-            default=1,
-            help="FTP server's component id (default 1)",
-        )
         q.add_argument("--json", action="store_true")
     ls.set_defaults(func=run_ls)
     get.set_defaults(func=run_get)

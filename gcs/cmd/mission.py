@@ -10,7 +10,7 @@ import argparse
 import time
 
 from gcs.cmd.args import integer_within, wait_seconds
-from gcs.cmd.connection import add_out_option, add_target_option
+from gcs.cmd.connection import add_out_option, add_target_option, chosen_vehicle
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
@@ -38,7 +38,7 @@ def _connect(args) -> tuple[Link, MissionClient]:
         forward_urls=args.out,
     )
     try:
-        target = link.the_vehicle(args.wait_s, args.target_system)
+        target = chosen_vehicle(link, args)
     except VantageError:
         link.close()
         raise

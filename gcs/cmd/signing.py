@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from gcs.cmd.args import wait_seconds
-from gcs.cmd.connection import add_target_option
+from gcs.cmd.connection import add_target_option, chosen_vehicle
 from gcs.cmd.output import print_json
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link
@@ -21,7 +21,7 @@ from gcs.signing_setup import setup_signing
 def run_setup(args: argparse.Namespace) -> int:
     key = read_signing_key(args.key)
     with Link.open(args.connect, tlog_path=session_tlog(args, "signing")) as link:
-        target = link.the_vehicle(args.wait_s, args.target_system)
+        target = chosen_vehicle(link, args)
         tries = setup_signing(link, target, key)
     if args.json:
         print_json({"ok": True, "system_id": target.system_id, "setup_messages": tries})

@@ -29,3 +29,28 @@ def test_a_command_names_the_vehicles_and_refuses_to_guess(capsys):
     finally:
         for s in sims:
             s.stop()
+
+
+def test_target_component_addresses_another_component_of_the_vehicle():
+    import argparse
+
+    from gcs.cmd.connection import add_connection_options, chosen_vehicle
+    from gcs.link import Link
+
+    port = free_udp_port()
+    sim = SimVehicle(
+        open_connection(f"udpout:127.0.0.1:{port}", system_id=5, component_id=1), None, SimConfig()
+    ).start()
+    try:
+        p = argparse.ArgumentParser()
+        add_connection_options(p)
+        url = f"udpin:127.0.0.1:{port}"
+        with Link.open(url, heartbeat_hz=0) as link:
+            plain = chosen_vehicle(link, p.parse_args(["--connect", url]))
+            camera = chosen_vehicle(link, p.parse_args(["--connect", url, "--target-component", "100"]))
+    finally:
+        sim.stop()
+    assert (plain.system_id, plain.component_id) == (5, 1) and (camera.system_id, camera.component_id) == (
+        5,
+        100,
+    )
