@@ -7,6 +7,7 @@ extent (all points on a line or a spot), is a clear error naming the file.
 
 from __future__ import annotations
 
+import warnings
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,7 +80,9 @@ def read_cloud(path: str | Path) -> PointCloud:
                 return _checked(data["xyz"], fields, str(path))
         if suffix in (".xyz", ".txt", ".csv"):
             delimiter = "," if suffix == ".csv" else None
-            data = np.loadtxt(path, delimiter=delimiter, ndmin=2, comments="#")
+            with warnings.catch_warnings():  # an empty file is refused below, in one line
+                warnings.simplefilter("ignore", UserWarning)
+                data = np.loadtxt(path, delimiter=delimiter, ndmin=2, comments="#")
             if data.shape[1] < 3:
                 raise InputError(f"{path}: XYZ text needs at least 3 columns, found {data.shape[1]}")
             return _checked(data[:, :3], {}, str(path))
