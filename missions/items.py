@@ -79,6 +79,11 @@ def xy_from_params(command: int, frame: int, p5: float, p6: float, where: str) -
     return int(p5), int(p6)
 
 
+# a position's altitude no aircraft of this tool flies outside (below the Dead Sea shore, above
+# a fixed-wing's ceiling): a typo in feet for metres, or cm for m, is caught here
+ALTITUDE_RANGE_M = (-500.0, 20_000.0)
+
+
 @dataclass(frozen=True)
 class MissionItem:
     command: int
@@ -114,6 +119,11 @@ class MissionItem:
                 raise InputError(f"mission item {self.name}: latitude {self.x / DEG_E7} outside -90..90")
             if abs(self.y) > 180 * DEG_E7:
                 raise InputError(f"mission item {self.name}: longitude {self.y / DEG_E7} outside -180..180")
+            if math.isfinite(self.z) and not ALTITUDE_RANGE_M[0] <= self.z <= ALTITUDE_RANGE_M[1]:
+                raise InputError(
+                    f"mission item {self.name}: altitude {self.z:g} m outside"
+                    f" {ALTITUDE_RANGE_M[0]:g}..{ALTITUDE_RANGE_M[1]:g} m"
+                )
 
     @property
     def name(self) -> str:

@@ -205,6 +205,8 @@ class PerchAndStare:
         self._airborne = False  # from the take-off on, a disarm is a crash or a failsafe
         self._landing = False  # the landing ends disarmed on purpose
         self._in_our_mode = False  # seen flying in a mode of the procedure's since take-off
+        self._hold_commanded = False  # the procedure holds the vehicle itself (asking again)
+        self._leaving_hold = False  # guided again, until a heartbeat shows it
         self._seen_armed = False  # telemetry has shown the arming (a disarm before it is stale state)
         self._texts_before_flight: frozenset[str] = frozenset()  # status texts older than the take-off
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
@@ -268,10 +270,14 @@ class PerchAndStare:
         """A switch from one of the procedure's modes to another (an RC switch, the TUI of
         another GCS, a failsafe's RTL) hands the vehicle to whoever made it. Only a change
         away from a mode seen since take-off counts: the heartbeat can still show the
-        pre-arm mode for a second after the procedure's own switch."""
+        pre-arm mode for a second after the procedure's own switch. A hold is the
+        procedure's own while it asks again, and until a heartbeat shows it guided after."""
         ours = behaviour in PROCEDURE_BEHAVIOURS or (
             self.vehicle.autopilot == "px4" and mode in PX4_OWN_MODES
         )
+        if ours:
+            self._leaving_hold = False
+        ours = ours or (behaviour == "hold" and (self._hold_commanded or self._leaving_hold))
         if ours:
             self._in_our_mode = True
         elif behaviour and self._in_our_mode:
@@ -482,6 +488,12 @@ class PerchAndStare:
             self.vehicle.goto_local(hold_local[1], hold_local[0], -hold_local[2])
             time.sleep(SETPOINT_RESEND_S / 2)
         self.vehicle.set_behaviour("guided")
+        self._leaving_hold, self._hold_commanded = self._hold_commanded, False
+
+    def _hold_here(self) -> None:
+        """The procedure's own hold while it asks the operator again (not a takeover)."""
+        self._hold_commanded = True
+        self.vehicle.hold()
 
     def _goto(
         self, target_local: np.ndarray, what: str, timeout_s: float, yaw_deg: float | None = None
@@ -610,7 +622,7 @@ class PerchAndStare:
             self._goto(centre + np.array([0, 0, h]), "descending to the re-check height", p.descent_timeout_s)
             report, again = self._scan_and_check(perch, zone, roof_z, "rechecking")
             if again is None:  # lower down the scan may not pin the pose: no new verdict
-                self.vehicle.hold()
+                self._hold_here()
                 self._go(
                     "hold", f"the re-check at {h:.0f} m could not localize ({report.reason}); asking again"
                 )
@@ -619,12 +631,12 @@ class PerchAndStare:
                 self._enter_guided(local_enu(self.vehicle.state))
                 continue
             if not report.land:
-                self.vehicle.hold()
+                self._hold_here()
                 self._go("hold", f"the verdict flipped on the re-check: {report.reason}")
                 raise NextPerch(f"re-check at {h:.0f} m: {report.reason}")
             moved = float(np.hypot(*(again[:2] - centre[:2])))
             if moved > p.zone_tolerance_m:
-                self.vehicle.hold()
+                self._hold_here()
                 self._go("hold", f"the zone moved {moved:.2f} m on the re-check; asking again")
                 if not self._ask(ApprovalRequest(rank, perch, report, tuple(again), True, moved)):
                     raise Cancelled(f"the operator did not approve after the zone moved {moved:.2f} m")

@@ -207,12 +207,14 @@ def test_a_takeoff_without_a_position_means_here(tmp_path):
         ("1\t0\t3\t16\t0\t0\t0\t0\tnan\t103.8\t10\t1", "latitude/longitude missing"),
         ("1\t0\t3\t16\t0\t0\t0\t0\tinf\t103.8\t10\t1", "must be finite"),
         ("1\t0\t3\t16\t0\t0\t0\t0\t1.2\t1e30\t10\t1", "outside"),
+        # an altitude in centimetres where metres were meant: 3 km up is not a typo caught late
+        ("1\t0\t3\t16\t0\t0\t0\t0\t1.2\t103.8\t30000\t1", r"altitude 30000 m outside -500..20000 m"),
     ],
 )
 def test_bad_waypoint_rows_name_the_line(tmp_path, row, message):
     path = tmp_path / "bad.waypoints"
     path.write_text("QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t1.2\t103.8\t0\t1\n" + row + "\n")
-    with pytest.raises(InputError, match=f"line 3 .*{message}"):
+    with pytest.raises(InputError, match=rf"line 3\b.*{message}"):
         read_mission_file(path)
 
 
