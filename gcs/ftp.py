@@ -59,6 +59,7 @@ NAK_NAMES = {
     10: "file not found",
 }
 NAK_EOF = 6
+READ_TRIES = 30  # per chunk, before the download is given up (30 % loss each way: 1e-9 to fail)
 # what an open answers while another session holds the vehicle's one open file
 STALE_SESSION_NAKS = {1, 4, 5}  # failed, invalid session, no sessions available
 
@@ -381,7 +382,12 @@ class FtpClient:
     def _read_gaps(self, sub, session, store, got, size) -> None:
         """ReadFile for every missing chunk through a sliding window: ``in_flight``
         requests outstanding, each resent on its own timeout (from measured round trips,
-        Karn's rule), so one lost packet costs one timeout, not a stalled batch."""
+        Karn's rule), so one lost packet costs one timeout, not a stalled batch. The
+        timeout backs off once per round of losses, not once per lost packet, and a chunk
+        has ``READ_TRIES``: at 30 % loss each way, 13 tries and a back-off per packet had
+        failed every 1 MB download from ArduCopter SITL; now 21 s. (A window that halves on
+        loss, as TCP's, made 10 % loss three times slower: a radio loses packets to noise,
+        not to congestion the window causes.)"""
         todo = [k for k in range(len(got)) if not got[k]]
         pending: dict[int, tuple[int, float, bool]] = {}  # reply seq -> (chunk, sent at, first try)
         tries: dict[int, int] = {}
@@ -393,8 +399,8 @@ class FtpClient:
                     continue
                 seq = self._next_seq()
                 tries[k] = tries.get(k, 0) + 1
-                if tries[k] > self.retries + 1:
-                    raise FtpError(f"no reply for bytes {k * DATA_MAX}.. after {self.retries + 1} tries")
+                if tries[k] > READ_TRIES:
+                    raise FtpError(f"no reply for bytes {k * DATA_MAX}.. after {READ_TRIES} tries")
                 pending[(seq + 1) & 0xFFFF] = (k, time.monotonic(), tries[k] == 1)
                 self._send(seq, session, OP_READ, k * DATA_MAX, size=min(DATA_MAX, size - k * DATA_MAX))
             timeout = self.rtt.timeout_for(self.timeout_s, 2.0)
@@ -410,11 +416,14 @@ class FtpClient:
                         self.rtt.sample(now - sent)
                     store(r)
                     idle_since = now
+            expired = False
             for seq_, (k, sent, _) in list(pending.items()):  # expired: back in the queue
                 if now - sent > timeout:
                     pending.pop(seq_)
-                    self.rtt.on_timeout()
+                    expired = True
                     if not got[k]:
                         todo.insert(0, k)
+            if expired:  # one back-off per round of losses, not per packet
+                self.rtt.on_timeout()
             if now - idle_since > 10 * max(timeout, self.timeout_s):
                 raise FtpError("the vehicle stopped answering FTP reads")
