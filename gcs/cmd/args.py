@@ -44,31 +44,24 @@ def wait_seconds(text: str) -> float:
 
 def number_within(low: float, high: float, unit: str):
     """An argparse type for a finite number within ``low``..``high`` (``unit`` for the message)."""
-    import argparse
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not math.isfinite(value) or not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{text!r}: expected {low:g}..{high:g} {unit}")
-        return value
-
-    return parse
+    return _bounded(float, low, high, f"{{low:g}}..{{high:g}} {unit}", "a number")
 
 
 def integer_within(low: int, high: int, what: str):
     """An argparse type for a whole number within ``low``..``high`` (``what`` for the message)."""
+    return _bounded(int, low, high, f"{what} within {{low}}..{{high}}", "a whole number")
+
+
+def _bounded(cast, low, high, expected: str, kind: str):
     import argparse
 
-    def parse(text: str) -> int:
+    def parse(text: str):
         try:
-            value = int(text)
+            value = cast(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-        if not low <= value <= high:
-            raise argparse.ArgumentTypeError(f"{text!r}: expected {what} within {low}..{high}")
+            raise argparse.ArgumentTypeError(f"{text!r} is not {kind}") from None
+        if not math.isfinite(value) or not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected {expected.format(low=low, high=high)}")
         return value
 
     return parse

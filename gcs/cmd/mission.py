@@ -9,11 +9,10 @@ from __future__ import annotations
 import argparse
 import time
 
-from gcs.cmd.args import integer_within, wait_seconds
-from gcs.cmd.connection import add_out_option, add_target_option, chosen_vehicle
+from gcs.cmd.args import integer_within
+from gcs.cmd.connection import add_connection_options, open_vehicle_link
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
-from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link
 from gcs.mission_transfer import MissionClient
 from gcs.point_protocol import inclusion_only
@@ -26,22 +25,9 @@ from planning.errors import InputError, VantageError
 
 
 def _connect(args) -> tuple[Link, MissionClient]:
-    from gcs.signing import read_signing_key
-
-    key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
-    link = Link.open(
-        args.connect,
-        signing_key=key,
-        system_id=args.source_system,
-        component_id=args.source_component,
-        tlog_path=session_tlog(args, "mission"),
-        forward_urls=args.out,
+    link, target = open_vehicle_link(
+        args, "mission", system_id=args.source_system, component_id=args.source_component
     )
-    try:
-        target = chosen_vehicle(link, args)
-    except VantageError:
-        link.close()
-        raise
     return link, MissionClient(link, target, args.autopilot)
 
 
@@ -153,23 +139,11 @@ def run_show(args: argparse.Namespace) -> int:
 
 def _common(p, connect: bool = True) -> None:
     if connect:
-        p.add_argument(
-            "--connect",
-            required=True,
-            metavar="URL",
-            help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, tcpin:HOST:PORT, /dev/ttyUSB0,57600",
-        )
+        add_connection_options(p)
         p.add_argument("--type", default="mission", choices=[*MISSION_TYPES, "all"])
         p.add_argument(
             "--autopilot", choices=["ardupilot", "px4"], help="force conventions (default: from HEARTBEAT)"
         )
-        p.add_argument(
-            "--wait-s", type=wait_seconds, default=10.0, help="how long to wait for the vehicle's heartbeat"
-        )
-        p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
-        add_tlog_options(p)
-        add_out_option(p)
-        add_target_option(p)
         p.add_argument(
             "--source-system",
             type=integer_within(1, 255, "a system id"),
