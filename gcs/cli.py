@@ -107,8 +107,9 @@ def _crash_log(exc: BaseException) -> str:
 
     text = "".join(traceback.format_exception(exc))
     stamp = time.strftime("%Y%m%d-%H%M%S")
-    state = Path(os.environ.get("XDG_STATE_HOME") or Path.home() / ".local" / "state") / "vantage"
-    for folder in (state, Path(tempfile.gettempdir())):
+    from gcs.state_dir import state_dir
+
+    for folder in (state_dir(), Path(tempfile.gettempdir())):
         try:
             folder.mkdir(parents=True, exist_ok=True)
             path = folder / f"crash-{stamp}-{os.getpid()}.log"

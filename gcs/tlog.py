@@ -16,6 +16,7 @@ import threading
 import time
 from pathlib import Path
 
+from gcs.state_dir import state_dir
 from planning.errors import InputError
 
 TIMESTAMP = struct.Struct(">Q")
@@ -26,8 +27,7 @@ def default_log_dir() -> Path:
     """``$VANTAGE_LOG_DIR``, else ``$XDG_STATE_HOME/vantage/tlogs`` (``~/.local/state``)."""
     if os.environ.get(LOG_DIR_ENV):
         return Path(os.environ[LOG_DIR_ENV])
-    state = Path(os.environ.get("XDG_STATE_HOME") or Path.home() / ".local" / "state")
-    return state / "vantage" / "tlogs"
+    return state_dir() / "tlogs"
 
 
 def new_log_path(command: str) -> Path:

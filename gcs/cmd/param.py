@@ -44,7 +44,10 @@ def run_get(args: argparse.Namespace) -> int:
     link, vehicle = open_vehicle_link(args, "param")
     with link:
         value = ParamClient(link, vehicle).get(args.name)
-    print_json({args.name.upper(): value}) if args.json else print(f"{args.name.upper()} {value:.7g}")
+    if args.json:
+        print_json({args.name.upper(): value})
+    else:
+        print(f"{args.name.upper()} {value:.7g}")
     return 0
 
 

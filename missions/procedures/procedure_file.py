@@ -116,10 +116,11 @@ def _check_lat_lon(lat_lon, where: str) -> None:
 
 def _check_near_map(city: City, xy, where: str) -> None:
     """A place the procedure flies from or looks at lies on (or beside) its map."""
+    import shapely
+
     if not len(city):
         return
-    x0, y0, x1, y1 = city.bounds_m
-    off = float(np.hypot(max(x0 - xy[0], 0.0, xy[0] - x1), max(y0 - xy[1], 0.0, xy[1] - y1)))
+    off = shapely.box(*city.bounds_m).distance(shapely.Point(float(xy[0]), float(xy[1])))
     if off > MAX_OFF_MAP_M:
         raise InputError(
             f"{where} lies {off / 1000:,.1f} km off the map (at most {MAX_OFF_MAP_M / 1000:g} km)"
