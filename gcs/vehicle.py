@@ -21,6 +21,7 @@ from gcs import flight_modes
 from gcs.commands import CommandAck, CommandClient, CommandError
 from gcs.conventions import Autopilot
 from gcs.ftp import FtpClient, parse_mftp_url
+from gcs.gcs_failsafe import GcsFailsafe, read_gcs_failsafe
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient
@@ -203,6 +204,10 @@ class Vehicle:
 
     def hold(self) -> CommandAck:
         return self.set_behaviour(flight_modes.HOLD)
+
+    def gcs_failsafe(self) -> GcsFailsafe:
+        """What the vehicle will do by itself if this GCS goes silent (``gcs.gcs_failsafe``)."""
+        return read_gcs_failsafe(self.link, self.info)
 
     def return_to_launch(self) -> CommandAck:
         return self.commands.return_to_launch()

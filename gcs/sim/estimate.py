@@ -47,6 +47,14 @@ class Estimate:
             lat, lon, alt = map_frame.to_geodetic(self.home_m)
             self.origin = LocalFrame(float(lat), float(lon), float(alt))
 
+    @classmethod
+    def observed(cls, map_frame: LocalFrame, home_map_m, drift: Drift) -> Estimate:
+        """A belief measured rather than drawn: the payload riding along SITL compares the
+        autopilot's estimate with SITL's truth and scans in the frame it finds."""
+        estimate = cls(map_frame, home_map_m)
+        estimate.drift = drift
+        return estimate
+
     # --- map <-> the vehicle's local frame ----------------------------------------------
     def local_from_map(self, p_map) -> np.ndarray:
         p = np.atleast_2d(np.asarray(p_map, float))

@@ -68,26 +68,40 @@ class ParamServer:
         )
 
 
+GCS_FAILSAFE_DEFAULT_S = 5.0  # ArduCopter 4.0's fixed timeout, FS_GCS_TIMEOUT's default since
 READ_ONLY = {"SYSID_THISMAV"}  # ArduPilot takes a new one only after a reboot; the simulator never
 
 
 def sim_parameters(
-    sysid: int, is_plane: bool, rtl_altitude_m: float, gcs_failsafe: bool, max_speed_m_s: float
+    sysid: int,
+    is_plane: bool,
+    rtl_altitude_m: float,
+    gcs_failsafe_s: float | None,
+    max_speed_m_s: float,
+    px4: bool = False,
 ) -> dict[str, tuple[float, int]]:
     """The parameters the simulator keeps, under ArduPilot's names and units, each one
     honoured: FENCE_TOTAL and RALLY_TOTAL (they size the legacy FENCE_POINT and RALLY_POINT
     lists), FENCE_ACTION (kept, as a ground station sets it around a fence upload; the
     simulator enforces no fence), SYSID_THISMAV (read only), RTL_ALT (ArduPlane:
-    ALT_HOLD_RTL; cm above home), FS_GCS_ENABLE (0 off; otherwise the simulator holds
-    where it is after 5 s without a GCS heartbeat) and, on a copter, WPNAV_SPEED (cm/s)."""
+    ALT_HOLD_RTL; cm above home), the GCS failsafe (``gcs.gcs_failsafe``: FS_GCS_ENABLE and
+    today's FS_GCS_TIMEOUT, or with PX4 conventions NAV_DLL_ACT and COM_DL_LOSS_T) and, on a
+    copter, WPNAV_SPEED (cm/s)."""
+    on = gcs_failsafe_s is not None
+    timeout_s = gcs_failsafe_s if on else GCS_FAILSAFE_DEFAULT_S
     table = {
         "FENCE_TOTAL": (0.0, INT_TYPE),
         "FENCE_ACTION": (1.0, INT_TYPE),
         "RALLY_TOTAL": (0.0, INT_TYPE),
         "SYSID_THISMAV": (float(sysid), INT_TYPE),
         ("ALT_HOLD_RTL" if is_plane else "RTL_ALT"): (round(rtl_altitude_m * 100), INT_TYPE),
-        "FS_GCS_ENABLE": (1.0 if gcs_failsafe else 0.0, INT_TYPE),
     }
+    if px4:
+        table["NAV_DLL_ACT"] = (2.0 if on else 0.0, INT_TYPE)  # 2: return
+        table["COM_DL_LOSS_T"] = (float(timeout_s), REAL_TYPE)
+    else:
+        table["FS_GCS_ENABLE"] = (1.0 if on else 0.0, INT_TYPE)  # 1: RTL
+        table["FS_GCS_TIMEOUT"] = (float(timeout_s), REAL_TYPE)
     if not is_plane:
         table["WPNAV_SPEED"] = (round(max_speed_m_s * 100), REAL_TYPE)
     return table

@@ -138,14 +138,24 @@ class Lidar:
         self._errors: list[str] = []
         self._lock = threading.Lock()
 
-    def trigger(self, position_map_m: np.ndarray, heading_deg: float, speedup: float) -> int | None:
-        """Start a scan; its index, or None while one is running."""
+    def trigger(
+        self, position_map_m: np.ndarray, heading_deg: float, speedup: float, estimate: Estimate | None = None
+    ) -> int | None:
+        """Start a scan from the true pose; its index, or None while one is running.
+        ``estimate`` is the vehicle's belief at this moment where it is not the one the
+        LiDAR was made with (the payload riding along SITL measures it per scan)."""
         if self.busy or self.world.city is None:
             return None
         self.busy = True
         self.count += 1
         index = self.count
-        args = (index, np.array(position_map_m, float), float(heading_deg), speedup)
+        args = (
+            index,
+            np.array(position_map_m, float),
+            float(heading_deg),
+            speedup,
+            estimate or self.estimate,
+        )
         threading.Thread(target=self._scan, args=args, name=f"lidar-scan-{index}", daemon=True).start()
         return index
 
@@ -155,13 +165,15 @@ class Lidar:
             self._done, self._errors = [], []
         return done, errors
 
-    def _scan(self, index: int, hover_map: np.ndarray, heading_deg: float, speedup: float) -> None:
+    def _scan(
+        self, index: int, hover_map: np.ndarray, heading_deg: float, speedup: float, estimate: Estimate
+    ) -> None:
         started = time.monotonic()
         try:
             scan = simulate_scan(
                 self.world.city,
                 hover_map,
-                self.estimate.drift,
+                estimate.drift,
                 self.params,
                 seed=self.seed * 7919 + index,
                 mesh=self.world.mesh,
@@ -170,16 +182,16 @@ class Lidar:
                 extra=tuple(self.obstacles),
             )
             local = scan.xyz_vehicle.copy()  # the drifted frame; heights relative to home
-            local[:, 2] -= self.estimate.home_m[2]
-            sensor = self.estimate.local_from_map(hover_map)
+            local[:, 2] -= estimate.home_m[2]
+            sensor = estimate.local_from_map(hover_map)
             name = f"scan_{index:04d}"
             write_cloud(self.dir / f"{name}.ply", PointCloud(local, {}))
             meta = {
                 "frame": "vehicle local ENU (x east, y north, z up), the origin of LOCAL_POSITION_NED",
                 "sensor_local_m": [round(float(v), 3) for v in sensor],
-                "heading_local_deg": round(self.estimate.local_heading_deg(heading_deg), 2),
+                "heading_local_deg": round(estimate.local_heading_deg(heading_deg), 2),
                 # perception.ScanGeometry's yaw: the along-track axis, counter-clockwise from local x
-                "scanner_yaw_deg": round((90.0 - self.estimate.local_heading_deg(heading_deg)) % 360, 2),
+                "scanner_yaw_deg": round((90.0 - estimate.local_heading_deg(heading_deg)) % 360, 2),
                 "tilt_max_deg": self.params.tilt_range_deg,
                 "range_max_m": self.params.range_max_m,
                 "points": len(local),

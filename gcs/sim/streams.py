@@ -14,7 +14,8 @@ from typing import TYPE_CHECKING
 
 from gcs import flight_modes as fm
 from gcs.mavlink import mavlink
-from gcs.sim.components import LIDAR_COMPONENT
+from gcs.sim.captures import Captures
+from gcs.sim.components import CAMERA_COMPONENT, LIDAR_COMPONENT
 from gcs.sim.payload import euler_quaternion
 
 if TYPE_CHECKING:
@@ -43,7 +44,8 @@ class Streams:
         self.rates_hz = dict(DEFAULT_RATES_HZ)
         self._next: dict[int, float] = {}
         self._boot = time.monotonic()
-        self._captured: dict[tuple[int, int], object] = {}  # what a GCS may ask for again
+        # what each capturing component announced, for a GCS that asks again
+        self.captures = {c: Captures() for c in (CAMERA_COMPONENT, LIDAR_COMPONENT)}
         self._builders = {
             M.MAVLINK_MSG_ID_HEARTBEAT: self._heartbeats,
             M.MAVLINK_MSG_ID_SYS_STATUS: self._sys_status,
@@ -326,38 +328,26 @@ class Streams:
         """REQUEST_MESSAGE to the camera or the LiDAR: its capture status, or an image's
         CAMERA_IMAGE_CAPTURED again (the way a GCS recovers one lost on the link)."""
         v = self.v
-        if msg_id == M.MAVLINK_MSG_ID_CAMERA_CAPTURE_STATUS:
-            count = v.lidar.count if component == LIDAR_COMPONENT else v.photos.taken
-            msg = v.encoders[component].camera_capture_status_encode(
-                self.boot_ms, 0, 0, 0.0, 0, float("nan"), count
-            )
+        count = v.lidar.count if component == LIDAR_COMPONENT else v.photos.taken
+        msg = self.captures[component].answer_request(
+            v.encoders[component], self.boot_ms, count, msg_id, index
+        )
+        if msg is not None:
             v.send(msg, component)
-            return True
-        if msg_id == M.MAVLINK_MSG_ID_CAMERA_IMAGE_CAPTURED:
-            msg = self._captured.get((component, index))
-            if msg is not None:
-                v.send(msg, component)
-            return msg is not None
-        return False
+        return msg is not None
 
     def image_captured(self, component: int, index: int, url: str, ok: bool) -> None:
         v = self.v
         g = v.estimate.global_from_map(v.kin.position_m)
-        lat, lon, alt = g if g is not None else (0.0, 0.0, 0.0)
         rel = v.kin.position_m[2] - v.estimate.home_m[2]
-        roll, pitch, yaw = self.attitude_deg()
-        msg = v.encoders[component].camera_image_captured_encode(
+        msg = self.captures[component].captured(
+            v.encoders[component],
             self.boot_ms,
-            int(time.time() * 1e6),
-            0,
-            round(lat * 1e7),
-            round(lon * 1e7),
-            round(alt * 1000),
-            round(rel * 1000),
-            euler_quaternion(roll, pitch, yaw),
             index,
-            1 if ok else 0,
-            url.encode()[:205],
+            url,
+            ok,
+            g if g is not None else (0.0, 0.0, 0.0),
+            rel,
+            self.attitude_deg(),
         )
-        self._captured[(component, index)] = msg
         v.send(msg, component)

@@ -30,6 +30,7 @@ import numpy as np
 
 from gcs import flight_modes as fm
 from gcs.firmware_support import refused_on_upload
+from gcs.gcs_failsafe import ARDUCOPTER_ACTIONS, PX4_ACTIONS, LinkLossAction
 from gcs.mavlink import mavlink
 from gcs.sim.components import (
     CAMERA_COMPONENT,
@@ -44,7 +45,7 @@ from gcs.sim.kinematics import Goal, Kinematics
 from gcs.sim.legacy_points import LegacyPointStore
 from gcs.sim.mission_runner import MissionRunner
 from gcs.sim.mission_server import MissionStore
-from gcs.sim.param_server import ParamServer, sim_parameters
+from gcs.sim.param_server import GCS_FAILSAFE_DEFAULT_S, ParamServer, sim_parameters
 from gcs.sim.payload import Gimbal, Lidar, Photos
 from gcs.sim.plane import PlaneModel
 from gcs.sim.signing_gate import SigningGate
@@ -59,7 +60,6 @@ ARDUCOPTER_UNARMABLE = {"AUTO", "RTL", "SMART_RTL", "AUTO_RTL", "LAND", "BRAKE",
 LOCAL_FRAMES = {M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_OFFSET_NED}
 GLOBAL_RELATIVE = {M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}
 GLOBAL_TERRAIN = {M.MAV_FRAME_GLOBAL_TERRAIN_ALT, M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT}
-GCS_FAILSAFE_S = 5.0  # ArduCopter 4.0's fixed GCS failsafe timeout, where FS_GCS_ENABLE turns it on
 
 
 class SimVehicle:
@@ -92,15 +92,18 @@ class SimVehicle:
             files_dir.mkdir(parents=True, exist_ok=True)
         self.files_dir = files_dir
         self.rtl_altitude_m = cfg.rtl_altitude_m  # RTL_ALT
-        self.gcs_failsafe_s = cfg.gcs_failsafe_s  # FS_GCS_ENABLE
+        # FS_GCS_ENABLE / NAV_DLL_ACT: what a lost GCS makes the vehicle do, and after how long
+        self.link_loss_action = LinkLossAction.RTL if cfg.gcs_failsafe_s is not None else LinkLossAction.NONE
+        self.gcs_failsafe_s = cfg.gcs_failsafe_s or GCS_FAILSAFE_DEFAULT_S
         self.params = ParamServer(
             conn,
             sim_parameters(
                 self.sysid,
                 self.model.is_plane,
                 cfg.rtl_altitude_m,
-                cfg.gcs_failsafe_s is not None,
+                cfg.gcs_failsafe_s,
                 cfg.copter.max_speed_m_s,
+                px4=cfg.autopilot == "px4",
             ),
             self._param_set,
         )
@@ -210,22 +213,35 @@ class SimVehicle:
         """A parameter the GCS set, applied as ArduPilot applies it: at once."""
         if name in ("RTL_ALT", "ALT_HOLD_RTL"):
             self.rtl_altitude_m = value / 100.0
-        elif name == "FS_GCS_ENABLE":
-            self.gcs_failsafe_s = (self.config.gcs_failsafe_s or GCS_FAILSAFE_S) if value else None
+        elif name in ("FS_GCS_ENABLE", "NAV_DLL_ACT"):
+            table = ARDUCOPTER_ACTIONS if name == "FS_GCS_ENABLE" else PX4_ACTIONS
+            self.link_loss_action = table.get(int(value), LinkLossAction.RTL)
+        elif name in ("FS_GCS_TIMEOUT", "COM_DL_LOSS_T"):
+            self.gcs_failsafe_s = value
         elif name == "WPNAV_SPEED" and not self.model.is_plane:
             self.model.params = replace(self.model.params, max_speed_m_s=value / 100.0)
 
     def _gcs_failsafe(self, now: float) -> None:
         """Without GCS heartbeats for ``gcs_failsafe_s``, an airborne vehicle flying for the
-        GCS (auto or guided) holds where it is, as ArduPilot's FS_GCS and PX4's data-link
-        loss action can be set to."""
-        limit = self.gcs_failsafe_s
-        if limit is None or self.failsafe or not self.armed or self.kin.on_ground:
+        GCS (auto or guided) does what its failsafe parameter says (``gcs.gcs_failsafe``):
+        return, land or hold; ArduCopter's "continue the mission" goes on in AUTO. Where PX4
+        would terminate or disarm, the simulator lands."""
+        action = self.link_loss_action
+        if action is LinkLossAction.NONE or self.failsafe or not self.armed or self.kin.on_ground:
             return
-        if now - self.last_gcs_heartbeat_s > limit and self.mode.behaviour in (fm.AUTO, fm.GUIDED, fm.LAND):
-            self.failsafe = True
-            self._set_mode(fm.standard_mode_name(self.autopilot, self.mav_type, fm.HOLD), "GCS lost")
-            self.say(M.MAV_SEVERITY_CRITICAL, f"GCS failsafe: no heartbeat for {limit:g} s, holding")
+        if now - self.last_gcs_heartbeat_s <= self.gcs_failsafe_s:
+            return
+        if self.mode.behaviour not in (fm.AUTO, fm.GUIDED, fm.LAND):
+            return
+        if action is LinkLossAction.CONTINUE_MISSION and self.mode.behaviour == fm.AUTO:
+            return
+        behaviour = {LinkLossAction.HOLD: fm.HOLD, LinkLossAction.RTL: fm.RTL}.get(action, fm.RTL)
+        if action in (LinkLossAction.LAND, LinkLossAction.TERMINATE, LinkLossAction.DISARM):
+            behaviour = fm.LAND
+        self.failsafe = True
+        self._set_mode(fm.standard_mode_name(self.autopilot, self.mav_type, behaviour), "GCS lost")
+        text = f"GCS failsafe: no heartbeat for {self.gcs_failsafe_s:g} s, {behaviour}"
+        self.say(M.MAV_SEVERITY_CRITICAL, text)
 
     def _read_all(self) -> None:
         for _ in range(500):

@@ -140,11 +140,13 @@ class ProcedureResult:
     landed_map_m: list[float] | None = None  # the GCS's estimate, through the match
     zone_centre_map_m: list[float] | None = None
     state_s: dict[str, float] = field(default_factory=dict)
+    link_loss: str | None = None  # what the vehicle does by itself if the GCS goes silent
 
     def as_dict(self) -> dict:
         return {
             "outcome": self.outcome,
             "reason": self.reason,
+            "link_loss": self.link_loss,
             "perch_rank": self.perch_rank,
             "perch": self.perch,
             "zone_map": self.zone_map,
@@ -292,7 +294,7 @@ class PerchAndStare:
         try:
             self._run()
         except LinkLost as exc:
-            self._safe_stop(LINK_LOST, str(exc))
+            self._safe_stop(LINK_LOST, self._with_failsafe(str(exc)))
         except TakenOver as exc:
             # commanding a hold now would take the vehicle back from whoever has it
             self.result.outcome, self.result.reason = (
@@ -307,12 +309,20 @@ class PerchAndStare:
         except (VantageError, OSError) as exc:
             # a command that found no answer because the link died is link loss, not a refusal
             lost = self.vehicle.state.link.heartbeat_age_s > self.params.link_timeout_s
-            self._safe_stop(LINK_LOST if lost else FAILED, str(exc))
+            if lost:
+                self._safe_stop(LINK_LOST, self._with_failsafe(str(exc)))
+            else:
+                self._safe_stop(FAILED, str(exc))
         except Exception as exc:  # a bug must still leave the vehicle commanded
             self._safe_stop(FAILED, f"unexpected {type(exc).__name__} while {self._state}: {exc}")
         finally:
             self._go("done", self.result.reason)
         return self.result
+
+    def _with_failsafe(self, reason: str) -> str:
+        if self.result.link_loss is None:
+            return reason
+        return f"{reason}; the vehicle's own GCS failsafe: {self.result.link_loss}"
 
     def _safe_stop(self, outcome: str, reason: str) -> None:
         """Hold (or RTL); a refusal or a dead link is reported, never raised over the cause."""
@@ -398,6 +408,10 @@ class PerchAndStare:
         if failed:
             raise PreflightFailed("pre-flight: " + "; ".join(failed))
         self._go("planning", "pre-flight checks passed (multicopter, disarmed, link, mode, battery, home)")
+        # on a lost link nothing the GCS sends arrives: the vehicle's own failsafe is what happens
+        failsafe = self.vehicle.gcs_failsafe()
+        self.result.link_loss = failsafe.describe()
+        self._go("planning", f"on link loss the vehicle does: {self.result.link_loss}")
 
     def _set_origin_if_needed(self) -> None:
         st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)
@@ -660,15 +674,27 @@ class PerchAndStare:
         self._go("perching", self.result.reason)
 
     def _point_camera(self) -> None:
-        target_map = np.asarray(self.target.centre_m, float)
-        if self._origin is not None:
-            # GPS-denied: the ROI must be in the vehicle's own (drifted) belief of lat/lon
-            lat, lon, alt = self._origin.to_geodetic(self.frame.to_local(target_map))
-        else:
-            lat, lon, alt = self.city.frame.to_geodetic(target_map)
+        target_local = self.frame.to_local(np.asarray(self.target.centre_m, float))
+        lat, lon, alt = self._believed_geodetic(target_local)
         self._go("pointing", "camera to the target (ROI)")
         with contextlib.suppress(VantageError):
             self.vehicle.set_roi(float(lat), float(lon), float(alt))
+
+    def _believed_geodetic(self, local_enu_m: np.ndarray) -> tuple[float, float, float]:
+        """Where the vehicle would go for a point of its own frame, in its own lat/lon: the
+        ROI must be given in the (drifted) belief, not the map's truth. GPS-denied it is the
+        origin the procedure set; otherwise the vehicle's reported global position beside
+        its local one (the EKF's own tie between the two, drift and all)."""
+        if self._origin is not None:
+            lat, lon, alt = self._origin.to_geodetic(local_enu_m)
+            return float(lat), float(lon), float(alt)
+        st = self.vehicle.state
+        if all(map(math.isfinite, (st.lat_deg, st.lon_deg, st.alt_amsl_m, *st.local_ned_m))):
+            here = LocalFrame(st.lat_deg, st.lon_deg, st.alt_amsl_m)
+            lat, lon, alt = here.to_geodetic(np.asarray(local_enu_m, float) - local_enu(st))
+            return float(lat), float(lon), float(alt)
+        lat, lon, alt = self.city.frame.to_geodetic(self.frame.to_map(np.asarray(local_enu_m, float)))
+        return float(lat), float(lon), float(alt)
 
 
 class _NoPerch(VantageError):

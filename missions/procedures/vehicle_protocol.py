@@ -48,4 +48,6 @@ class VehicleLike(Protocol):
 
     def hold(self) -> Any: ...
 
+    def gcs_failsafe(self) -> Any: ...  # what it does alone on link loss: .describe()
+
     def return_to_launch(self) -> Any: ...

@@ -189,7 +189,7 @@ def test_a_verdict_that_flips_on_the_recheck_stops_the_descent(singapore, tmp_pa
         assert r.outcome == PERCHING and r.perch_rank == 2
 
 
-def test_link_loss_on_the_approach_ends_in_a_hold(singapore, tmp_path):
+def test_link_loss_on_the_approach_ends_in_the_vehicles_own_failsafe(singapore, tmp_path):
     session, home = flight(singapore, failsafe_s=1.5)
     with session as s:
 
@@ -209,11 +209,11 @@ def test_link_loss_on_the_approach_ends_in_a_hold(singapore, tmp_path):
         r = procedure(s, singapore, home, tmp_path).run()
         watcher.join(5)
         assert r.outcome == LINK_LOST, r.reason
+        # read before take-off and named: FS_GCS_ENABLE 1, RTL (ArduCopter's meaning)
+        assert r.link_loss == "RTL after 1.5 s without GCS heartbeats (FS_GCS_ENABLE 1)"
+        assert r.link_loss in r.reason
         assert "scanning" not in states(r) and "descending" not in states(r)
-        wait_until(lambda: held(s.sim), 5, "the vehicle's own failsafe hold")
-        z = s.sim.kin.position_m[2]
-        time.sleep(1.0)  # 30 s of simulated flight at speedup 30
-        assert abs(s.sim.kin.position_m[2] - z) < 1.0  # holding, not descending
+        wait_until(lambda: s.sim.mode.behaviour == flight_modes.RTL, 5, "the vehicle's own failsafe RTL")
 
 
 def test_a_vehicle_far_from_its_home_is_refused_before_arming(singapore, tmp_path):

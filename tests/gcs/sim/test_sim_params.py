@@ -37,4 +37,5 @@ def test_fs_gcs_enable_turns_the_gcs_failsafe_on():
         s.link.pause_heartbeat()
         started = time.monotonic()
         wait_until(lambda: s.sim.failsafe, 10, "the GCS failsafe")
-        assert s.sim.mode.name == "LOITER" and time.monotonic() - started < 5.0  # 5 s of simulated time
+        # FS_GCS_ENABLE 1 is RTL on ArduCopter, and so in the simulator
+        assert s.sim.mode.name == "RTL" and time.monotonic() - started < 5.0  # 5 s of simulated time

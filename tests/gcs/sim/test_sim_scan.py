@@ -106,4 +106,4 @@ def test_a_lost_announcement_is_asked_for_again(singapore, tmp_path):
         wait_until(lambda: -v.state.local_ned_m[2] > 24, 30, "the climb")
         scan = v.capture_scan(tmp_path, timeout_s=20, rerequest_s=1.0)
         assert dropped and scan.index == 0 and scan.cloud.exists()
-        assert streams._captured[(101, 0)] is dropped[0]
+        assert streams.captures[101].again(0) is dropped[0]  # the re-sent one is the first

@@ -1,0 +1,185 @@
+"""ArduCopter SITL and the payload that rides along it, started and stopped as one.
+
+SITL boots at the procedure's home with parameters that make the rig what a GPS-denied
+copter with a LiDAR is (written into SITL's own working directory and loaded after
+copter.parm): SERIAL1 speaks MAVLink 2 and streams truth and estimate to the payload;
+the GPS is the payload's drifting one (``GPS_TYPE 14``); the compass is told a
+declination ``heading_error_deg`` off (``COMPASS_AUTODEC 0``), so the EKF's north is
+turned; the GCS failsafe is on (``FS_GCS_ENABLE``), as a vehicle flown beyond sight must
+have it. The payload process (``python -m gcs.payload``) connects to SERIAL1 before the
+EKF needs a fix. ``record()`` reads back what it wrote: where SITL's truth had the vehicle.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from gcs.sitl import Sitl, SitlDied, SitlError, SitlVehicle
+
+REPO = Path(__file__).resolve().parents[2]
+GCS_FAILSAFE_RTL = 1  # FS_GCS_ENABLE 1: RTL when the GCS's heartbeats stop for FS_GCS_TIMEOUT (5 s)
+
+
+@dataclass(frozen=True)
+class RigConfig:
+    speedup: float = 5.0
+    drift_offset_m: tuple[float, float] = (3.0, -4.0)  # east, north: 5 m, built up in the climb-out
+    heading_error_deg: float = 5.0  # the EKF's north, turned by a declination set this far off
+    drift_ramp_s: float = 15.0
+    gcs_failsafe: int = GCS_FAILSAFE_RTL
+    seed: int = 0
+
+    def parameters(self) -> dict[str, float]:
+        return {
+            "SERIAL1_PROTOCOL": 2,  # MAVLink 2: CAMERA_IMAGE_CAPTURED (id 263) does not fit MAVLink 1
+            "SR1_EXTRA1": 10,  # ATTITUDE and SIMSTATE (the truth)
+            "SR1_POSITION": 10,  # LOCAL_POSITION_NED, GLOBAL_POSITION_INT
+            "GPS_TYPE": 14,  # MAVLink GPS_INPUT: the payload's drifting fix
+            "COMPASS_AUTODEC": 0,
+            "COMPASS_DEC": math.radians(self.heading_error_deg),  # SITL's field has ~0 deg here
+            "FS_GCS_ENABLE": self.gcs_failsafe,
+        }
+
+
+@dataclass(frozen=True)
+class TruthSample:
+    boot_ms: int
+    true_map_m: np.ndarray
+    local_enu_m: np.ndarray
+    armed: bool
+    custom_mode: int | None
+
+
+class SitlRig:
+    """``SitlRig.start(procedure)``; ``stop()`` or a ``with`` block ends SITL and the payload."""
+
+    def __init__(self, sitl: Sitl, payload: subprocess.Popen, config: RigConfig, record_path: Path) -> None:
+        self.sitl, self.payload, self.config, self.record_path = sitl, payload, config, record_path
+
+    @classmethod
+    def start(
+        cls, procedure: str | Path, config: RigConfig = RigConfig(), ready_timeout_s: float = 120.0
+    ) -> SitlRig:
+        from missions.procedures.procedure_file import load_procedure
+        from planning.city.load import load_city
+
+        spec = load_procedure(procedure)
+        if spec.home_lat_lon is None:
+            raise SitlError(f"{procedure}: the SITL rig needs [vehicle] home = [lat, lon]")
+        city = load_city(spec.map_path, crs=spec.map_crs)
+        home_amsl = float(city.frame.to_geodetic(spec.home_map_m(city))[2])
+        lat, lon = spec.home_lat_lon[:2]
+        parm_dir = Path(tempfile.mkdtemp(prefix="vantage-rig-"))
+        parm = parm_dir / "rig.parm"
+        parm.write_text("".join(f"{k} {v:.8g}\n" for k, v in config.parameters().items()))
+        sitl = Sitl.start(
+            SitlVehicle.COPTER, speedup=config.speedup, home=(lat, lon, home_amsl, 0.0), defaults=(parm,)
+        )
+        parm.unlink()
+        parm_dir.rmdir()
+        record = sitl.workdir / "payload.jsonl"
+        args = [sys.executable, "-m", "gcs.payload", "--connect", sitl.serial1_url]
+        args += ["--procedure", str(Path(procedure).resolve()), "--files-dir", str(sitl.workdir / "payload")]
+        args += [
+            "--record",
+            str(record),
+            "--speedup",
+            f"{config.speedup:g}",
+            "--home-amsl-m",
+            f"{home_amsl:g}",
+        ]
+        args += [
+            "--drift-east-m",
+            f"{config.drift_offset_m[0]:g}",
+            "--drift-north-m",
+            f"{config.drift_offset_m[1]:g}",
+        ]
+        args += ["--drift-ramp-s", f"{config.drift_ramp_s:g}", "--seed", str(config.seed)]
+        log = (sitl.workdir / "payload.log").open("wb")
+        payload = subprocess.Popen(
+            args, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL
+        )
+        log.close()
+        rig = cls(sitl, payload, config, record)
+        try:
+            rig.wait_ready(ready_timeout_s)
+        except BaseException:
+            rig.stop()
+            raise
+        return rig
+
+    @property
+    def url(self) -> str:
+        return self.sitl.url
+
+    def wait_ready(self, timeout_s: float) -> float:
+        """Until the autopilot has a home and its EKF flies on the payload's fix."""
+        started = time.monotonic()
+        self.sitl.wait_ready(timeout_s)
+        self.check_alive()
+        return time.monotonic() - started
+
+    def check_alive(self) -> None:
+        self.sitl.check_alive()
+        if self.payload.poll() is not None:
+            raise SitlDied(f"the payload process ended ({self.payload.returncode}): {self.payload_log()}")
+
+    def payload_log(self, limit: int = 1500) -> str:
+        with contextlib.suppress(OSError):
+            return (self.sitl.workdir / "payload.log").read_bytes()[-limit:].decode(errors="replace").strip()
+        return ""
+
+    # --- what the payload saw ------------------------------------------------------------
+    def record(self) -> tuple[list[TruthSample], list[dict]]:
+        """Truth samples and scans, as written so far."""
+        samples, scans = [], []
+        with contextlib.suppress(OSError), self.record_path.open() as f:
+            for line in f:
+                try:
+                    row = json.loads(line)
+                except ValueError:
+                    continue  # the line being written
+                if "scan" in row:
+                    scans.append(row["scan"])
+                    continue
+                samples.append(
+                    TruthSample(
+                        row["boot_ms"],
+                        np.array(row["true_map_m"]),
+                        np.array(row["local_enu_m"]),
+                        bool(row["armed"]),
+                        row["custom_mode"],
+                    )
+                )
+        return samples, scans
+
+    def truth_now(self) -> TruthSample | None:
+        samples, _ = self.record()
+        return samples[-1] if samples else None
+
+    # --- the end -------------------------------------------------------------------------
+    def stop(self) -> None:
+        if self.payload.poll() is None:
+            self.payload.terminate()
+            try:
+                self.payload.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.payload.kill()
+                self.payload.wait(timeout=5)
+        self.sitl.stop()
+
+    def __enter__(self) -> SitlRig:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
