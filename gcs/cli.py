@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
         run,
         signing,
         sim,
+        sitl_rig,
         tui,
     )
 
@@ -51,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     signing.add_parser(sub)
     sim.add_parser(sub)
     run.add_parser(sub)
+    sitl_rig.add_parser(sub)
     replay.add_parser(sub)
     tui.add_parser(sub)
     demo.add_parser(sub)

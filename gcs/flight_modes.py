@@ -30,6 +30,10 @@ _ARDUPILOT_BEHAVIOUR = {
     "QLAND": LAND,
     "TAKEOFF": TAKEOFF,
 }
+# ArduCopter's modes that fly the pilot's sticks (with nobody on them they sink and land)
+ARDUCOPTER_PILOT_MODES = frozenset(
+    {"STABILIZE", "ACRO", "ALT_HOLD", "LOITER", "CIRCLE", "DRIFT", "SPORT", "POSHOLD", "FLOWHOLD", "ZIGZAG"}
+)
 _PX4_BEHAVIOUR = {"MISSION": AUTO, "OFFBOARD": GUIDED, "RTL": RTL, "LAND": LAND, "TAKEOFF": TAKEOFF}
 
 
@@ -91,8 +95,11 @@ def mode_for_command(autopilot: str, mav_type: int, main_mode: int, sub_mode: in
 
 
 def standard_mode_name(autopilot: str, mav_type: int, behaviour: str) -> str:
-    """The mode an autopilot uses for a behaviour (hold: LOITER on all three; ArduPlane
-    has no land mode, it lands from a mission)."""
+    """The mode an autopilot uses for a behaviour; ArduPlane has no land mode, it lands from
+    a mission. A hold is PX4's Hold (LOITER) and ArduPlane's LOITER circle; on ArduCopter
+    it is BRAKE, which holds position whatever the sticks say: its LOITER is a pilot mode
+    that climbs and sinks with the throttle stick (SITL's, at rest at its minimum,
+    brought a hovering copter down 11 m in 5 s)."""
     if autopilot == "px4":
         table = {
             AUTO: "MISSION",
@@ -105,7 +112,7 @@ def standard_mode_name(autopilot: str, mav_type: int, behaviour: str) -> str:
     elif is_plane(mav_type):
         table = {AUTO: "AUTO", GUIDED: "GUIDED", HOLD: "LOITER", RTL: "RTL", TAKEOFF: "TAKEOFF"}
     else:
-        table = {AUTO: "AUTO", GUIDED: "GUIDED", HOLD: "LOITER", RTL: "RTL", LAND: "LAND", TAKEOFF: "GUIDED"}
+        table = {AUTO: "AUTO", GUIDED: "GUIDED", HOLD: "BRAKE", RTL: "RTL", LAND: "LAND", TAKEOFF: "GUIDED"}
     if behaviour not in table:
         raise InputError(f"{autopilot} has no {behaviour} mode for this vehicle")
     return table[behaviour]

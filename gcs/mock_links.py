@@ -187,6 +187,11 @@ class UdpRelay:
         for t in self._threads:
             t.start()
 
+    def set_faults(self, faults: FaultModel, faults_back: FaultModel | None = None) -> None:
+        """New faults from now on (``FaultModel(drop=1.0)``: the link goes dark both ways)."""
+        self._to_back.faults = faults
+        self._to_front.faults = faults_back or faults
+
     @property
     def stats(self) -> dict[str, int]:
         a, b = self._to_back, self._to_front

@@ -48,6 +48,7 @@ class VehicleState:
     roll_deg: float = math.nan
     pitch_deg: float = math.nan
     yaw_deg: float = math.nan
+    yaw_rate_deg_s: float = math.nan  # ATTITUDE.yawspeed: a turn still under way shows here
     heading_deg: float = math.nan
     battery_v: float = math.nan
     battery_pct: float = math.nan
@@ -163,6 +164,7 @@ class Telemetry:
                 roll_deg=math.degrees(msg.roll),
                 pitch_deg=math.degrees(msg.pitch),
                 yaw_deg=math.degrees(msg.yaw) % 360,
+                yaw_rate_deg_s=math.degrees(msg.yawspeed),
             )
         elif kind == "SYS_STATUS":
             volts = msg.voltage_battery / 1000 if msg.voltage_battery != 65535 else math.nan

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
-from gcs.cmd.args import integer_within, wait_seconds
+from gcs.cmd.args import integer_within, number_within, wait_seconds
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link, VehicleInfo
 from planning.errors import VantageError
@@ -24,9 +24,20 @@ def add_connection_options(p: argparse.ArgumentParser, wait_s: float = 10.0) -> 
         "--wait-s", type=wait_seconds, default=wait_s, help="how long to wait for the vehicle's heartbeat"
     )
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+    add_heartbeat_option(p)
     add_tlog_options(p)
     add_out_option(p)
     add_target_option(p)
+
+
+def add_heartbeat_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--heartbeat-hz",
+        type=number_within(0.2, 50.0, "a heartbeat rate"),
+        default=1.0,
+        help="GCS heartbeats per second (default 1; a SITL at --speedup N counts its failsafe in its own"
+        " time: give N)",
+    )
 
 
 def add_target_option(p: argparse.ArgumentParser) -> None:
@@ -67,6 +78,7 @@ def open_vehicle_link(args: argparse.Namespace, command: str, **link_options) ->
     from gcs.signing import read_signing_key
 
     key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
+    link_options.setdefault("heartbeat_hz", getattr(args, "heartbeat_hz", 1.0))
     link = Link.open(
         args.connect,
         signing_key=key,

@@ -2,7 +2,8 @@
 
 1. Perch and stare by Parliament House (``data/procedures/parliament_house.toml``): a
    simulated GPS-denied copter with a LiDAR, whose own frame drifts from the map by
-   metres and degrees, is started in-process on a lossy memory link; the procedure
+   metres and degrees, is started in-process on a lossy memory link (``--sitl``: a
+   real ArduCopter SITL with the LiDAR payload riding along, ``gcs.cmd.demo_copters``); the procedure
    plans the perch, flies over it, scans, localizes the zone by matching roof contours
    to the map, approves (``--yes`` is implied), descends in the vehicle's frame and
    lands. The landed error is measured against the zone centre with the simulator's
@@ -19,7 +20,6 @@ import argparse
 import time
 from pathlib import Path
 
-import numpy as np
 import shapely
 
 from gcs.cmd.output import dumps, print_json
@@ -30,30 +30,22 @@ from planning.errors import ExitCode
 PROCEDURE = DATA_DIR / "procedures" / "parliament_house.toml"
 # the district the planes cover: about 110 x 110 m around Raffles Place (lat, lon corners)
 DISTRICT = ((1.2836, 103.8510), (1.2836, 103.8520), (1.2846, 103.8520), (1.2846, 103.8510))
-DEMO_DRIFT_SEED = 1
 
 
-def perch_and_stare(city, spec, out: Path, quiet: bool) -> dict:
+def perch_and_stare(city, spec, out: Path, quiet: bool, sitl: bool = False) -> dict:
+    from gcs.cmd.demo_copters import simulated_copter, sitl_copter
     from gcs.cmd.run import print_transition, write_outputs
-    from gcs.mock_links import FaultModel
-    from gcs.sim.config import SimConfig
-    from gcs.sim.estimate import DriftParams
-    from gcs.sim.in_process import start_simulated
     from missions.procedures.perch_and_stare import PerchAndStare
 
     target = spec.target(city)
     home = spec.home_map_m(city)
-    config = SimConfig(
-        speedup=20.0,
-        gps_denied=True,
-        drift=DriftParams(6.0, 8.0, seed=DEMO_DRIFT_SEED),
-        home_map_m=(float(home[0]), float(home[1])),
-    )
     started = time.perf_counter()
-    with start_simulated(city, config, FaultModel(drop=0.02, delay_s=0.002, seed=DEMO_DRIFT_SEED)) as s:
-        drift = s.sim.estimate.drift
+    copter = sitl_copter(PROCEDURE, home) if sitl else simulated_copter(city, home)
+    with copter as c:
+        if not quiet:
+            print(f"  flown by {c.flown_by}")
         proc = PerchAndStare(
-            s.vehicle,
+            c.vehicle,
             city,
             target,
             home,
@@ -65,28 +57,28 @@ def perch_and_stare(city, spec, out: Path, quiet: bool) -> dict:
             on_transition=None if quiet else print_transition,
         )
         result = proc.run()
-        truth = s.sim.true_position_m
+        judged = c.judge(result.zone_centre_map_m) if result.outcome == "perching" else {}
+        drift = c.drift()
+        flown_by = c.flown_by
     files = write_outputs(out, proc, result, city)
-    offset = np.array([drift.x_m, drift.y_m]) - home[:2]
     summary = {
         "outcome": result.outcome,
         "reason": result.reason,
+        "flown_by": flown_by,
         "perch": result.perch,
         "perch_rank": result.perch_rank,
         "match": result.match,
         "zone": result.zone,
-        "drift": {"offset_m": round(float(np.hypot(*offset)), 2), "yaw_deg": round(drift.yaw_deg, 2)},
+        "drift": drift,
+        "link_loss": result.link_loss,
         "log": [t.as_dict() for t in result.log],
         "state_s": {k: round(v, 2) for k, v in result.state_s.items()},
         "seconds": round(time.perf_counter() - started, 1),
         "files": files,
     }
-    if result.outcome == "perching" and result.zone_centre_map_m is not None:
-        centre = np.asarray(result.zone_centre_map_m)
+    if judged:
         summary["zone_centre_map_m"] = result.zone_centre_map_m
-        summary["landed_true_map_m"] = np.round(truth, 3).tolist()
-        summary["landed_error_m"] = round(float(np.hypot(*(truth[:2] - centre[:2]))), 3)
-        summary["landed_on_roof"] = bool(abs(truth[2] - centre[2]) < 0.1)
+        summary.update(judged)
     if result.landed_map_m is not None:
         summary["landed_map_m"] = result.landed_map_m
     return summary
@@ -161,7 +153,9 @@ def run(args: argparse.Namespace) -> int:
     quiet = args.json
     if not quiet:
         print(f"perch and stare on {spec.map_path.name} ({len(city)} buildings), GPS-denied copter:")
-    perch = perch_and_stare(city, spec, out, quiet)
+    if args.sitl:
+        require_sitl()
+    perch = perch_and_stare(city, spec, out, quiet, sitl=args.sitl)
     target = spec.target(city)
     draw_perch_plan(city, target, plan_perch(city, target, spec.perch), out / "perch.png")
     perch["files"]["perch_png"] = str(out / "perch.png")
@@ -184,6 +178,14 @@ def run(args: argparse.Namespace) -> int:
     return ExitCode.OK if perch["outcome"] == "perching" else ExitCode.NOT_FEASIBLE
 
 
+def require_sitl() -> None:
+    from gcs.sitl import SitlError, SitlVehicle, missing_reason
+
+    reason = missing_reason(SitlVehicle.COPTER)
+    if reason is not None:
+        raise SitlError(f"--sitl: {reason}")
+
+
 def print_summary(perch: dict, cover: dict, out: Path) -> None:
     print()
     print(f"PERCH AND STARE: {perch['outcome'].upper()} - {perch['reason']} ({perch['seconds']} s)")
@@ -199,10 +201,20 @@ def print_summary(perch: dict, cover: dict, out: Path) -> None:
         print(f"  zone: inclination {z['inclination_deg']:.1f} deg, roughness {z['roughness_mm']:.0f} mm, "
               f"{'feasible' if z['feasible'] else 'not feasible'} ({z['reason']})")  # fmt: skip
     d = perch["drift"]
-    if "landed_error_m" in perch:
+    drifted = (
+        f"its own frame had drifted {d['offset_m']:.1f} m and {d['yaw_deg']:.1f} deg"
+        if d.get("offset_m") is not None
+        else "its drift was not measured"
+    )
+    if "touchdown_error_m" in perch and "landed_error_m" in perch:
+        print(f"  came down through the roof's height {perch['landed_error_m']:.2f} m from the zone centre "
+              f"(SITL truth; SITL's ground is flat: touched down {perch['touchdown_error_m']:.2f} m off it); "
+              f"{drifted}")  # fmt: skip
+    elif "landed_error_m" in perch:
         where = "on the roof" if perch["landed_on_roof"] else "NOT on the roof"
         print(f"  landed {perch['landed_error_m']:.2f} m from the zone centre (simulator truth), {where}; "
-              f"its own frame had drifted {d['offset_m']:.1f} m and {d['yaw_deg']:.1f} deg")  # fmt: skip
+              f"{drifted}")  # fmt: skip
+    print(f"  flown by {perch['flown_by']}; on link loss: {perch['link_loss']}")
     print("  stages (s): " + ", ".join(f"{k} {v:.1f}" for k, v in perch["state_s"].items()))
     print(
         f"COVERAGE: {cover['coverage_fraction']:.1%} of {cover['reachable_points']} reachable surface points"
@@ -220,6 +232,12 @@ def print_summary(perch: dict, cover: dict, out: Path) -> None:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("demo", help="run the main job on the bundled defaults (simulated vehicles)")
+    p.add_argument(
+        "--sitl",
+        action="store_true",
+        help="fly the perch and stare on ArduCopter SITL (../shared/sitl or $VANTAGE_SITL_DIR) "
+        "with the LiDAR payload riding along, instead of the built-in simulator",
+    )
     p.add_argument("--out", default="out", help="directory for pictures and JSON (default: out)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)

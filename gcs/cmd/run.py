@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from gcs.cmd.args import wait_seconds
-from gcs.cmd.connection import add_out_option, add_target_option
+from gcs.cmd.connection import add_heartbeat_option, add_out_option, add_target_option
 from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
@@ -92,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
             args.connect,
             signing_key=key,
             wait_s=args.wait_s,
+            heartbeat_hz=args.heartbeat_hz,
             system_id=args.target_system,
             tlog_path=tlog,
             forward_urls=args.out,
@@ -160,6 +161,7 @@ def add_parser(sub) -> None:
         "--out-dir", default="out/run", help="scans, pictures and the result JSON (default: out/run)"
     )
     p.add_argument("--wait-s", type=wait_seconds, default=15.0, help="how long to wait for the vehicle")
+    add_heartbeat_option(p)
     add_tlog_options(p)
     add_out_option(p)
     add_target_option(p)

@@ -53,7 +53,9 @@ class LidarNode:
         self.lidar = Lidar(self.world, nominal, params or LidarParams(), Path(files_dir), clutter, seed)
         self.ftp = FtpServer(SimpleNamespace(mav=self.encoder), files_dir, "ardupilot")
         self.captures = Captures()
-        self.scans: list[dict] = []  # what each scan was cast from, for the rig's record
+        self.scans: list[dict] = []  # each finished scan: what it was cast from, for the rig's record
+        self._cast: dict[int, dict] = {}  # scans running
+        self._started: dict = {}  # their first poses
         self._boot = time.monotonic()
         self._next_heartbeat = 0.0
         self._retry = False
@@ -102,22 +104,35 @@ class LidarNode:
         index = self.lidar.trigger(pose.true_map_m, pose.true_heading_deg, self.speedup, belief)
         if index is None:
             return M.MAV_RESULT_TEMPORARILY_REJECTED
-        self.scans.append(
-            {
-                "index": index,
-                "boot_ms": pose.boot_ms,
-                "true_map_m": [round(v, 3) for v in pose.true_map_m],
-                "true_heading_deg": round(pose.true_heading_deg, 2),
-                "local_enu_m": [round(v, 3) for v in pose.local_enu_m],
-                "local_heading_deg": round(pose.local_heading_deg, 2),
-                "drift": {
-                    "x_m": round(drift.x_m, 3),
-                    "y_m": round(drift.y_m, 3),
-                    "yaw_deg": round(drift.yaw_deg, 3),
-                },
-            }
-        )
+        self._started[index] = pose
+        self._cast[index] = {
+            "index": index,
+            "boot_ms": pose.boot_ms,
+            "true_map_m": [round(v, 3) for v in pose.true_map_m],
+            "true_heading_deg": round(pose.true_heading_deg, 2),
+            "local_enu_m": [round(v, 3) for v in pose.local_enu_m],
+            "local_heading_deg": round(pose.local_heading_deg, 2),
+            "drift": {
+                "x_m": round(drift.x_m, 3),
+                "y_m": round(drift.y_m, 3),
+                "yaw_deg": round(drift.yaw_deg, 3),
+            },
+        }
         return M.MAV_RESULT_ACCEPTED
+
+    def _finished(self, index: int) -> None:
+        """Record the scan with how far the vehicle truly moved and turned while it lasted:
+        the scan is cast from its first pose, so a vehicle that moved in it would have
+        smeared a real one (a procedure must hold still to scan)."""
+        record = self._cast.pop(index, None)
+        start, end = self._started.pop(index, None), self.watch.pose()
+        if record is None:
+            return
+        if start is not None and end is not None:
+            moved = math.dist(start.true_map_m, end.true_map_m)
+            turned = abs((end.true_heading_deg - start.true_heading_deg + 180) % 360 - 180)
+            record["moved_during_m"], record["turned_during_deg"] = round(moved, 3), round(turned, 2)
+        self.scans.append(record)
 
     # --- outgoing ------------------------------------------------------------------------
     def tick(self) -> None:
@@ -129,8 +144,10 @@ class LidarNode:
         self.ftp.tick()
         done, errors = self.lidar.finished()
         for scan in done:
+            self._finished(scan.index)
             self._announce(scan.index - 1, f"mftp://[;comp={LIDAR_COMPONENT}]{scan.remote_path}", True)
         for _text in errors:
+            self._finished(self.lidar.count)
             self._announce(self.lidar.count - 1, "", False)
 
     def _announce(self, index: int, url: str, ok: bool) -> None:

@@ -60,6 +60,17 @@ class TruthSample:
     custom_mode: int | None
 
 
+def roof_crossing(samples: list[TruthSample], roof_z_m: float) -> np.ndarray | None:
+    """The true position where the track last came down through ``roof_z_m`` (see
+    ``SitlRig.roof_crossing``)."""
+    for before, after in zip(reversed(samples[:-1]), reversed(samples[1:]), strict=True):
+        z0, z1 = before.true_map_m[2], after.true_map_m[2]
+        if z0 > roof_z_m >= z1:
+            f = (z0 - roof_z_m) / (z0 - z1)
+            return before.true_map_m + f * (after.true_map_m - before.true_map_m)
+    return None
+
+
 class SitlRig:
     """``SitlRig.start(procedure)``; ``stop()`` or a ``with`` block ends SITL and the payload."""
 
@@ -166,6 +177,15 @@ class SitlRig:
     def truth_now(self) -> TruthSample | None:
         samples, _ = self.record()
         return samples[-1] if samples else None
+
+    def roof_crossing(self, roof_z_m: float) -> np.ndarray | None:
+        """Where SITL's truth had the vehicle as it came down through ``roof_z_m`` (map
+        frame), or None if it never did. SITL's world is flat, so a landing on a roof goes
+        on down to SITL's ground: the roof's height is where the roof would have stopped
+        it, and the horizontal error there is the landing's. Interpolated between the two
+        samples (10 Hz of SITL time) either side."""
+        samples, _ = self.record()
+        return roof_crossing(samples, roof_z_m)
 
     # --- the end -------------------------------------------------------------------------
     def stop(self) -> None:

@@ -32,6 +32,9 @@ class SimConfig:
     auto_disarm_s: float = 2.0
     battery_minutes: float = 25.0
     gcs_failsafe_s: float | None = None  # None: off (ArduPilot's FS_GCS_ENABLE=0)
+    # nobody holds the throttle stick: ArduCopter's pilot modes (LOITER, ALT_HOLD, POSHOLD,
+    # ...) then descend and land, as they do in SITL, whose RC3 rests at its minimum
+    throttle_stick_low: bool = True
     physics_step_s: float = 0.05
     seed: int = 0
     # ArduPlane 4.0 and older keep the fence as FENCE_POINTs and refuse it in the mission

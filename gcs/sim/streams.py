@@ -43,6 +43,7 @@ class Streams:
         self.v = vehicle
         self.rates_hz = dict(DEFAULT_RATES_HZ)
         self._next: dict[int, float] = {}
+        self._last_attitude = (0.0, 0.0)  # (sim time, yaw) of the last ATTITUDE sent
         self._boot = time.monotonic()
         # what each capturing component announced, for a GCS that asks again
         self.captures = {c: Captures() for c in (CAMERA_COMPONENT, LIDAR_COMPONENT)}
@@ -188,9 +189,14 @@ class Streams:
         v = self.v
         roll, pitch, yaw = self.attitude_deg()
         yaw_rad = math.radians(yaw if yaw <= 180 else yaw - 360)
+        # the turn rate since the last ATTITUDE, in the vehicle's (simulated) time
+        last_t, last_yaw = self._last_attitude
+        dt = v.sim_time_s - last_t
+        rate = math.radians(((yaw - last_yaw + 180) % 360 - 180) / dt) if dt > 1e-6 else 0.0
+        self._last_attitude = (v.sim_time_s, yaw)
         v.send(
             v.conn.mav.attitude_encode(
-                self.boot_ms, math.radians(roll), math.radians(pitch), yaw_rad, 0, 0, 0
+                self.boot_ms, math.radians(roll), math.radians(pitch), yaw_rad, 0, 0, rate
             )
         )
 

@@ -134,6 +134,7 @@ class SimVehicle:
         self.mode = fm.mode_named(cfg.autopilot, self.mav_type, self._initial_mode())
         self.sim_time_s = 0.0
         self.hold_point: np.ndarray = home.copy()
+        self.pilot_on_sticks = False  # an RC mode switch puts one there
         self.guided_target: np.ndarray | None = None
         self.guided_speed: float | None = None
         self.guided_yaw_deg: float | None = None  # compass heading (map) a guided target asks for
@@ -348,7 +349,9 @@ class SimVehicle:
 
     def rc_mode_switch(self, name: str) -> None:
         """What a pilot's transmitter does: the mode changes with no MAVLink command seen by
-        the GCS (tests take the vehicle over this way)."""
+        the GCS (tests take the vehicle over this way). A pilot is on the sticks from now on:
+        the throttle is theirs, not at rest."""
+        self.pilot_on_sticks = True
         self._set_mode(name, "RC")
         self.say(M.MAV_SEVERITY_INFO, f"RC mode switch: {self.mode.name}")
 
@@ -388,7 +391,20 @@ class SimVehicle:
             return self._rtl_goal()
         if k.on_ground:
             return Goal("idle")
+        if self._sinking_on_the_sticks():
+            return Goal("land", tuple(k.position_m))
         return Goal("hover", tuple(self.hold_point), radius_m=self.config.plane.loiter_radius_m)
+
+    def _sinking_on_the_sticks(self) -> bool:
+        """An ArduCopter pilot mode with the throttle stick at its minimum (SITL's RC3 at
+        rest, ``SimConfig.throttle_stick_low``) descends and lands."""
+        return (
+            self.config.throttle_stick_low
+            and not self.pilot_on_sticks
+            and self.autopilot == "ardupilot"
+            and not self.model.is_plane
+            and self.mode.name in fm.ARDUCOPTER_PILOT_MODES
+        )
 
     def _with_speed(self, goal: Goal) -> Goal:
         if self.speed_override is None or goal.kind not in ("goto", "hover"):

@@ -55,6 +55,9 @@ ARRIVED_SPEED_M_S = 0.3
 SETPOINT_RESEND_S = 0.2  # PX4 leaves OFFBOARD when setpoints come slower than 2 Hz
 ORIGIN_RESEND_S = 1.0
 YAW_TOLERANCE_DEG = 3.0  # facing the asked heading, for a scan whose sweep turns with the vehicle
+# ... and no longer turning: ArduCopter swings through the asked heading at 80 deg/s and
+# overshoots by 13 deg (SITL); a scan started on the way through was cast mid-turn
+YAW_SETTLED_DEG_S = 2.0
 
 
 class LinkLost(VantageError):
@@ -534,7 +537,8 @@ class PerchAndStare:
                 if all(map(math.isfinite, s.velocity_ned_m_s))
                 else 9
             )
-            facing = yaw_deg is None or abs(wrap_deg(s.yaw_deg - yaw_deg)) < YAW_TOLERANCE_DEG
+            settled = not abs(s.yaw_rate_deg_s) >= YAW_SETTLED_DEG_S  # NaN (not reported): settled
+            facing = yaw_deg is None or (abs(wrap_deg(s.yaw_deg - yaw_deg)) < YAW_TOLERANCE_DEG and settled)
             return (
                 float(np.linalg.norm(local_enu(s) - target_local)) < tol
                 and speed < ARRIVED_SPEED_M_S

@@ -83,7 +83,7 @@ def test_run_without_yes_and_without_a_terminal_does_not_descend(singapore, tmp_
             ["run", str(PROCEDURE), "--connect", f"udpin:127.0.0.1:{port}", "--out-dir", str(tmp_path)]
         )
         assert sim.armed and not sim.kin.on_ground  # holding over the perch
-        assert sim.mode.name == "LOITER"
+        assert sim.mode.name == "BRAKE"  # ArduCopter's hold that ignores the (untouched) sticks
     finally:
         sim.stop()
     captured = capsys.readouterr()
@@ -116,7 +116,7 @@ def test_an_interrupted_run_holds_and_writes_its_result(singapore, tmp_path, sig
         result = json.loads((tmp_path / "procedure.json").read_text())
         assert result["outcome"] == "aborted" and "interrupted" in result["reason"]
         assert [t["state"] for t in result["log"]][-2:] == ["hold", "done"]
-        wait_until(lambda: sim.mode.name == "LOITER", 5, "the commanded hold")
+        wait_until(lambda: sim.mode.name == "BRAKE", 5, "the commanded hold (BRAKE on ArduCopter)")
         assert sim.armed and not sim.kin.on_ground
     finally:
         if proc.poll() is None:

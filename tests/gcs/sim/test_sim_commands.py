@@ -115,3 +115,23 @@ def test_px4_conventions_takeoff_hold_reposition_rtl(singapore):
         wait_until(lambda: not v.state.armed, 90, "RTL, landing at home and disarm")
         assert np.hypot(*(sim.true_position_m[:2] - sim.estimate.home_m[:2])) < 1.0
         assert sim.kin.crashed is None
+
+
+def test_arducopter_loiter_sinks_on_an_untouched_throttle_and_brake_holds():
+    """What ArduCopter SITL showed: LOITER flies the sticks, and SITL's throttle rests at its
+    minimum, so a hovering copter in LOITER came down 11 m in 5 s; BRAKE, the GCS's hold,
+    keeps the height."""
+    with start_simulated(None, SimConfig(speedup=20)) as s:
+        v, sim = s.vehicle, s.sim
+        v.set_mode("GUIDED")
+        v.arm()
+        v.takeoff(20)
+        wait_until(lambda: sim.kin.position_m[2] > 19.5, 20, "the climb")
+        v.hold()
+        wait_until(lambda: v.state.mode == "BRAKE", 3, "BRAKE in the heartbeat")
+        z = sim.kin.position_m[2]
+        start = sim.sim_time_s
+        wait_until(lambda: sim.sim_time_s > start + 5, 5, "5 s of simulated time")
+        assert abs(sim.kin.position_m[2] - z) < 0.5
+        v.set_mode("LOITER")
+        wait_until(lambda: sim.kin.on_ground, 30, "LOITER sinking to the ground")

@@ -134,7 +134,7 @@ def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, 
                     centre = np.asarray(app.result.zone_centre_map_m)
                     assert np.hypot(*(session.sim.true_position_m[:2] - centre[:2])) < 0.3
                 else:
-                    assert session.sim.mode.name == "LOITER" and not session.sim.kin.on_ground
+                    assert session.sim.mode.name == "BRAKE" and not session.sim.kin.on_ground
                 assert app.query_one("#cloud").xyz is not None  # the scan was shown
                 assert any("approval" in e for e in app.events)
                 assert any("vehicle 1:" in e for e in app.events)  # its status texts reached the log
@@ -203,13 +203,13 @@ def test_vehicle_actions_ask_first_and_then_act(singapore, tmp_path):
                     "take-off",
                 )
                 await pilot.press("H", "y")
-                await until(pilot, lambda: session.sim.mode.name == "LOITER", 5, "hold")
+                await until(pilot, lambda: session.sim.mode.name == "BRAKE", 5, "hold")
 
                 def panel() -> str:
                     return str(app.query_one("#vehicle-panel-0").render())
 
                 await until(
-                    pilot, lambda: "ARMED" in panel() and "LOITER" in panel(), 3, "the panel's update"
+                    pilot, lambda: "ARMED" in panel() and "BRAKE" in panel(), 3, "the panel's update"
                 )
                 await pilot.press("M")  # the mode list, then BRAKE, confirmed
                 await pilot.pause(0.2)
