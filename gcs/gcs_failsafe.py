@@ -4,7 +4,8 @@ When the link is lost the GCS can command nothing: the vehicle's own GCS failsaf
 what happens next, so a procedure reads it before take-off and names it in its result.
 ArduCopter: ``FS_GCS_ENABLE`` (0 off, 1 RTL, 2 RTL but finish an AUTO mission, 3 SmartRTL
 or RTL, 4 SmartRTL or LAND, 5 LAND), after ``FS_GCS_TIMEOUT`` seconds without a GCS
-heartbeat on today's ArduPilot and a fixed 5 s on 4.0 (which has no such parameter).
+heartbeat from ArduCopter 4.1 on (ArduPilot PR 15785) and a fixed 5 s before (4.0.7 has
+no such parameter, and does not answer a request for one).
 PX4: ``NAV_DLL_ACT`` (0 off, 1 hold, 2 return, 3 land, 5 terminate, 6 disarm) after
 ``COM_DL_LOSS_T`` seconds.
 """
@@ -15,10 +16,12 @@ import enum
 from dataclasses import dataclass
 
 from gcs.conventions import Autopilot
+from gcs.firmware_support import firmware_version
 from gcs.link import Link, VehicleInfo
 from gcs.params import ParamClient, ParamError
 
 ARDUPILOT_4_0_TIMEOUT_S = 5.0
+FS_GCS_TIMEOUT_SINCE = (4, 1, 0)
 FAILSAFE_PARAM_WAIT_S = 5.0  # a vehicle without it is not kept waiting the full 20 s
 OPTIONAL_PARAM_WAIT_S = 1.5  # an absent parameter gets no answer at all from ArduPilot 4.0
 
@@ -83,10 +86,15 @@ def read_gcs_failsafe(link: Link, info: VehicleInfo) -> GcsFailsafe:
         return GcsFailsafe(LinkLossAction.UNKNOWN, name, None, None)
     action = table.get(value, LinkLossAction.UNKNOWN)
     timeout_s = None
-    if action not in (LinkLossAction.NONE, LinkLossAction.UNKNOWN):
+    if action in (LinkLossAction.NONE, LinkLossAction.UNKNOWN):
+        return GcsFailsafe(action, name, value, timeout_s)
+    if not px4:
+        version = firmware_version(link, info)
+        if version is not None and version < FS_GCS_TIMEOUT_SINCE:
+            return GcsFailsafe(action, name, value, ARDUPILOT_4_0_TIMEOUT_S)
+    try:
         timeout_name = "COM_DL_LOSS_T" if px4 else "FS_GCS_TIMEOUT"
-        try:
-            timeout_s = ParamClient(link, info, stall_timeout_s=OPTIONAL_PARAM_WAIT_S).get(timeout_name)
-        except ParamError:
-            timeout_s = None if px4 else ARDUPILOT_4_0_TIMEOUT_S
+        timeout_s = ParamClient(link, info, stall_timeout_s=OPTIONAL_PARAM_WAIT_S).get(timeout_name)
+    except ParamError:
+        timeout_s = None if px4 else ARDUPILOT_4_0_TIMEOUT_S
     return GcsFailsafe(action, name, value, timeout_s)

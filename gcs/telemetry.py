@@ -49,6 +49,7 @@ class VehicleState:
     pitch_deg: float = math.nan
     yaw_deg: float = math.nan
     yaw_rate_deg_s: float = math.nan  # ATTITUDE.yawspeed: a turn still under way shows here
+    boot_ms: int = -1  # the vehicle's own clock (ATTITUDE.time_boot_ms); SITL's runs at its speed-up
     heading_deg: float = math.nan
     battery_v: float = math.nan
     battery_pct: float = math.nan
@@ -165,6 +166,7 @@ class Telemetry:
                 pitch_deg=math.degrees(msg.pitch),
                 yaw_deg=math.degrees(msg.yaw) % 360,
                 yaw_rate_deg_s=math.degrees(msg.yawspeed),
+                boot_ms=int(msg.time_boot_ms),
             )
         elif kind == "SYS_STATUS":
             volts = msg.voltage_battery / 1000 if msg.voltage_battery != 65535 else math.nan

@@ -31,7 +31,7 @@ from planning.errors import ExitCode, VantageError
 
 STREAM_REQUEST_TRIES = 8
 STREAM_REQUEST_WAIT_S = 1.5
-LAND_OVER_TOLERANCE_M = 0.3
+LAND_OVER_TOLERANCE_M = 0.1  # ArduCopter's LAND holds where it starts: 0.3 m had landed 0.3 m off
 LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2  # the simulator's LiDAR; a real one names its own
 
 

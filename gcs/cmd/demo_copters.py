@@ -32,7 +32,7 @@ def _error_m(truth: np.ndarray, centre: list[float]) -> float:
 
 
 @contextlib.contextmanager
-def simulated_copter(city, home: np.ndarray) -> Iterator[DemoCopter]:
+def simulated_copter(city, home: np.ndarray, seed: int = DEMO_DRIFT_SEED) -> Iterator[DemoCopter]:
     from gcs.mock_links import FaultModel
     from gcs.sim.config import SimConfig
     from gcs.sim.estimate import DriftParams
@@ -41,10 +41,10 @@ def simulated_copter(city, home: np.ndarray) -> Iterator[DemoCopter]:
     config = SimConfig(
         speedup=20.0,
         gps_denied=True,
-        drift=DriftParams(6.0, 8.0, seed=DEMO_DRIFT_SEED),
+        drift=DriftParams(6.0, 8.0, seed=seed),
         home_map_m=(float(home[0]), float(home[1])),
     )
-    with start_simulated(city, config, FaultModel(drop=0.02, delay_s=0.002, seed=DEMO_DRIFT_SEED)) as s:
+    with start_simulated(city, config, FaultModel(drop=0.02, delay_s=0.002, seed=seed)) as s:
         drift = s.sim.estimate.drift
 
         def drift_now() -> dict:
@@ -64,12 +64,13 @@ def simulated_copter(city, home: np.ndarray) -> Iterator[DemoCopter]:
 
 
 @contextlib.contextmanager
-def sitl_copter(procedure, home: np.ndarray) -> Iterator[DemoCopter]:
+def sitl_copter(procedure, home: np.ndarray, config=None) -> Iterator[DemoCopter]:
+    """``config``: a ``gcs.payload.rig.RigConfig`` (default: the rig's own defaults)."""
     from gcs.firmware_support import firmware_version
     from gcs.payload.rig import RigConfig, SitlRig
     from gcs.vehicle import Vehicle
 
-    config = RigConfig()
+    config = config or RigConfig()
     # heartbeats at 1 Hz of SITL's time: its GCS failsafe counts 5 s of its own time
     with (
         SitlRig.start(procedure, config) as rig,

@@ -21,6 +21,7 @@ from gcs.mavlink import mavlink
 from gcs.payload.pose_watch import PoseWatch
 from gcs.sim.captures import Captures
 from gcs.sim.components import LIDAR_COMPONENT
+from gcs.sim.config import SimConfig
 from gcs.sim.estimate import Estimate
 from gcs.sim.ftp_server import FtpServer
 from gcs.sim.lidar import LidarParams
@@ -50,7 +51,9 @@ class LidarNode:
         self.encoder = M.MAVLink(conn, srcSystem=system_id, srcComponent=LIDAR_COMPONENT)
         self.world = SimWorld(city)
         nominal = Estimate(city.frame, watch.home_m)
-        self.lidar = Lidar(self.world, nominal, params or LidarParams(), Path(files_dir), clutter, seed)
+        # the simulator's own LiDAR (the thesis's quiet one), so the two scan alike
+        params = params or SimConfig().lidar
+        self.lidar = Lidar(self.world, nominal, params, Path(files_dir), clutter, seed)
         self.ftp = FtpServer(SimpleNamespace(mav=self.encoder), files_dir, "ardupilot")
         self.captures = Captures()
         self.scans: list[dict] = []  # each finished scan: what it was cast from, for the rig's record

@@ -9,7 +9,6 @@ GLOBAL_POSITION_INT only once it has an origin (then carrying its drift).
 from __future__ import annotations
 
 import math
-import time
 from typing import TYPE_CHECKING
 
 from gcs import flight_modes as fm
@@ -44,7 +43,6 @@ class Streams:
         self.rates_hz = dict(DEFAULT_RATES_HZ)
         self._next: dict[int, float] = {}
         self._last_attitude = (0.0, 0.0)  # (sim time, yaw) of the last ATTITUDE sent
-        self._boot = time.monotonic()
         # what each capturing component announced, for a GCS that asks again
         self.captures = {c: Captures() for c in (CAMERA_COMPONENT, LIDAR_COMPONENT)}
         self._builders = {
@@ -65,7 +63,10 @@ class Streams:
 
     @property
     def boot_ms(self) -> int:
-        return int((time.monotonic() - self._boot) * 1000) & 0xFFFFFFFF
+        """The vehicle's own clock, as an autopilot's time_boot_ms is: simulated time, which
+        runs ``speedup`` times faster than the wall's (a GCS that waits in vehicle time
+        waits as long for the simulator as for the real thing)."""
+        return int(self.v.sim_time_s * 1000) & 0xFFFFFFFF
 
     def tick(self, now: float) -> None:
         for msg_id, hz in self.rates_hz.items():

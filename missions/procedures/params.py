@@ -28,6 +28,13 @@ class ProcedureParams(Bounded):
     zone_tolerance_m: float = within(0.5, 0, 50)  # a re-check may move the zone this far and still go on
     final_height_m: float = within(3.0, 0.5, 28)  # guided target above the zone before the landing command
     arrive_tolerance_m: float = within(1.0, 0.05, 100)
+    # hover this long (the vehicle's own clock) before each scan: ArduCopter's EKF shifted
+    # its frame 0.2-0.6 m in the seconds after it arrived (SITL), and a scan taken at once
+    # pinned the frame the vehicle would no longer fly in
+    scan_settle_s: float = within(5.0, 0, 120)
+    # over the zone, and still, before the landing command: ArduCopter's LAND holds the
+    # horizontal position it starts from, so a landing begun 0.3 m off ends 0.3 m off (SITL)
+    land_tolerance_m: float = within(0.1, 0.02, 5)
     link_timeout_s: float = within(3.0, 0.1, 600)
     min_battery_pct: float = within(30.0, 0, 100)  # pre-flight: not below this charge
     # pre-flight: a vehicle that knows its position is this close to home

@@ -52,6 +52,7 @@ TAKEN_OVER = "taken_over"  # the operator (or a failsafe) switched the vehicle t
 PROCEDURE_BEHAVIOURS = {"auto", "guided", "land", "takeoff"}
 PX4_OWN_MODES = {"LOITER"}
 ARRIVED_SPEED_M_S = 0.3
+SETTLED_SPEED_M_S = 0.1  # still, over the zone, before the landing command
 SETPOINT_RESEND_S = 0.2  # PX4 leaves OFFBOARD when setpoints come slower than 2 Hz
 ORIGIN_RESEND_S = 1.0
 YAW_TOLERANCE_DEG = 3.0  # facing the asked heading, for a scan whose sweep turns with the vehicle
@@ -215,6 +216,8 @@ class PerchAndStare:
         self._seen_armed = False  # telemetry has shown the arming (a disarm before it is stale state)
         self._texts_before_flight: frozenset[str] = frozenset()  # status texts older than the take-off
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
+        self._target: tuple[float, float, float, float | None] | None = None  # last guided target, NED
+        self._target_sent_at = 0.0
 
     # --- control ---------------------------------------------------------------------------
     def cancel(self) -> None:
@@ -513,23 +516,40 @@ class PerchAndStare:
         self.vehicle.hold()
 
     def _goto(
-        self, target_local: np.ndarray, what: str, timeout_s: float, yaw_deg: float | None = None
+        self,
+        target_local: np.ndarray,
+        what: str,
+        timeout_s: float,
+        yaw_deg: float | None = None,
+        tolerance_m: float | None = None,
     ) -> None:
-        last = [0.0]
-        n, e, d = target_local[1], target_local[0], -target_local[2]
+        self._target = (target_local[1], target_local[0], -target_local[2], yaw_deg)
+        self._target_sent_at = 0.0
+        self._hold_target()
+        self._wait_at(target_local, what, timeout_s, self._hold_target, yaw_deg, tolerance_m)
 
-        def resend() -> None:  # a setpoint may be lost; PX4 offboard also wants a stream
-            if time.monotonic() - last[0] > SETPOINT_RESEND_S:
-                self.vehicle.goto_local(n, e, d, yaw_deg=yaw_deg)
-                last[0] = time.monotonic()
-
-        resend()
-        self._wait_at(target_local, what, timeout_s, resend, yaw_deg)
+    def _hold_target(self) -> None:
+        """Send the last guided target again (a setpoint may be lost; PX4's OFFBOARD also
+        wants a stream); nothing after a mission flight, which holds by itself."""
+        if self._target is None or time.monotonic() - self._target_sent_at <= SETPOINT_RESEND_S:
+            return
+        n, e, d, yaw_deg = self._target
+        self.vehicle.goto_local(n, e, d, yaw_deg=yaw_deg)
+        self._target_sent_at = time.monotonic()
 
     def _wait_at(
-        self, target_local: np.ndarray, what: str, timeout_s: float, tick=None, yaw_deg: float | None = None
+        self,
+        target_local: np.ndarray,
+        what: str,
+        timeout_s: float,
+        tick=None,
+        yaw_deg: float | None = None,
+        tolerance_m: float | None = None,
     ) -> None:
-        tol = self.params.arrive_tolerance_m
+        """Until within ``tolerance_m`` (default ``arrive_tolerance_m``) and slow: under
+        ``ARRIVED_SPEED_M_S``, or ``SETTLED_SPEED_M_S`` where a tighter tolerance is asked."""
+        tol = tolerance_m if tolerance_m is not None else self.params.arrive_tolerance_m
+        slow = ARRIVED_SPEED_M_S if tolerance_m is None else SETTLED_SPEED_M_S
 
         def there(s) -> bool:
             speed = (
@@ -539,11 +559,7 @@ class PerchAndStare:
             )
             settled = not abs(s.yaw_rate_deg_s) >= YAW_SETTLED_DEG_S  # NaN (not reported): settled
             facing = yaw_deg is None or (abs(wrap_deg(s.yaw_deg - yaw_deg)) < YAW_TOLERANCE_DEG and settled)
-            return (
-                float(np.linalg.norm(local_enu(s) - target_local)) < tol
-                and speed < ARRIVED_SPEED_M_S
-                and facing
-            )
+            return float(np.linalg.norm(local_enu(s) - target_local)) < tol and speed < slow and facing
 
         self._wait(what, there, timeout_s, tick)
 
@@ -565,7 +581,25 @@ class PerchAndStare:
             return first, None
         return self._scan_and_check(perch, zone, roof_z, "second_look", merge_with=self._last_scan)
 
+    def _settle(self, what: str, resend=None) -> None:
+        """Hover ``scan_settle_s`` of the vehicle's own clock (ATTITUDE.time_boot_ms; the
+        wall's where it reports none), the position target kept, before a scan."""
+        settle_ms = self.params.scan_settle_s * 1000.0
+        if settle_ms <= 0:
+            return
+        start = self.vehicle.state.boot_ms
+        wall_start = time.monotonic()
+
+        def settled(s) -> bool:
+            if start >= 0 and s.boot_ms >= 0:
+                return s.boot_ms - start >= settle_ms or s.boot_ms < start  # (a reboot: go on)
+            return (time.monotonic() - wall_start) * 1000.0 >= settle_ms
+
+        # a slow or stalled vehicle clock still ends the wait: the wall's time, ten-fold
+        self._wait(what, settled, max(10 * self.params.scan_settle_s, 1.0), resend)
+
     def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: str, merge_with=None):
+        self._settle(f"{state}: settling before the scan", self._hold_target)
         self._go(state, "LiDAR scan requested")
         self._scans += 1
         files = self.vehicle.capture_scan(
@@ -661,9 +695,9 @@ class PerchAndStare:
                 self._enter_guided(local_enu(self.vehicle.state))
             centre = again
         self._go("landing", "final approach, then landing on the zone")
-        self._goto(
-            centre + np.array([0, 0, p.final_height_m]), "descending to the final height", p.descent_timeout_s
-        )
+        final = centre + np.array([0, 0, p.final_height_m])
+        self._goto(final, "descending to the final height", p.descent_timeout_s)
+        self._goto(final, "settling over the zone", p.descent_timeout_s, tolerance_m=p.land_tolerance_m)
         self._landing = True
         self.vehicle.land_local(centre[1], centre[0])
         st = self._wait(

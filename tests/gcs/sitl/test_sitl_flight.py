@@ -84,8 +84,11 @@ def test_guided_flight_roi_hold_rtl_and_landing_at_a_local_point(fresh_sitl_copt
         assert _horizontal_m(v, 20, 10) < 1.5
 
         assert v.set_roi(1.2870, 103.8550, 20.0).result_name == "MAV_RESULT_ACCEPTED"
-        v.hold()
-        wait_until(lambda: v.state.mode == "LOITER", 10, "LOITER")
+        v.hold()  # BRAKE: ArduCopter's LOITER would sink on SITL's resting throttle stick
+        wait_until(lambda: v.state.mode == "BRAKE", 10, "BRAKE")
+        held_at = v.state.alt_rel_m
+        time.sleep(1.0)  # 5 s of SITL's time
+        assert abs(v.state.alt_rel_m - held_at) < 0.5
         v.return_to_launch()
         wait_until(lambda: v.state.mode == "RTL", 10, "RTL")
         wait_until(lambda: _horizontal_m(v, 0, 0) < 3.0, 90, "the return over home")
