@@ -33,7 +33,7 @@ def add_connection_options(p: argparse.ArgumentParser, wait_s: float = 10.0) -> 
 def add_heartbeat_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--heartbeat-hz",
-        type=number_within(0.2, 50.0, "a heartbeat rate"),
+        type=number_within(0.2, 50.0, "Hz"),
         default=1.0,
         help="GCS heartbeats per second (default 1; a SITL at --speedup N counts its failsafe in its own"
         " time: give N)",

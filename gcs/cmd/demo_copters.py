@@ -43,6 +43,7 @@ def simulated_copter(city, home: np.ndarray, seed: int = DEMO_DRIFT_SEED) -> Ite
         gps_denied=True,
         drift=DriftParams(6.0, 8.0, seed=seed),
         home_map_m=(float(home[0]), float(home[1])),
+        gcs_failsafe_s=5.0,  # FS_GCS_ENABLE 1, as a vehicle flown beyond sight must have it
     )
     with start_simulated(city, config, FaultModel(drop=0.02, delay_s=0.002, seed=seed)) as s:
         drift = s.sim.estimate.drift

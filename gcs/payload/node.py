@@ -27,6 +27,7 @@ from gcs.payload.drifted_gps import DriftedGps, GpsDrift
 from gcs.payload.lidar_node import LidarNode
 from gcs.payload.pose_watch import PoseWatch
 from gcs.sim.components import LIDAR_COMPONENT
+from planning.errors import ExitCode, VantageError
 
 M = mavlink
 SILENT_S = 30.0
@@ -139,7 +140,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 def main(argv: list[str] | None = None) -> int:
-    node = PayloadNode(parse_args(argv))
+    args = parse_args(argv)
+    try:
+        node = PayloadNode(args)
+    except (VantageError, OSError) as exc:  # a bad procedure, no SITL on that port: one line
+        print(f"payload: {exc}", file=sys.stderr)
+        return int(getattr(exc, "exit_code", ExitCode.NO_VEHICLE))
     signal.signal(signal.SIGTERM, node.stop)
     signal.signal(signal.SIGINT, node.stop)
     try:

@@ -134,9 +134,20 @@ class SitlRig:
         return self.sitl.url
 
     def wait_ready(self, timeout_s: float) -> float:
-        """Until the autopilot has a home and its EKF flies on the payload's fix."""
+        """Until the autopilot has a home (its EKF flies on the payload's fix), watching the
+        payload meanwhile: without it SITL never gets a fix, and its death is the news."""
         started = time.monotonic()
-        self.sitl.wait_ready(timeout_s)
+        deadline = started + timeout_s
+        while True:
+            self.check_alive()
+            try:
+                self.sitl.wait_ready(min(10.0, max(deadline - time.monotonic(), 0.1)))
+                break
+            except SitlDied:
+                raise
+            except SitlError:
+                if time.monotonic() >= deadline:
+                    raise
         self.check_alive()
         return time.monotonic() - started
 

@@ -420,6 +420,8 @@ class PerchAndStare:
         self._go("planning", f"on link loss the vehicle does: {self.result.link_loss}")
 
     def _set_origin_if_needed(self) -> None:
+        if not all(map(math.isfinite, self.vehicle.state.local_ned_m)):
+            self._go("planning", "waiting for the vehicle's first local position")
         st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)
         lat, lon, alt = (float(v) for v in self.city.frame.to_geodetic(self.home_m))
         if not math.isfinite(st.lat_deg):

@@ -208,9 +208,7 @@ def test_vehicle_actions_ask_first_and_then_act(singapore, tmp_path):
                 def panel() -> str:
                     return str(app.query_one("#vehicle-panel-0").render())
 
-                await until(
-                    pilot, lambda: "ARMED" in panel() and "BRAKE" in panel(), 3, "the panel's update"
-                )
+                await until(pilot, lambda: "ARMED" in panel() and "BRAKE" in panel(), 3, "the panel's update")
                 await pilot.press("M")  # the mode list, then BRAKE, confirmed
                 await pilot.pause(0.2)
                 modes = app.screen.query_one("#modes")
