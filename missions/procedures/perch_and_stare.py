@@ -607,7 +607,7 @@ class PerchAndStare:
         files = self.vehicle.capture_scan(
             self.work_dir / f"scan_{self._scans:02d}",
             self.params.scan_timeout_s,
-            watch=lambda: self._watch(f"{state}: waiting for the scan"),
+            watch=lambda: self._scan_watch(state),
         )
         self._watch(state)
         cloud = read_cloud(files.cloud)
@@ -657,6 +657,12 @@ class PerchAndStare:
         z = float(np.median(xyz[inside, 2])) if inside.any() else roof_local
         centre = np.array([*corners.mean(axis=0), z])
         return report, centre
+
+    def _scan_watch(self, state: str) -> None:
+        """While a scan is taken and downloaded: the crash and link watch, and the guided
+        target kept flowing (PX4 leaves OFFBOARD when setpoints stop for half a second)."""
+        self._watch(f"{state}: waiting for the scan")
+        self._hold_target()
 
     def _ask(self, request: ApprovalRequest) -> bool:
         box: list[bool] = []
