@@ -60,6 +60,15 @@ ARDUCOPTER_UNARMABLE = {"AUTO", "RTL", "SMART_RTL", "AUTO_RTL", "LAND", "BRAKE",
 LOCAL_FRAMES = {M.MAV_FRAME_LOCAL_NED, M.MAV_FRAME_LOCAL_OFFSET_NED, M.MAV_FRAME_BODY_OFFSET_NED}
 GLOBAL_RELATIVE = {M.MAV_FRAME_GLOBAL_RELATIVE_ALT, M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}
 GLOBAL_TERRAIN = {M.MAV_FRAME_GLOBAL_TERRAIN_ALT, M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT}
+# what the simulator flies for each GCS failsafe action (it lands where PX4 would terminate or disarm)
+FAILSAFE_BEHAVIOUR = {
+    LinkLossAction.HOLD: fm.HOLD,
+    LinkLossAction.RTL: fm.RTL,
+    LinkLossAction.CONTINUE_MISSION: fm.RTL,  # once out of AUTO
+    LinkLossAction.LAND: fm.LAND,
+    LinkLossAction.TERMINATE: fm.LAND,
+    LinkLossAction.DISARM: fm.LAND,
+}
 
 
 class SimVehicle:
@@ -236,9 +245,7 @@ class SimVehicle:
             return
         if action is LinkLossAction.CONTINUE_MISSION and self.mode.behaviour == fm.AUTO:
             return
-        behaviour = {LinkLossAction.HOLD: fm.HOLD, LinkLossAction.RTL: fm.RTL}.get(action, fm.RTL)
-        if action in (LinkLossAction.LAND, LinkLossAction.TERMINATE, LinkLossAction.DISARM):
-            behaviour = fm.LAND
+        behaviour = FAILSAFE_BEHAVIOUR.get(action, fm.RTL)
         self.failsafe = True
         self._set_mode(fm.standard_mode_name(self.autopilot, self.mav_type, behaviour), "GCS lost")
         text = f"GCS failsafe: no heartbeat for {self.gcs_failsafe_s:g} s, {behaviour}"

@@ -11,7 +11,6 @@ the landing is judged where the vehicle comes down through the roof's height.
 from __future__ import annotations
 
 import json
-import math
 import threading
 from dataclasses import replace
 
@@ -20,6 +19,7 @@ import pytest
 
 from gcs.cli import main
 from gcs.mock_links import FaultModel, UdpRelay
+from gcs.sim.lidar import Drift
 from gcs.vehicle import Vehicle
 from missions.procedures.perch_and_stare import ABORTED, FAILED, LINK_LOST, PERCHING, PerchAndStare
 from missions.procedures.procedure_file import load_procedure
@@ -89,15 +89,12 @@ def test_vantage_run_on_arducopter_lands_within_0_3_m_by_sitls_truth(rig, tmp_pa
         assert scan["turned_during_deg"] < 2.0 and scan["moved_during_m"] < 0.5, scan
     # the autopilot's own frame was off the map by metres and degrees at the first scan ...
     home = SPEC.home_map_m(load_city(SPEC.map_path))
-    drift = scans[0]["drift"]
+    drift = Drift(**scans[0]["drift"])
     zone_centre = np.asarray(r["zone_centre_map_m"])
-    turned = math.radians(drift["yaw_deg"])
-    c, s = math.cos(turned), math.sin(turned)
-    nominal = zone_centre[:2] - home[:2]  # where the GCS would have sent it without the match
-    believed = np.array([c * nominal[0] - s * nominal[1], s * nominal[0] + c * nominal[1]])
-    believed += [drift["x_m"], drift["y_m"]]
-    assert np.hypot(*(believed - zone_centre[:2])) > 3.0
-    assert abs(drift["yaw_deg"]) > 3.0
+    # where the vehicle would have gone, sent to the zone in the frame it believed it had
+    unmatched = drift.to_map((zone_centre - home)[None])[0]
+    assert np.hypot(*(unmatched[:2] - zone_centre[:2])) > 3.0
+    assert abs(drift.yaw_deg) > 3.0
     # ... which the match recovered from the roof contours alone
     assert abs(r["match"]["yaw_deg"] - scans[-1]["drift"]["yaw_deg"]) < 1.0
     crossing = rig.roof_crossing(zone_centre[2])
