@@ -27,6 +27,12 @@ class DemoCopter:
     judge: Callable[[list[float]], dict]  # zone centre (map) -> what the truth says of the landing
 
 
+def _drift_summary(drift, home: np.ndarray) -> dict:
+    """How far the vehicle's frame was off the map at home (``gcs.sim.lidar.Drift``)."""
+    offset = np.array([drift.x_m, drift.y_m]) - home[:2]
+    return {"offset_m": round(float(np.hypot(*offset)), 2), "yaw_deg": round(drift.yaw_deg, 2)}
+
+
 def _error_m(truth: np.ndarray, centre: list[float]) -> float:
     return round(float(np.hypot(*(truth[:2] - np.asarray(centre)[:2]))), 3)
 
@@ -46,11 +52,9 @@ def simulated_copter(city, home: np.ndarray, seed: int = DEMO_DRIFT_SEED) -> Ite
         gcs_failsafe_s=5.0,  # FS_GCS_ENABLE 1, as a vehicle flown beyond sight must have it
     )
     with start_simulated(city, config, FaultModel(drop=0.02, delay_s=0.002, seed=seed)) as s:
-        drift = s.sim.estimate.drift
 
         def drift_now() -> dict:
-            offset = np.array([drift.x_m, drift.y_m]) - home[:2]
-            return {"offset_m": round(float(np.hypot(*offset)), 2), "yaw_deg": round(drift.yaw_deg, 2)}
+            return _drift_summary(s.sim.estimate.drift, home)
 
         def judge(centre: list[float]) -> dict:
             truth = s.sim.true_position_m
@@ -69,6 +73,7 @@ def sitl_copter(procedure, home: np.ndarray, config=None) -> Iterator[DemoCopter
     """``config``: a ``gcs.payload.rig.RigConfig`` (default: the rig's own defaults)."""
     from gcs.firmware_support import firmware_version
     from gcs.payload.rig import RigConfig, SitlRig
+    from gcs.sim.lidar import Drift
     from gcs.vehicle import Vehicle
 
     config = config or RigConfig()
@@ -85,9 +90,7 @@ def sitl_copter(procedure, home: np.ndarray, config=None) -> Iterator[DemoCopter
             _, scans = rig.record()
             if not scans:
                 return {"offset_m": None, "yaw_deg": None}
-            d = scans[0]["drift"]
-            offset = np.array([d["x_m"], d["y_m"]]) - home[:2]
-            return {"offset_m": round(float(np.hypot(*offset)), 2), "yaw_deg": round(d["yaw_deg"], 2)}
+            return _drift_summary(Drift(**scans[0]["drift"]), home)
 
         def judge(centre: list[float]) -> dict:
             crossing = rig.roof_crossing(centre[2])

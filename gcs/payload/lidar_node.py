@@ -18,16 +18,17 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from gcs.mavlink import mavlink
-from gcs.payload.pose_watch import PoseWatch
+from gcs.payload.pose_watch import Pose, PoseWatch
 from gcs.sim.captures import Captures
 from gcs.sim.components import LIDAR_COMPONENT
 from gcs.sim.config import SimConfig
 from gcs.sim.estimate import Estimate
 from gcs.sim.ftp_server import FtpServer
-from gcs.sim.lidar import LidarParams
+from gcs.sim.lidar import Drift, LidarParams
 from gcs.sim.payload import Lidar
 from gcs.sim.world import SimWorld
 from planning.city.model import City
+from planning.geo import wrap_deg
 
 M = mavlink
 HEARTBEAT_S = 1.0
@@ -57,15 +58,14 @@ class LidarNode:
         self.ftp = FtpServer(SimpleNamespace(mav=self.encoder), files_dir, "ardupilot")
         self.captures = Captures()
         self.scans: list[dict] = []  # each finished scan: what it was cast from, for the rig's record
-        self._cast: dict[int, dict] = {}  # scans running
-        self._started: dict = {}  # their first poses
-        self._boot = time.monotonic()
+        self._running: dict[int, tuple[Pose, Drift]] = {}  # scan index -> the pose it is cast from
         self._next_heartbeat = 0.0
         self._retry = False
 
     @property
     def boot_ms(self) -> int:
-        return int((time.monotonic() - self._boot) * 1000) & 0xFFFFFFFF
+        """The vehicle's clock (the autopilot's time_boot_ms), as its components stamp with."""
+        return self.watch.boot_ms
 
     # --- incoming ------------------------------------------------------------------------
     def handle(self, msg) -> bool:
@@ -107,33 +107,22 @@ class LidarNode:
         index = self.lidar.trigger(pose.true_map_m, pose.true_heading_deg, self.speedup, belief)
         if index is None:
             return M.MAV_RESULT_TEMPORARILY_REJECTED
-        self._started[index] = pose
-        self._cast[index] = {
-            "index": index,
-            "boot_ms": pose.boot_ms,
-            "true_map_m": [round(v, 3) for v in pose.true_map_m],
-            "true_heading_deg": round(pose.true_heading_deg, 2),
-            "local_enu_m": [round(v, 3) for v in pose.local_enu_m],
-            "local_heading_deg": round(pose.local_heading_deg, 2),
-            "drift": {
-                "x_m": round(drift.x_m, 3),
-                "y_m": round(drift.y_m, 3),
-                "yaw_deg": round(drift.yaw_deg, 3),
-            },
-        }
+        self._running[index] = (pose, drift)
         return M.MAV_RESULT_ACCEPTED
 
     def _finished(self, index: int) -> None:
         """Record the scan with how far the vehicle truly moved and turned while it lasted:
         the scan is cast from its first pose, so a vehicle that moved in it would have
         smeared a real one (a procedure must hold still to scan)."""
-        record = self._cast.pop(index, None)
-        start, end = self._started.pop(index, None), self.watch.pose()
-        if record is None:
+        started = self._running.pop(index, None)
+        if started is None:
             return
-        if start is not None and end is not None:
+        start, drift = started
+        record = {"index": index, **start.as_dict(), "drift": drift.as_dict()}
+        end = self.watch.pose()
+        if end is not None:
             moved = math.dist(start.true_map_m, end.true_map_m)
-            turned = abs((end.true_heading_deg - start.true_heading_deg + 180) % 360 - 180)
+            turned = abs(wrap_deg(end.true_heading_deg - start.true_heading_deg))
             record["moved_during_m"], record["turned_during_deg"] = round(moved, 3), round(turned, 2)
         self.scans.append(record)
 
@@ -156,8 +145,7 @@ class LidarNode:
     def _announce(self, index: int, url: str, ok: bool) -> None:
         w = self.watch
         g = w.global_position
-        heading = w.true_heading_deg if w.true_heading_deg is not None else 0.0
-        error = w.heading_error_deg or 0.0
+        heading = w.local_heading_deg if w.local_heading_deg is not None else 0.0
         msg = self.captures.captured(
             self.encoder,
             self.boot_ms,
@@ -166,6 +154,6 @@ class LidarNode:
             ok,
             g if g is not None else (0.0, 0.0, 0.0),
             w.height_m,
-            (0.0, 0.0, math.fmod(heading + error, 360.0)),
+            (0.0, 0.0, heading),
         )
         self.encoder.send(msg)

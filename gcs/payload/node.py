@@ -95,17 +95,7 @@ class PayloadNode:
         pose = self.watch.pose()
         if pose is None:
             return
-        self._write(
-            {
-                "boot_ms": pose.boot_ms,
-                "true_map_m": [round(v, 3) for v in pose.true_map_m],
-                "true_heading_deg": round(pose.true_heading_deg, 2),
-                "local_enu_m": [round(v, 3) for v in pose.local_enu_m],
-                "local_heading_deg": round(pose.local_heading_deg, 2),
-                "armed": self.watch.armed,
-                "custom_mode": self.watch.custom_mode,
-            }
-        )
+        self._write({**pose.as_dict(), "armed": self.watch.armed, "custom_mode": self.watch.custom_mode})
 
     def _write(self, row: dict) -> None:
         if self.record is not None:

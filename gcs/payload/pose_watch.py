@@ -32,6 +32,16 @@ class Pose:
     local_enu_m: tuple[float, float, float]  # LOCAL_POSITION_NED as east, north, up
     local_heading_deg: float
 
+    def as_dict(self) -> dict:
+        """The pose as the payload's record writes it (``gcs.payload.rig`` reads it back)."""
+        return {
+            "boot_ms": self.boot_ms,
+            "true_map_m": [round(v, 3) for v in self.true_map_m],
+            "true_heading_deg": round(self.true_heading_deg, 2),
+            "local_enu_m": [round(v, 3) for v in self.local_enu_m],
+            "local_heading_deg": round(self.local_heading_deg, 2),
+        }
+
     def drift(self) -> Drift:
         """The vehicle frame -> map transform at this moment (``Drift``'s convention):
         its yaw is how far the believed heading is from the true one."""
@@ -89,6 +99,11 @@ class PoseWatch:
     @property
     def true_heading_deg(self) -> float | None:
         return self._true_heading
+
+    @property
+    def local_heading_deg(self) -> float | None:
+        """The heading the autopilot believes (ATTITUDE)."""
+        return self._local_heading
 
     @property
     def heading_error_deg(self) -> float | None:

@@ -76,6 +76,9 @@ class SitlRig:
 
     def __init__(self, sitl: Sitl, payload: subprocess.Popen, config: RigConfig, record_path: Path) -> None:
         self.sitl, self.payload, self.config, self.record_path = sitl, payload, config, record_path
+        self._read_to = 0  # bytes of the record read so far
+        self._samples: list[TruthSample] = []
+        self._scans: list[dict] = []
 
     @classmethod
     def start(
@@ -163,18 +166,19 @@ class SitlRig:
 
     # --- what the payload saw ------------------------------------------------------------
     def record(self) -> tuple[list[TruthSample], list[dict]]:
-        """Truth samples and scans, as written so far."""
-        samples, scans = [], []
-        with contextlib.suppress(OSError), self.record_path.open() as f:
+        """Truth samples and scans, as written so far (copies of the lists). The file is
+        read on from where the last call stopped: tests poll this while the vehicle flies."""
+        with contextlib.suppress(OSError), self.record_path.open("rb") as f:
+            f.seek(self._read_to)
             for line in f:
-                try:
-                    row = json.loads(line)
-                except ValueError:
-                    continue  # the line being written
+                if not line.endswith(b"\n"):
+                    break  # the line being written: read it next time
+                self._read_to += len(line)
+                row = json.loads(line)
                 if "scan" in row:
-                    scans.append(row["scan"])
+                    self._scans.append(row["scan"])
                     continue
-                samples.append(
+                self._samples.append(
                     TruthSample(
                         row["boot_ms"],
                         np.array(row["true_map_m"]),
@@ -183,7 +187,7 @@ class SitlRig:
                         row["custom_mode"],
                     )
                 )
-        return samples, scans
+        return list(self._samples), list(self._scans)
 
     def truth_now(self) -> TruthSample | None:
         samples, _ = self.record()

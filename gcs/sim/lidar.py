@@ -40,6 +40,9 @@ class Drift:
     y_m: float = 0.0
     yaw_deg: float = 0.0
 
+    def as_dict(self) -> dict:
+        return {"x_m": round(self.x_m, 3), "y_m": round(self.y_m, 3), "yaw_deg": round(self.yaw_deg, 3)}
+
     def to_map(self, xyz: np.ndarray) -> np.ndarray:
         out = np.array(xyz, float)
         out[:, :2] = rotate_deg(out[:, :2], self.yaw_deg) + np.array([self.x_m, self.y_m])
