@@ -6,7 +6,8 @@ the matcher estimates it (a visual-odometry frame can be off in scale by a few p
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -48,6 +49,29 @@ class MatchResult:
         """(N, 2) map points -> cloud (the inverse of eq. 4-8/4-9)."""
         xy = np.atleast_2d(np.asarray(xy_map, float))[:, :2]
         return rotate_deg(xy - np.array([self.x_m, self.y_m]), -self.yaw_deg) / self.scale
+
+    def expressed(self, local_to_map: Callable[[np.ndarray], np.ndarray], probe_cloud_xy) -> MatchResult:
+        """The same match with its transform into another map frame: the similarity that
+        best carries the cloud's ``probe_cloud_xy`` (the scan's own extent) to where
+        ``local_to_map`` takes their image under this match. A conformal projection
+        (RD, UTM) is a similarity to micrometres over a scan, so the fit is exact there;
+        its heading absorbs the frame's turn (grid against true north), its scale the
+        projection's scale factor."""
+        src = np.atleast_2d(np.asarray(probe_cloud_xy, float))[:, :2]
+        dst = np.asarray(local_to_map(self.to_map(src)), float)[:, :2]
+        # least-squares similarity (Umeyama) in complex form: dst ~ z * src + t
+        s0, d0 = src.mean(axis=0), dst.mean(axis=0)
+        a, b = src - s0, dst - d0
+        ac, bc = a[:, 0] + 1j * a[:, 1], b[:, 0] + 1j * b[:, 1]
+        z = np.vdot(ac, bc) / max(float(np.vdot(ac, ac).real), 1e-12)
+        t = d0 - np.array([(z * complex(*s0)).real, (z * complex(*s0)).imag])
+        return replace(
+            self,
+            x_m=float(t[0]),
+            y_m=float(t[1]),
+            yaw_deg=float(np.degrees(np.angle(z)) % 360),
+            scale=float(abs(z)),
+        )
 
 
 def rejected(reason: str) -> MatchResult:

@@ -44,7 +44,7 @@ class LandingCheckParams(Bounded):
     filters: FilterParams = field(default_factory=FilterParams)
     contour: ContourParams = field(default_factory=ContourParams)
     match: MatchParams = field(default_factory=MatchParams)
-    landing: LandingParams = field(default_factory=LandingParams)
+    zone: LandingParams = field(default_factory=LandingParams)
     thesis_match: ThesisMatchParams = field(default_factory=ThesisMatchParams)
     matcher: str = "fast"  # or "thesis", the moment-based baseline
     # how far from the prior the scan may sit: the match window grows with its square
@@ -171,7 +171,7 @@ def check_landing(
         return LandingReport(None, [], None, False, loc.reason, timer.as_dict(), counts, edges)
     with timer.stage("zone_evaluation"):
         verdicts = [
-            vet_zone(xyz, match.to_cloud(np.asarray(z, float)[:, :2]), params.landing, i)
+            vet_zone(xyz, match.to_cloud(np.asarray(z, float)[:, :2]), params.zone, i)
             for i, z in enumerate(zones_map)
         ]
         ranked = rank_zones(verdicts)

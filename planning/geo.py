@@ -68,7 +68,7 @@ class ProjectedToLocal:
     """Maps coordinates of a projected CRS (e.g. ``EPSG:28992``) into a ``LocalFrame``.
 
     The local frame is anchored at true north, so grid convergence of the projected CRS
-    (about 0.2 degrees in Delft for RD New) is removed rather than silently kept.
+    (0.81 degrees in Delft for RD New, by pyproj's meridian convergence) is removed rather than silently kept.
     """
 
     def __init__(self, crs: str, frame: LocalFrame | None = None, centre_xy=None) -> None:

@@ -3,12 +3,17 @@ scan, and may the vehicle land there (thesis ch. 4)?
 
 Zones and the prior are in the map's own projected CRS when it has one (e.g. EPSG:28992
 for the Delft data), otherwise in the map's local frame (metres east and north of the
-origin that ``vantage map info`` prints). The cloud is in the vehicle's own frame.
+origin that ``vantage map info`` prints). The cloud is in the vehicle's own frame. The
+match comes back in the frame the zones went in (``planning.map_frame``): a cloud point
+p lies in the map at scale * R(yaw) p + (x, y), yaw counter-clockwise from the frame's
+east axis, so against its north. ``--params`` takes the check's tables
+(``perception.params_file``); ``--print-params`` writes them with their defaults.
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 import numpy as np
 
@@ -16,30 +21,29 @@ from gcs.cmd.args import floats, number_within, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import print_json
 from perception.cloud import read_cloud
-from perception.params import FilterParams
-from perception.pipeline import LandingCheckParams, check_landing
+from perception.params_file import defaults_toml, load_check_params
+from perception.pipeline import LandingReport, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.atomic_file import check_writable
 from planning.errors import ExitCode, InputError
-from planning.geo import ProjectedToLocal
-from planning.params import load_params
+from planning.map_frame import MapFrame
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.print_params:
+        print(defaults_toml(load_check_params(args.params)), end="")
+        return ExitCode.OK
+    missing = [name for name, given in _required(args).items() if not given]
+    if missing:
+        raise InputError(f"land-check needs {', '.join(missing)} (or --print-params)")
+    params = load_check_params(args.params, search_radius_m=args.search_radius_m, matcher=args.matcher)
     if args.png:
         check_writable(args.png)
     city = load_map(args.map, args)
     clouds = [read_cloud(c) for c in args.cloud]
-    crs = city.report.source_crs
-    to_local = ProjectedToLocal(crs, frame=city.frame) if crs else None
-
-    def local(xy: np.ndarray) -> np.ndarray:
-        return to_local.to_local(xy[:, 0], xy[:, 1])[:, :2] if to_local else xy
-
-    zones = [local(np.asarray(points(z, 4, 2, "--zone"))) for z in args.zone]
-    prior = local(np.asarray([floats(args.prior, 2, "--prior")]))[0]
-    filters = load_params(FilterParams, args.params, table="filters")
-    params = LandingCheckParams(filters=filters, search_radius_m=args.search_radius_m, matcher=args.matcher)
+    frame = MapFrame.of(city)
+    zones = [frame.to_local(points(z, 4, 2, "--zone")) for z in args.zone]
+    prior = frame.to_local([floats(args.prior, 2, "--prior")])[0]
     sensor = None
     if args.sensor:
         if len(args.sensor) != len(clouds):
@@ -48,7 +52,8 @@ def run(args: argparse.Namespace) -> int:
     xyz = np.vstack([c.xyz for c in clouds])
     city.tree  # noqa: B018 - indexes belong to loading
     report = check_landing(xyz, city, zones, prior, sensor, params)
-    out = report.as_dict()
+    report = in_map_frame(report, frame)
+    out = {"frame": frame.as_dict(), **report.as_dict()}
     out["cloud"] = {
         "file": args.cloud[0] if len(clouds) == 1 else list(args.cloud),
         "points": len(xyz),
@@ -63,9 +68,10 @@ def run(args: argparse.Namespace) -> int:
     else:
         m = report.match
         print(f"{'LAND' if report.land else 'DO NOT LAND'}: {report.reason}")
+        print(f"  frame  {frame.describe()}")
         if m is not None:
             print(
-                f"  match  x {m.x_m:.2f} m, y {m.y_m:.2f} m, yaw {m.yaw_deg:.2f} deg, scale {m.scale:.3f}; "
+                f"  match  x {m.x_m:.3f} m, y {m.y_m:.3f} m, yaw {m.yaw_deg:.3f} deg, scale {m.scale:.5f}; "
                 f"r_pa {m.r_pa:.0%}, r_fspd {m.r_fspd:.0%}, on the map {m.inlier_fraction:.0%}, "
                 f"pinned by {m.support_m:.1f} m -> {'accepted' if m.accepted else 'rejected'}"
             )
@@ -79,6 +85,26 @@ def run(args: argparse.Namespace) -> int:
     return ExitCode.OK if report.land else ExitCode.NOT_FEASIBLE
 
 
+def in_map_frame(report: LandingReport, frame: MapFrame) -> LandingReport:
+    """The report with its match carried from the local frame into the map's (its zones
+    stay in the cloud's frame, where the vehicle lands)."""
+    if report.match is None or frame.crs is None:
+        return report
+    probe = report.edges_cloud.reshape(-1, 2)
+    if len(probe) < 3:
+        probe = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    return replace(report, match=report.match.expressed(frame.from_local, probe))
+
+
+def _required(args: argparse.Namespace) -> dict[str, bool]:
+    return {
+        "a CLOUD": bool(args.cloud),
+        "--map": bool(args.map),
+        "--zone": bool(args.zone),
+        "--prior": bool(args.prior),
+    }
+
+
 def _sensor(text: str) -> ScanGeometry:
     xyz_yaw = floats(text, 4 if len(text.split(",")) == 4 else 3, "--sensor")
     return ScanGeometry(tuple(xyz_yaw[:3]), xyz_yaw[3] if len(xyz_yaw) == 4 else None)
@@ -88,22 +114,19 @@ def add_parser(sub) -> None:
     p = sub.add_parser("land-check", help="localize the landing zone in a LiDAR scan and vet it")
     p.add_argument(
         "cloud",
-        nargs="+",
+        nargs="*",
         help=".ply, .pcd, .las, .laz, .npz or .xyz, in the vehicle's frame; several scans from one hover"
         " (the vehicle turned between them) are checked as one",
     )
-    p.add_argument("--map", required=True)
+    p.add_argument("--map", help="the offline map (OSM, GeoJSON, CityJSON); zones and prior are in its CRS")
     add_map_crs_options(p)
     p.add_argument(
         "--zone",
         action="append",
-        required=True,
         metavar="X,Y;X,Y;X,Y;X,Y",
         help="a preselected landing zone (repeat for several), map coordinates",
     )
-    p.add_argument(
-        "--prior", required=True, metavar="X,Y", help="roughly where the scan was taken, map coordinates"
-    )
+    p.add_argument("--prior", metavar="X,Y", help="roughly where the scan was taken, map coordinates")
     p.add_argument(
         "--sensor",
         action="append",
@@ -120,7 +143,16 @@ def add_parser(sub) -> None:
         default=10.0,
         help="how far from --prior the scan may sit (default 10 m)",
     )
-    p.add_argument("--params", help="TOML file with a [filters] table")
+    p.add_argument(
+        "--params",
+        metavar="FILE",
+        help="TOML with any of the check's tables [filters] [contour] [match] [zone], as in procedure files",
+    )
+    p.add_argument(
+        "--print-params",
+        action="store_true",
+        help="write every parameter of the check (with --params: as that file sets them) and exit",
+    )
     p.add_argument("--json", action="store_true")
     p.add_argument("--png", help="write a picture of the check")
     p.set_defaults(func=run)

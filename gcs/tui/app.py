@@ -711,7 +711,7 @@ class VantageApp(App):
         def ask() -> None:
             self.action_tab("landing")
             check = self.spec.check
-            screen = ApprovalScreen(request, check.match, check.landing)
+            screen = ApprovalScreen(request, check.match, check.zone)
             self.push_screen(screen, lambda ok: (answer.append(bool(ok)), done.set()))
 
         self.call_from_thread(ask)

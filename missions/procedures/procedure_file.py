@@ -9,10 +9,10 @@ and the parameters of each stage. Paths are relative to the file.
     home = [1.28405, 103.85148]              # lat, lon where it stands (its local origin)
     [procedure]   # missions.procedures.params.ProcedureParams
     [perch]       # planning.perch.params.PerchParams (thesis table 3.1)
-    [filters]     # perception.params.FilterParams
-    [contour]     # perception.params.ContourParams (alpha-shape, outline offset)
-    [landing]     # perception.landing.LandingParams (slope and roughness limits)
-    [match]       # perception.matching.MatchParams (acceptance thresholds)
+    [filters]     # the landing check's tables (perception.params_file), as
+    [contour]     # `vantage land-check --params` reads them and --print-params
+    [match]       # writes them
+    [zone]        # ([landing], its former name, is still read)
 """
 
 from __future__ import annotations
@@ -23,9 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from missions.procedures.params import ProcedureParams
-from perception.landing import LandingParams
-from perception.matching import MatchParams
-from perception.params import ContourParams, FilterParams
+from perception.params_file import CHECK_TABLES, FORMER_NAMES, check_params_from
 from perception.pipeline import LandingCheckParams
 from planning.city.model import City
 from planning.errors import InputError
@@ -36,18 +34,7 @@ from planning.perch.target import Foi, Poi
 TARGET_KEYS = {"poi", "poi_local", "foi_local"}
 # the procedure's home and target must lie on its map: the transit is planned over it
 MAX_OFF_MAP_M = 2_000.0
-KNOWN = {
-    "map",
-    "map_crs",
-    "target",
-    "vehicle",
-    "procedure",
-    "perch",
-    "filters",
-    "contour",
-    "landing",
-    "match",
-}
+KNOWN = {"map", "map_crs", "target", "vehicle", "procedure", "perch", *CHECK_TABLES, *FORMER_NAMES}
 
 
 @dataclass(frozen=True)
@@ -164,12 +151,7 @@ def load_procedure(path: str | Path) -> ProcedureSpec:
     def params(cls, name):
         return params_from_mapping(cls, _table(data, name, source), f"{source} [{name}]")
 
-    check = LandingCheckParams(
-        filters=params(FilterParams, "filters"),
-        contour=params(ContourParams, "contour"),
-        landing=params(LandingParams, "landing"),
-        match=params(MatchParams, "match"),
-    )
+    check = check_params_from(data, source)
     return ProcedureSpec(
         source,
         map_path,

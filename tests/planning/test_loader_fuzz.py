@@ -76,7 +76,7 @@ PROCEDURE_KEYS += " min_battery_pct voxel_m alpha_m inclination_max_deg r_pa_min
 @FUZZ
 @given(
     doc=tables(
-        ["target", "vehicle", "procedure", "perch", "filters", "contour", "landing", "match"],
+        ["target", "vehicle", "procedure", "perch", "filters", "contour", "landing", "zone", "match"],
         PROCEDURE_KEYS.split(),
     ),
     with_map=st.booleans(),
