@@ -22,6 +22,15 @@ the first (Delft's airborne patches have no sweep to turn: one look). A success 
 accepted match within 1 m and 2 degrees at the sensor; a false acceptance is an accepted
 match outside that. Goal: false acceptance 0, success over 95 %, position p95 under 0.3 m and
 heading p95 under 1 degree among accepted.
+
+Reported apart (``--airborne-trials N`` each map, 0 to skip): the real AHN3 patches the way a
+user has them. A patch of 25-30 m radius (20,000-35,000 points) around a random point
+on a roof of the surveyed strip, turned and shifted by a drift as above, no sensor
+position, the prior up to 10 m off, checked against the bare BGT footprints and against
+the LoD1 model, both pushed out by the eaves (``[contour] map_overhang_m`` 0.27, as a
+user sets it in ``--params``). Judged at the patch's centre: accepted within 0.5 m and 2
+degrees; wrong when accepted over 1 m or 2 degrees off. Goal: at least 80 % within 0.5 m
+and 2 degrees, none wrong, on each map.
 """
 
 from __future__ import annotations
@@ -37,6 +46,7 @@ import shapely
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.airborne_patches import DELFT_MAPS, DELFT_OVERHANG_M, AirborneScene, draw_patch
 from gcs.sim.lidar import Drift, simulate_scan
 from missions.procedures.perch_and_stare import roof_band_m
 from perception.cloud import read_cloud
@@ -57,13 +67,6 @@ OSM = {
 HOVER_ABOVE_ROOF_M = 15.0
 PERCH_INSET_M = 2.0
 DELFT_PATCH_M = 25.0  # patches of the airborne LiDAR as big as a 30 m scanner's scan
-DELFT_MAPS = {
-    "lod1": DATA / "city3d" / "delft_3dfier_lod1.city.json",
-    "bgt": DATA / "city3d" / "delft_bgt_buildings.geojson",
-}
-# the BGT footprints are wall lines and the roofs overhang them; the median overhang on
-# the block's own LiDAR (scripts/measure_overhang.py) is 0.27 m (0.27 and 0.24 m on its halves)
-DELFT_OVERHANG_M = 0.27
 ROOF_JOIN_M = 0.5
 VET_TRIES = 20  # footprints that touch and whose tops differ by less form one roof
 
@@ -287,6 +290,48 @@ def load_scenes(delft_map: str = "lod1") -> dict:
     return scenes
 
 
+def airborne_trial(scene, rng, params):
+    """(accepted, position error m, heading error deg, seconds, points) of one user's patch."""
+    patch = draw_patch(scene, rng)
+    t = time.perf_counter()
+    m = localize(patch.xyz_vehicle, scene.city, patch.prior_xy, None, params).match
+    dt = time.perf_counter() - t
+    if m is None:
+        return False, np.inf, np.inf, dt, len(patch.xyz_vehicle)
+    err_m, err_deg = patch.error(m)
+    return m.accepted, err_m, err_deg, dt, len(patch.xyz_vehicle)
+
+
+def airborne(trials: int, first_seed: int) -> None:
+    params = LandingCheckParams(
+        filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0),
+        contour=ContourParams(map_overhang_m=DELFT_OVERHANG_M),
+    )
+    print(
+        f"\nreal airborne patches (AHN3 Delft, no sensor position), "
+        f"seeds {first_seed}-{first_seed + trials - 1}:"
+    )
+    print(
+        f"{'map':<15} {'trials':>6} {'accepted':>8} {'<=0.5m,2deg':>11} {'wrong':>6} {'pos p50':>7} "
+        f"{'pos p95':>7} {'yaw p95':>8} {'points':>7} {'s/trial':>8}"
+    )
+    for name in ("bgt", "lod1"):
+        scene = AirborneScene.load(name)
+        rows = [
+            airborne_trial(scene, np.random.default_rng((first_seed + i, 7)), params) for i in range(trials)
+        ]
+        acc = [r for r in rows if r[0]]
+        good = [r for r in acc if r[1] <= 0.5 and r[2] <= 2.0]
+        wrong = [r for r in acc if r[1] > 1.0 or r[2] > 2.0]
+        pos = np.array([r[1] for r in acc]) if acc else np.array([np.nan])
+        yaw = np.array([r[2] for r in acc]) if acc else np.array([np.nan])
+        print(
+            f"{name:<15} {trials:6d} {len(acc) / trials:8.1%} {len(good) / trials:11.1%} {len(wrong):6d} "
+            f"{np.percentile(pos, 50):7.2f} {np.percentile(pos, 95):7.2f} {np.percentile(yaw, 95):8.2f} "
+            f"{np.median([r[4] for r in rows]):7.0f} {np.median([r[3] for r in rows]):8.3f}"
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--trials", type=int, default=200)
@@ -316,7 +361,17 @@ def main() -> None:
         action="store_true",
         help="only the one scan (by default a refused scan is followed by the procedure's second look)",
     )
+    ap.add_argument(
+        "--airborne-trials",
+        type=int,
+        default=50,
+        help="real airborne patches per Delft map (bare footprints, LoD1), reported apart; 0 to skip",
+    )
     args = ap.parse_args()
+    if args.airborne_trials:
+        airborne(args.airborne_trials, args.first_seed)
+    if not args.trials:
+        return
     scenes = load_scenes(args.delft_map)
     kinds = ["synthetic", "singapore", "moscow", "helsinki", "delft"]
     looks = ["fast"] + ([] if args.no_second_look else [LOOKED])

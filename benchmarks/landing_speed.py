@@ -7,6 +7,11 @@ angular step that gives each size), checked end to end by perception.check_landi
 Thesis (table 4.2, C++ on a 2013 laptop): 8,725 points in 0.74 s and 33,609 in 0.99 s,
 0.70-0.74 s of it in matching. Goals: 33.6k under 0.1 s, 1M under 2 s. Each size is run
 once to warm up, then 7 times; the medians are printed.
+
+Then, in the same run, real airborne patches (``benchmarks/airborne_patches.py``: AHN3
+Delft, 20,000-35,000 points around a point on a roof, no sensor position) checked against
+the bare BGT footprints with the eaves' overhang, each run once to warm up and then 5
+times; each patch's median is printed, and the median over the patches. Goal: under 0.1 s.
 """
 
 from __future__ import annotations
@@ -19,13 +24,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.airborne_patches import DELFT_OVERHANG_M, AirborneScene, draw_patch
 from gcs.sim.lidar import Drift, LidarParams, simulate_scan
-from perception.params import FilterParams
+from perception.params import ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
 from tests.perception.test_matching import CITY
 
 THESIS = {8725: 0.74, 33609: 0.99}
 REPEATS = 7  # the median of these runs is printed
+PATCHES, PATCH_REPEATS = 9, 5
 
 
 def scan_of_size(n: int, seed: int = 0):
@@ -44,25 +51,51 @@ def scan_of_size(n: int, seed: int = 0):
     return scan.xyz_vehicle[idx], drift.to_vehicle(np.array([hover]))[0]
 
 
+def timed(repeats: int, check):
+    """(median seconds, median ms per stage as text, the last report) of ``repeats`` runs."""
+    check()  # warm-up
+    totals, timings = [], []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        r = check()
+        totals.append(time.perf_counter() - t)
+        timings.append(r.timing_s)
+    stages = ", ".join(
+        f"{k} {np.median([t[k] for t in timings]) * 1000:.0f}" for k in r.timing_s if k != "total"
+    )
+    return float(np.median(totals)), stages, r
+
+
 def main() -> None:
     params = LandingCheckParams(filters=FilterParams(altitude_min_m=5, altitude_max_m=20))
     zone = [np.array([[-0.5, -0.5], [1.5, -0.5], [1.5, 1.5], [-0.5, 1.5]])]
+    print("simulated scans of the synthetic block:")
     print(f"{'points':>9} {'total s':>8} {'thesis s':>9}  stages (ms)   accepted")
     for n in (8725, 33609, 300_000, 1_000_000):
         xyz, sensor = scan_of_size(n)
-        check_landing(xyz, CITY, zone, (4.0, 2.0), sensor, params)  # warm-up
-        totals, timings = [], []
-        for _ in range(REPEATS):
-            t = time.perf_counter()
-            r = check_landing(xyz, CITY, zone, (4.0, 2.0), sensor, params)
-            totals.append(time.perf_counter() - t)
-            timings.append(r.timing_s)
-        total = float(np.median(totals))
-        stages = ", ".join(
-            f"{k} {np.median([t[k] for t in timings]) * 1000:.0f}" for k in r.timing_s if k != "total"
+        total, stages, r = timed(
+            REPEATS, lambda x=xyz, s=sensor: check_landing(x, CITY, zone, (4.0, 2.0), s, params)
         )
         thesis = f"{THESIS[n]:.2f}" if n in THESIS else "-"
         print(f"{len(xyz):9d} {total:8.3f} {thesis:>9}  {stages}   {r.match.accepted if r.match else None}")
+    print("\nreal airborne patches (AHN3 Delft, bare BGT footprints, no sensor position):")
+    print(f"{'points':>9} {'total s':>8}  stages (ms)   accepted")
+    real = LandingCheckParams(
+        filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0),
+        contour=ContourParams(map_overhang_m=DELFT_OVERHANG_M),
+    )
+    scene = AirborneScene.load("bgt")
+    medians = []
+    for seed in range(PATCHES):
+        patch = draw_patch(scene, np.random.default_rng((seed, 7)))
+        box = [patch.centre_xy + 1.5 * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])]
+        total, stages, r = timed(
+            PATCH_REPEATS,
+            lambda p=patch, b=box: check_landing(p.xyz_vehicle, scene.city, b, p.prior_xy, None, real),
+        )
+        medians.append(total)
+        print(f"{len(patch.xyz_vehicle):9d} {total:8.3f}  {stages}   {r.match.accepted if r.match else None}")
+    print(f"median over {PATCHES} patches: {np.median(medians):.3f} s (goal under 0.1 s)")
 
 
 if __name__ == "__main__":

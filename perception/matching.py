@@ -147,6 +147,28 @@ def _complex_image(edges: OrientedEdges, frame: RasterFrame) -> np.ndarray:
     return np.stack([re, im], axis=1).reshape(rows, cols, 2).astype(np.float32)
 
 
+def _correlations(m_img: np.ndarray, templates: list[np.ndarray]) -> list[np.ndarray]:
+    """``cv2.matchTemplate(m_img, t, TM_CCORR)`` for every template, the map transformed
+    once. The two channels are a complex image, and Re(M conj T) summed over a template
+    is the channels' correlations summed, what OpenCV's matchTemplate returns; it
+    transforms the map again for every template (and scipy's FFT took 2.4 times as long
+    as OpenCV's here). A circular correlation at the map's size equals the linear one at
+    every offset where the template lies wholly inside the map, the only ones kept."""
+    rows, cols = m_img.shape[:2]
+    size = (cv2.getOptimalDFTSize(rows), cv2.getOptimalDFTSize(cols))
+    padded = np.zeros((*size, 2), np.float32)
+    padded[:rows, :cols] = m_img
+    m = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT)
+    out = []
+    for t in templates:
+        padded[:] = 0.0
+        padded[: t.shape[0], : t.shape[1]] = t
+        spectrum = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
+        corr = cv2.idft(cv2.mulSpectrums(m, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
+        out.append(corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0].copy())
+    return out
+
+
 @dataclass(frozen=True)
 class _Hypothesis:
     score: float
@@ -186,56 +208,113 @@ class _Refiner:
         return q, ok, jj
 
     def refine(self, yaw, centre, scale=1.0, gates=()):
+        return self.refine_many([(yaw, centre, scale)], gates)[0]
+
+    def _pairs_many(self, a, b, centre, gate):
+        """``_pairs`` for K poses at once, as the similarity (a, b) = scale (cos, sin) yaw:
+        (q (K, N, 2), ok (K, N), j (K, N))."""
+        a, b = a[:, None], b[:, None]
+        lx, ly = self.local[:, 0], self.local[:, 1]
+        q = np.stack([a * lx - b * ly + centre[:, :1], b * lx + a * ly + centre[:, 1:]], axis=-1)
+        d, j = self.nearest.query(q.reshape(-1, 2), distance_upper_bound=gate)
+        d, j = d.reshape(q.shape[:2]), j.reshape(q.shape[:2])
+        ok = np.isfinite(d)
+        jj = np.where(ok, j, 0)
+        # the scan's normals turned by the heading, against the paired samples' normals
+        nx, ny, r = self.scan.normal[:, 0], self.scan.normal[:, 1], self.ref.normal[jj]
+        ok &= ((a * nx - b * ny) * r[..., 0] + (b * nx + a * ny) * r[..., 1]) > self.cos_agree * np.hypot(
+            a, b
+        )
+        return q, ok, jj
+
+    def refine_many(self, starts, gates=()) -> list[tuple[float, np.ndarray, float]]:
+        """Point-to-line ICP from each (yaw, centre, scale) of ``starts`` through the shrinking
+        ``gates``, all poses solved together (one set of array operations for the batch:
+        a match refines some 30 poses, and one at a time the matcher spent most of its
+        time in numpy's per-call overhead); each pose's result is what it alone gives.
+        Each step solves the damped normal equations of the pairs' point-to-line
+        residuals for (a, b, cx, cy), or rigidly for the heading change and (cx, cy)."""
         p = self.p
-        a, b = scale * np.cos(np.radians(yaw)), scale * np.sin(np.radians(yaw))
-        cx, cy = centre
-        last_gate, before = None, None
+        yaw0 = np.radians([float(s[0]) for s in starts])
+        scale0 = np.array([float(s[2]) for s in starts])
+        pose = np.column_stack(
+            [scale0 * np.cos(yaw0), scale0 * np.sin(yaw0), [np.asarray(s[1], float) for s in starts]]
+        )
+        active = np.ones(len(starts), bool)
+        last_gate, before = None, pose.copy()
+        w_all = self.scan.length_m
         for gate in gates:
-            pose = np.array([a, b, cx, cy])
-            if gate == last_gate and before is not None and np.abs(pose - before).max() < 1e-5:
-                continue  # settled: the same gate from the same pose pairs the same points again
-            last_gate, before = gate, pose
-            yaw, scale = np.degrees(np.arctan2(b, a)), float(np.hypot(a, b))
-            _, ok, j = self._pairs(yaw, scale, np.array([cx, cy]), gate)
-            if ok.sum() < 10:
-                break
-            n, m, loc = self.ref.normal[j[ok]], self.ref.xy_m[j[ok]], self.local[ok]
-            w = self.scan.length_m[ok]
-            rows = np.column_stack(
+            # settled: the same gate from the same pose pairs the same points again
+            settled = (gate == last_gate) & (np.abs(pose - before).max(axis=1) < 1e-5)
+            go = active & ~settled
+            before = np.where(go[:, None], pose, before)
+            last_gate = gate
+            if not go.any():
+                continue
+            a, b, cx, cy = pose[go].T
+            _, ok, j = self._pairs_many(a, b, pose[go, 2:], gate)
+            few = ok.sum(axis=1) < 10
+            idx = np.flatnonzero(go)
+            active[idx[few]] = False
+            keep = ~few
+            if not keep.any():
+                continue
+            idx, ok, j, a, b, cx, cy = idx[keep], ok[keep], j[keep], a[keep], b[keep], cx[keep], cy[keep]
+            n, m, loc = self.ref.normal[j], self.ref.xy_m[j], self.local
+            w = np.where(ok, w_all, 0.0)  # (K, N): pairs outside the gate weigh nothing
+            rows = np.stack(
                 [
-                    n[:, 0] * loc[:, 0] + n[:, 1] * loc[:, 1],
-                    -n[:, 0] * loc[:, 1] + n[:, 1] * loc[:, 0],
-                    n[:, 0],
-                    n[:, 1],
-                ]
+                    n[..., 0] * loc[:, 0] + n[..., 1] * loc[:, 1],
+                    -n[..., 0] * loc[:, 1] + n[..., 1] * loc[:, 0],
+                    n[..., 0],
+                    n[..., 1],
+                ],
+                axis=-1,
             )
-            rhs = np.einsum("ij,ij->i", n, m)
-            sw = np.sqrt(w)
-            lhs, target = rows * sw[:, None], rhs * sw
+            rhs = n[..., 0] * m[..., 0] + n[..., 1] * m[..., 1]
             # priors: stay near the current pose when a direction is unconstrained; scale near 1
-            damp = 1e-3 * w.sum()
-            reg = [np.sqrt(damp) * np.eye(4)]
-            reg_t = [np.sqrt(damp) * np.array([a, b, cx, cy])]
+            damp = 1e-3 * w.sum(axis=1)
             if not p.estimate_scale:
                 # rigid: (a, b) = (cos, sin)(theta0 + d), linearized in d
-                lhs = np.column_stack([lhs[:, 1] * a - lhs[:, 0] * b, lhs[:, 2], lhs[:, 3]])
-                target = target - (rows[:, 0] * a + rows[:, 1] * b) * sw
-                damp_t = np.sqrt(damp) * np.array([0.0, cx, cy])
-                sol, *_ = np.linalg.lstsq(
-                    np.vstack([lhs, np.sqrt(damp) * np.eye(3)]), np.concatenate([target, damp_t]), rcond=None
+                cols = np.stack(
+                    [rows[..., 1] * a[:, None] - rows[..., 0] * b[:, None], rows[..., 2], rows[..., 3]], -1
                 )
-                theta, fixed = np.arctan2(b, a) + sol[0], np.hypot(a, b)  # the scale stays as given
-                a, b, cx, cy = fixed * np.cos(theta), fixed * np.sin(theta), sol[1], sol[2]
+                target = rhs - (rows[..., 0] * a[:, None] + rows[..., 1] * b[:, None])
+                weighted = cols * w[..., None]
+                normal = weighted.transpose(0, 2, 1) @ cols + damp[:, None, None] * np.eye(3)
+                right = (weighted.transpose(0, 2, 1) @ target[..., None])[..., 0] + damp[
+                    :, None
+                ] * np.column_stack([np.zeros_like(cx), cx, cy])
+                sol = np.linalg.solve(normal, right[..., None])[..., 0]
+                theta, fixed = np.arctan2(b, a) + sol[:, 0], np.hypot(a, b)  # the scale stays as given
+                pose[idx] = np.column_stack(
+                    [fixed * np.cos(theta), fixed * np.sin(theta), sol[:, 1], sol[:, 2]]
+                )
                 continue
-            # pull (a, b) towards the unit circle at the current heading
-            u = np.array([a, b]) / max(np.hypot(a, b), 1e-9)
-            wt = np.sqrt(w.sum()) * 0.1 / p.scale_prior_sigma  # as if 0.1 m residuals
-            reg.append(wt * np.array([[u[0], u[1], 0, 0]]))
-            reg_t.append(wt * np.array([1.0]))
-            sol, *_ = np.linalg.lstsq(np.vstack([lhs, *reg]), np.concatenate([target, *reg_t]), rcond=None)
-            a, b, cx, cy = sol
-        yaw, scale = float(np.degrees(np.arctan2(b, a))), float(np.hypot(a, b))
-        return yaw % 360, np.array([cx, cy]), scale
+            weighted = rows * w[..., None]
+            normal = weighted.transpose(0, 2, 1) @ rows + damp[:, None, None] * np.eye(4)
+            right = (weighted.transpose(0, 2, 1) @ rhs[..., None])[..., 0] + damp[:, None] * np.column_stack(
+                [a, b, cx, cy]
+            )
+            # pull (a, b) towards the unit circle at the current heading, as if 0.1 m residuals
+            u = np.column_stack([a, b]) / np.maximum(np.hypot(a, b), 1e-9)[:, None]
+            wt2 = w.sum(axis=1) * (0.1 / p.scale_prior_sigma) ** 2
+            normal[:, :2, :2] += wt2[:, None, None] * np.einsum("ki,kj->kij", u, u)
+            right[:, :2] += wt2[:, None] * u
+            pose[idx] = np.linalg.solve(normal, right[..., None])[..., 0]
+        yaw = np.degrees(np.arctan2(pose[:, 1], pose[:, 0])) % 360
+        scale = np.hypot(pose[:, 0], pose[:, 1])
+        return [(float(yaw[k]), pose[k, 2:].copy(), float(scale[k])) for k in range(len(starts))]
+
+    def inlier_shares(self, poses) -> np.ndarray:
+        """``quality(...)[0]`` for each (yaw, centre, scale): the share of the outline's length
+        on the map's, without the fit's information (which only the winner needs)."""
+        yaw = np.radians([float(t[0]) for t in poses])
+        scale = np.array([float(t[2]) for t in poses])
+        centre = np.array([np.asarray(t[1], float) for t in poses])
+        _, ok, _ = self._pairs_many(scale * np.cos(yaw), scale * np.sin(yaw), centre, self.p.inlier_m)
+        w = self.scan.length_m
+        return (ok * w).sum(axis=1) / max(float(w.sum()), 1e-9)
 
     def split_disagreement(self, yaw, centre, scale) -> tuple[float, float, float]:
         """Refit each half of the inlier outline (split across its principal axis) from the
@@ -277,9 +356,8 @@ class _Refiner:
         if weak is None or score <= 0:
             return 1.0
         best = 0.0
-        for sign in (1.0, -1.0):
-            start = centre + sign * self.p.valley_step_m * weak
-            y2, c2, s2 = self.refine(yaw, start, scale, gates=self.p.icp_gates_m[-4:])
+        starts = [(yaw, centre + sign * self.p.valley_step_m * weak, scale) for sign in (1.0, -1.0)]
+        for y2, c2, s2 in self.refine_many(starts, gates=self.p.icp_gates_m[-4:]):
             if np.hypot(*(c2 - centre)) < self.p.valley_step_m / 2:
                 continue  # it came back: the pose is a single well
             q2 = self.quality(y2, c2, s2)[0] * (1 - self.contradiction(y2, c2, s2, grid))
@@ -389,15 +467,18 @@ def match_fast(
     hyps: list[_Hypothesis] = []
     surfaces = {}
 
+    templates = []  # (yaw, template frame, template image), those that fit in the map's
     for yaw in yaws:
         rs = scan.transformed(yaw, -_rot(yaw) @ p0)  # reference point at the origin
         lo, hi = rs.xy_m.min(axis=0), rs.xy_m.max(axis=0)
         tframe = RasterFrame.covering((*lo, *hi), res, margin_px=1)
         t_img = _complex_image(rs, tframe)
-        if t_img.shape[0] > m_img.shape[0] or t_img.shape[1] > m_img.shape[1]:
-            continue
-        # two channels: OpenCV sums the correlation over them, Re(sum M conj(T))
-        surf = cv2.matchTemplate(m_img, t_img, cv2.TM_CCORR) / total
+        if t_img.shape[0] <= m_img.shape[0] and t_img.shape[1] <= m_img.shape[1]:
+            templates.append((yaw, tframe, t_img))
+    for (yaw, tframe, _), surf in zip(
+        templates, _correlations(m_img, [t[2] for t in templates]), strict=True
+    ):
+        surf = (surf / total).astype(np.float32)
         # result (row v, col u): the template's origin pixel lands on the map at t0 + (u, -v) res
         t0 = np.array([mframe.x_min_m - tframe.x_min_m, mframe.y_max_m - tframe.y_max_m])
         rows, cols = np.indices(surf.shape)
@@ -424,16 +505,21 @@ def match_fast(
     fine = _Refiner(scan, ref, p0, p)
     coarse = _Refiner(sparse, ref, p0, p, fine.nearest)
 
-    def sparse_fit(h, s0):
-        yaw, centre, scale = coarse.refine(h.yaw_deg, h.centre_m, s0, gates=p.icp_gates_m[:-3])
-        return coarse.quality(yaw, centre, scale)[0], yaw, centre, scale, h
+    def sparse_fits(starts):  # [(hypothesis, start scale)] -> [(inlier share, yaw, centre, scale, h)]
+        poses = coarse.refine_many(
+            [(h.yaw_deg, h.centre_m, s0) for h, s0 in starts], gates=p.icp_gates_m[:-3]
+        )
+        shares = coarse.inlier_shares(poses)
+        return [(float(q), y, c, sc, h) for q, (y, c, sc), (h, _) in zip(shares, poses, starts, strict=True)]
 
-    refined = sorted((sparse_fit(h, 1.0) for h in chosen), key=lambda r: -r[0])
+    refined = sorted(sparse_fits([(h, 1.0) for h in chosen]), key=lambda r: -r[0])
     if p.estimate_scale:
         # ICP's shrinking gates lock onto the middle of the outline; an outline off in scale
         # by 8 % is off by 1.6 m at 20 m, so the best hypotheses start from other scales too
-        for i, r in enumerate(refined[: p.fine_refine_top]):
-            refined[i] = max([r] + [sparse_fit(r[4], s0) for s0 in p.scale_starts], key=lambda t: t[0])
+        top, k = refined[: p.fine_refine_top], len(p.scale_starts)
+        again = sparse_fits([(r[4], s0) for r in top for s0 in p.scale_starts])
+        for i, r in enumerate(top):
+            refined[i] = max([r, *again[i * k : (i + 1) * k]], key=lambda t: t[0])
         refined.sort(key=lambda r: -r[0])
     # a hypothesis's score: its outline's share on the map's, less where the raw heights
     # contradict the map's edges
@@ -442,8 +528,9 @@ def match_fast(
     ]
     refined.sort(key=lambda r: -r[0])
     finals = []
-    for _, yaw, centre, scale, h in refined[: p.fine_refine_top]:
-        yaw, centre, scale = fine.refine(yaw, centre, scale, gates=p.icp_gates_m[-3:])
+    best = refined[: p.fine_refine_top]
+    poses = fine.refine_many([(y, c, sc) for _, y, c, sc, _ in best], gates=p.icp_gates_m[-3:])
+    for (yaw, centre, scale), (*_, h) in zip(poses, best, strict=True):
         inlier, constraint = fine.quality(yaw, centre, scale)
         against = fine.contradiction(yaw, centre, scale, scan_heights)
         finals.append((inlier * (1 - against), inlier, constraint, against, yaw, centre, scale, h))
@@ -466,11 +553,12 @@ def match_fast(
         )
         u = p.scale_uncertainty
         middle = np.average(scan.xy_m, axis=0, weights=scan.length_m) - p0
-        for s0 in (1 - u, 1 - u / 2, 1 + u / 2, 1 + u):
-            # start with the outline's middle where the fit at scale 1 put it
-            start = centre + (1 - s0) * _rot(yaw) @ middle
-            y_s, c_s, s_s = rigid.refine(yaw, start, s0, gates=p.icp_gates_m[-5:])
-            q_s = rigid.quality(y_s, c_s, s_s)[0] * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
+        sweep = (1 - u, 1 - u / 2, 1 + u / 2, 1 + u)
+        # each starts with the outline's middle where the fit at scale 1 put it
+        starts = [(yaw, centre + (1 - s0) * _rot(yaw) @ middle, s0) for s0 in sweep]
+        swept = rigid.refine_many(starts, gates=p.icp_gates_m[-5:])
+        for (y_s, c_s, s_s), share in zip(swept, rigid.inlier_shares(swept), strict=True):
+            q_s = share * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
             if q_s >= p.scale_sweep_ratio * base_score:
                 scale_spread_m = max(scale_spread_m, float(np.hypot(*(c_s - centre))))
                 scale_spread_deg = max(scale_spread_deg, abs(wrap_deg(y_s - yaw)))

@@ -51,8 +51,8 @@ def run(args: argparse.Namespace) -> int:
         sensor = ScanGeometry.merged([_sensor(text) for text in args.sensor])
     xyz = np.vstack([c.xyz for c in clouds])
     city.tree  # noqa: B018 - indexes belong to loading
-    report = check_landing(xyz, city, zones, prior, sensor, params)
-    report = in_map_frame(report, frame)
+    local = check_landing(xyz, city, zones, prior, sensor, params)
+    report = in_map_frame(local, frame)
     out = {"frame": frame.as_dict(), **report.as_dict()}
     out["cloud"] = {
         "file": args.cloud[0] if len(clouds) == 1 else list(args.cloud),
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     if args.png:
         from perception.picture import draw_landing_report
 
-        draw_landing_report(xyz, report, city, args.png)
+        draw_landing_report(xyz, local, city, args.png)  # the city's footprints are in its local frame
     if args.json:
         print_json(out)
     else:

@@ -91,6 +91,8 @@ def test_land_check_round_trips_a_known_pose_through_rd(tmp_path, capsys):
             "--params",
             str(params),
             "--json",
+            "--png",
+            str(tmp_path / "check.png"),
         ]
     )
     out = json.loads(capsys.readouterr().out)
@@ -104,3 +106,10 @@ def test_land_check_round_trips_a_known_pose_through_rd(tmp_path, capsys):
     assert np.hypot(*(to_rd(origin)[0] - centre)) < 0.5
     assert abs(wrap_deg(m["yaw_deg"] - yaw_true)) < 1.0
     assert np.abs(to_rd(out["zones"][0]["corners_cloud"]) - zone).max() < 0.01
+    # the picture draws the map's footprints over the scan (red for an accepted match):
+    # drawn through the local frame's match, they are there
+    import matplotlib.pyplot as plt
+
+    rgb = plt.imread(tmp_path / "check.png")[..., :3]
+    red = (rgb[..., 0] > 0.9) & (rgb[..., 1] < 0.2) & (rgb[..., 2] < 0.2)
+    assert red.sum() > 500, red.sum()
