@@ -302,14 +302,14 @@ def airborne_trial(scene, rng, params):
     return m.accepted, err_m, err_deg, dt, len(patch.xyz_vehicle)
 
 
-def airborne(trials: int, first_seed: int) -> None:
+def airborne(trials: int, first_seed: int, overhang_m: float = DELFT_OVERHANG_M) -> None:
     params = LandingCheckParams(
         filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0),
-        contour=ContourParams(map_overhang_m=DELFT_OVERHANG_M),
+        contour=ContourParams(map_overhang_m=overhang_m),
     )
     print(
         f"\nreal airborne patches (AHN3 Delft, no sensor position), "
-        f"seeds {first_seed}-{first_seed + trials - 1}:"
+        f"seeds {first_seed}-{first_seed + trials - 1}, [contour] map_overhang_m {overhang_m:g}:"
     )
     print(
         f"{'map':<15} {'trials':>6} {'accepted':>8} {'<=0.5m,2deg':>11} {'wrong':>6} {'pos p50':>7} "
@@ -367,9 +367,15 @@ def main() -> None:
         default=50,
         help="real airborne patches per Delft map (bare footprints, LoD1), reported apart; 0 to skip",
     )
+    ap.add_argument(
+        "--airborne-overhang-m",
+        type=float,
+        default=DELFT_OVERHANG_M,
+        help=f"the eaves the airborne patches' maps are pushed out by (default {DELFT_OVERHANG_M} m)",
+    )
     args = ap.parse_args()
     if args.airborne_trials:
-        airborne(args.airborne_trials, args.first_seed)
+        airborne(args.airborne_trials, args.first_seed, args.airborne_overhang_m)
     if not args.trials:
         return
     scenes = load_scenes(args.delft_map)

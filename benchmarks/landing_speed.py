@@ -67,11 +67,18 @@ def timed(repeats: int, check):
 
 
 def main() -> None:
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument(
+        "--sizes", type=int, nargs="*", default=[8725, 33609, 300_000, 1_000_000], help="simulated scan sizes"
+    )
+    args = ap.parse_args()
     params = LandingCheckParams(filters=FilterParams(altitude_min_m=5, altitude_max_m=20))
     zone = [np.array([[-0.5, -0.5], [1.5, -0.5], [1.5, 1.5], [-0.5, 1.5]])]
     print("simulated scans of the synthetic block:")
     print(f"{'points':>9} {'total s':>8} {'thesis s':>9}  stages (ms)   accepted")
-    for n in (8725, 33609, 300_000, 1_000_000):
+    for n in args.sizes:
         xyz, sensor = scan_of_size(n)
         total, stages, r = timed(
             REPEATS, lambda x=xyz, s=sensor: check_landing(x, CITY, zone, (4.0, 2.0), s, params)

@@ -60,6 +60,7 @@ NAK_NAMES = {
 }
 NAK_EOF = 6
 READ_TRIES = 30  # per chunk, before the download is given up (30 % loss each way: 1e-9 to fail)
+TICK_S = 0.2  # a download reports progress (and so runs its caller's watch) at least this often
 # what an open answers while another session holds the vehicle's one open file
 STALE_SESSION_NAKS = {1, 4, 5}  # failed, invalid session, no sessions available
 
@@ -336,6 +337,14 @@ class FtpClient:
                     have[r.offset : r.offset + r.size] = r.data[: size - r.offset]
                     got[k] = 1
 
+        last_tick = [time.monotonic()]
+
+        def tick() -> None:  # progress at least every TICK_S, so a caller's watch runs in stalls too
+            now = time.monotonic()
+            if progress is not None and now - last_tick[0] >= TICK_S:
+                last_tick[0] = now
+                progress(min(got.count(1) * DATA_MAX, size), size)
+
         try:
             stalled = 0
             while got.find(b"\0") >= 0:
@@ -347,9 +356,9 @@ class FtpClient:
                     # a long missing stretch is burst; the few chunks a lossy burst dropped
                     # wait for the end: read one by one they would also pull in the rest
                     # of the file at the windowed-read rate (5 % loss had cost 5x)
-                    self._burst(sub, session, long_run * DATA_MAX, store, got)
+                    self._burst(sub, session, long_run * DATA_MAX, store, got, tick)
                 else:
-                    self._read_gaps(sub, session, store, got, size)
+                    self._read_gaps(sub, session, store, got, size, tick)
                 if progress is not None:
                     progress(min(got.count(1) * DATA_MAX, size), size)
                 stalled = stalled + 1 if got.count(1) == before else 0
@@ -358,14 +367,15 @@ class FtpClient:
         finally:
             self.link.unsubscribe(sub)
 
-    def _burst(self, sub, session, offset, store, got) -> None:
+    def _burst(self, sub, session, offset, store, got, tick=lambda: None) -> None:
         seq = self._next_seq()
         self._send(seq, session, OP_BURST, offset, size=DATA_MAX)
         last = time.monotonic()
         while time.monotonic() - last < self.timeout_s:
-            msg = sub.get(self.timeout_s)
+            tick()
+            msg = sub.get(max(min(self.timeout_s - (time.monotonic() - last), TICK_S), 0.0))
             if msg is None:
-                break
+                continue  # (the loop ends once timeout_s has passed without a reply)
             if not self._mine(msg):
                 continue
             r = decode(msg.payload)
@@ -379,7 +389,7 @@ class FtpClient:
             if r.opcode == OP_NAK or r.burst_complete or got.find(b"\0") < 0:
                 break
 
-    def _read_gaps(self, sub, session, store, got, size) -> None:
+    def _read_gaps(self, sub, session, store, got, size, tick=lambda: None) -> None:
         """ReadFile for every missing chunk through a sliding window: ``in_flight``
         requests outstanding, each resent on its own timeout (from measured round trips,
         Karn's rule), so one lost packet costs one timeout, not a stalled batch. The
@@ -405,7 +415,8 @@ class FtpClient:
                 self._send(seq, session, OP_READ, k * DATA_MAX, size=min(DATA_MAX, size - k * DATA_MAX))
             timeout = self.rtt.timeout_for(self.timeout_s, 2.0)
             oldest = min((t for _, t, _ in pending.values()), default=time.monotonic())
-            msg = sub.get(max(oldest + timeout - time.monotonic(), 0.0))
+            tick()
+            msg = sub.get(min(max(oldest + timeout - time.monotonic(), 0.0), TICK_S))
             now = time.monotonic()
             if msg is not None and self._mine(msg):
                 r = decode(msg.payload)

@@ -317,7 +317,7 @@ class Vehicle:
                 progress(done, total)
 
         cloud = ftp.download(remote, local_dir, progress=watched_progress)
-        meta_path = ftp.download(remote.rsplit(".", 1)[0] + ".json", local_dir)
+        meta_path = ftp.download(remote.rsplit(".", 1)[0] + ".json", local_dir, progress=watched_progress)
         return ScanFiles(cloud, json.loads(meta_path.read_text()), url, int(msg.image_index))
 
     def _capture_count(self, sub, component: int) -> int | None:

@@ -69,6 +69,28 @@ def test_download_through_ten_percent_loss_is_byte_identical(ftp_vehicle, tmp_pa
         assert out.read_bytes() == DATA_1MB
 
 
+def test_progress_runs_through_the_stalls_of_a_lossy_download(ftp_vehicle, tmp_path):
+    """A procedure's watch rides on the progress callback (a pilot's take-over, a crash):
+    through 10 % loss each lost reply stalls a read for its timeout, and progress must
+    still come every 0.2 s or so of waiting (it had come once per pass over the gaps, up to
+    a second apart)."""
+    import time
+
+    faults = FaultModel(drop=0.10, delay_s=0.01, seed=12)
+    with (
+        UdpRelay(("127.0.0.1", ftp_vehicle.port), faults) as relay,
+        Link.open(f"udpout:127.0.0.1:{relay.front_port}") as link,
+    ):
+        link.wait_vehicle(10)
+        calls = [time.monotonic()]
+        out = FtpClient(link).download(
+            "/scans/scan_0001.ply", tmp_path / "dl", progress=lambda d, t: calls.append(time.monotonic())
+        )
+        assert out.read_bytes() == DATA_1MB
+        gaps = np.diff(calls)
+        assert len(gaps) > 10 and gaps.max() < 0.5, (len(gaps), gaps.max())
+
+
 def test_cancel_keeps_a_part_file_and_resume_finishes(ftp_vehicle, tmp_path):
     with Link.open(f"udpout:127.0.0.1:{ftp_vehicle.port}") as link:
         link.wait_vehicle(10)

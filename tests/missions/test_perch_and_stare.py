@@ -270,11 +270,14 @@ def test_a_crash_is_noticed_within_a_second(singapore, tmp_path):
 
 
 def test_a_pilot_taking_over_is_noticed_and_not_fought(singapore, tmp_path):
-    """An RC mode switch in the approach: the procedure stops within a heartbeat and sends
-    nothing more (a hold now would take the vehicle back from the pilot)."""
+    """An RC mode switch as the approach ends (the scan's download under way): the
+    procedure stops as soon as a heartbeat shows the new mode and sends nothing more (a
+    hold now would take the vehicle back from the pilot). The mode is known only from
+    the 1 Hz heartbeat, which the lossy link can drop: the time is counted from the
+    moment the ground station's telemetry shows it."""
     session, home = flight(singapore)
     with session as s:
-        switched_at = []
+        switched_at, seen_at = [], []
         approaching = threading.Event()
 
         def pilot_switches_to_loiter():
@@ -282,15 +285,28 @@ def test_a_pilot_taking_over_is_noticed_and_not_fought(singapore, tmp_path):
             time.sleep(0.2)
             s.sim.rc_mode_switch("LOITER")
             switched_at.append(time.monotonic())
+            deadline = time.monotonic() + 10
+            while s.vehicle.state.mode != "LOITER" and time.monotonic() < deadline:
+                time.sleep(0.01)
+            seen_at.append(time.monotonic())
 
         watcher = threading.Thread(target=pilot_switches_to_loiter, daemon=True)
         watcher.start()
-        on_transition = lambda t: t.state == "approach" and approaching.set()  # noqa: E731
+        released_at = []
+
+        def on_transition(t):
+            if t.state == "approach":
+                approaching.set()
+            if t.state == "released":
+                released_at.append(time.monotonic())
+
         r = procedure(s, singapore, home, tmp_path, on_transition=on_transition).run()
-        ended = time.monotonic()
         watcher.join(5)
         assert r.outcome == TAKEN_OVER and "switched to LOITER" in r.reason, r.reason
-        assert switched_at and ended - switched_at[0] < 1.5  # the next 1 Hz heartbeat
+        # a poll after the heartbeat (the FTP download runs the watch every 0.2 s; the log
+        # written after it is not timed)
+        assert switched_at and seen_at and released_at and released_at[0] - seen_at[0] < 1.0
+        assert seen_at[0] - switched_at[0] < 3.0  # the sim's own heartbeats carried it
         assert states(r)[-2:] == ["released", "done"] and "hold" not in states(r)
         s.sim.rc_mode_switch("POSHOLD")  # the pilot flies on; nobody switches it back
         time.sleep(1.0)
