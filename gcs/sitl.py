@@ -10,8 +10,8 @@ Ports: SITL derives every port it opens from its instance number (``-I N`` adds 
 SERIAL0's TCP 5760, SERIAL1's 5762, SERIAL2's 5763, the physics ports 5501 and 9002-9005,
 the RC input 5501). ``start`` picks an instance whose ports are all free, and retries
 with another when SITL loses a race for one. SERIAL0 is either TCP (one client at a time;
-SITL waits for the first before it boots) or ``udpclient`` to a UDP port picked here,
-as SITL runs under MAVProxy.
+SITL waits for the first before it boots) or ``udpclient`` to UDP 5760 + 10 N, as SITL
+runs under MAVProxy.
 
 SITL is GPL; it is run as a program and never linked or copied.
 """
@@ -32,7 +32,6 @@ from pathlib import Path
 
 from gcs.link import Link
 from gcs.mission_transfer import MissionClient
-from gcs.mock_links import free_udp_port
 from planning.errors import ExitCode, VantageError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -102,7 +101,8 @@ def missing_reason(vehicle: SitlVehicle | str) -> str | None:
 def _instance_ports(instance: int) -> tuple[list[int], list[int]]:
     base = 10 * instance
     tcp = [5760 + base, 5762 + base, 5763 + base]
-    udp = [5501 + base, 5502 + base, 9002 + base, 9003 + base, 9005 + base]
+    # the last: SERIAL0's UDP port in udpclient mode (see ``start``)
+    udp = [5501 + base, 5502 + base, 9002 + base, 9003 + base, 9005 + base, 5760 + base]
     return tcp, udp
 
 
@@ -171,7 +171,12 @@ class Sitl:
             if defaults_arg:
                 args += ["--defaults", defaults_arg]
             if serial0 is SerialLink.UDP:
-                port = free_udp_port()
+                # the instance's own number, not a free port picked here: an ephemeral port
+                # released before the GCS binds it can be handed to a parallel test, and
+                # pymavlink's udpin binds with SO_REUSEADDR, so two ground stations would
+                # share one vehicle's packets. The instance is SITL's alone: a second SITL
+                # with it fails to bind its TCP ports and is retried on another
+                port = _instance_ports(instance)[1][-1]
                 args += ["--uartA", f"udpclient:127.0.0.1:{port}"]
                 url = f"udpin:127.0.0.1:{port}"
             else:

@@ -30,7 +30,12 @@ class Bounds:
         return math.isfinite(value) and self.lo <= value <= self.hi
 
     def __str__(self) -> str:
-        return f"{self.lo:g}..{self.hi:g}"
+        return f"{_number(self.lo)}..{_number(self.hi)}"
+
+
+def _number(v: float) -> str:
+    """1000000 as 1000000, not 1e+06; 0.001 as 0.001."""
+    return str(int(v)) if float(v).is_integer() and abs(v) < 1e15 else f"{v:g}"
 
 
 def within(default: Any, lo: float, hi: float, **kwargs: Any) -> Any:

@@ -157,7 +157,13 @@ def run(args: argparse.Namespace) -> int:
         require_sitl()
     perch = perch_and_stare(city, spec, out, quiet, sitl=args.sitl)
     target = spec.target(city)
-    draw_perch_plan(city, target, plan_perch(city, target, spec.perch), out / "perch.png")
+    draw_perch_plan(
+        city,
+        target,
+        plan_perch(city, target, spec.perch),
+        out / "perch.png",
+        camera_range_m=spec.perch.camera_range_m,
+    )
     perch["files"]["perch_png"] = str(out / "perch.png")
     if not quiet:
         print("coverage of the district around it, two planes:")

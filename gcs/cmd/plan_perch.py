@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     if args.png:
         from planning.perch.picture import draw_perch_plan
 
-        draw_perch_plan(city, target, plan, args.png)
+        draw_perch_plan(city, target, plan, args.png, camera_range_m=params.camera_range_m)
     if args.json:
         print_json(result)
         return 0

@@ -19,8 +19,16 @@ from planning.perch.target import Target
 
 
 def draw_perch_plan(
-    city: City, target: Target, plan: PerchPlan, path: str | Path, view_radius_m: float | None = None
+    city: City,
+    target: Target,
+    plan: PerchPlan,
+    path: str | Path,
+    *,
+    camera_range_m: float,
+    view_radius_m: float | None = None,
 ) -> Path:
+    """The plan over the map, with the camera's range around the target (the circle
+    perches must lie in: ``PerchParams.camera_range_m``)."""
     path = Path(path)
     centre = target.centre_m
     radius = view_radius_m or max(
@@ -63,7 +71,7 @@ def draw_perch_plan(
         ax.scatter(*plan.candidate_points_m[:, :2].T, s=2, c="#22cc22", label="candidate points")
     if len(plan.feasible_points_m):
         ax.scatter(*plan.feasible_points_m[:, :2].T, s=4, c="#1f4fff", label="feasible points")
-    circle = plt.Circle(centre[:2], 50.0, fill=False, ls="--", color="black", lw=0.8)
+    circle = plt.Circle(centre[:2], camera_range_m, fill=False, ls="--", color="black", lw=0.8)
     ax.add_patch(circle)
     pts = target.points_m
     if len(pts) == 1:

@@ -68,10 +68,19 @@ def test_delft_patches_are_localized_and_pitched_roofs_refused(delft):
     assert found >= 6, f"only {found} of 8 Delft patches localized"
 
 
+def land_check_on_bgt(cloud_path, zone: str, prior: str, *options: str) -> int:
+    """``vantage land-check`` of a cloud against the bundled BGT footprints; its exit code."""
+    from gcs.cli import main
+
+    bgt = DATA / "city3d" / "delft_bgt_buildings.geojson"
+    return main(
+        ["land-check", str(cloud_path), "--map", str(bgt), "--zone", zone, "--prior", prior, *options]
+    )
+
+
 def test_land_check_cli_on_a_delft_patch(delft, tmp_path, capsys):
     import json
 
-    from gcs.cli import main
     from perception.cloud import PointCloud, write_cloud
 
     city, xyz = delft
@@ -82,21 +91,7 @@ def test_land_check_cli_on_a_delft_patch(delft, tmp_path, capsys):
     x, y, _ = to_rd.from_local(np.array([[*centre, 0.0]]))[0]
     zone = f"{x - 1.5},{y - 1.5};{x + 1.5},{y - 1.5};{x + 1.5},{y + 1.5};{x - 1.5},{y + 1.5}"
     png = tmp_path / "check.png"
-    code = main(
-        [
-            "land-check",
-            str(cloud_path),
-            "--map",
-            str(DATA / "city3d" / "delft_bgt_buildings.geojson"),
-            "--zone",
-            zone,
-            "--prior",
-            f"{x + 5},{y - 4}",
-            "--json",
-            "--png",
-            str(png),
-        ]
-    )
+    code = land_check_on_bgt(cloud_path, zone, f"{x + 5},{y - 4}", "--json", "--png", str(png))
     out = json.loads(capsys.readouterr().out)
     assert code == 3 and out["land"] is False  # never "land" on this patch: canal, trees, steep roofs
     assert {"match", "zones", "best_zone", "timing_s"} <= set(out)

@@ -65,8 +65,8 @@ def test_land_check_round_trips_a_known_pose_through_rd(tmp_path, capsys):
     similarity; zones and prior given in EPSG:28992. The printed x, y, yaw and scale put
     the patch back where it was in EPSG:28992, and carry each zone's corners in the cloud
     back onto the corners given."""
-    from gcs.cli import main
     from perception.cloud import PointCloud, read_cloud, write_cloud
+    from tests.perception.test_delft import land_check_on_bgt
 
     rd = read_cloud(DATA / "lidar" / "delft_ahn3_cropped_2.laz").xyz
     centre = np.array([85030.0, 447500.0])  # over the long 13 m roof and its row of houses
@@ -78,22 +78,11 @@ def test_land_check_round_trips_a_known_pose_through_rd(tmp_path, capsys):
     params = tmp_path / "bgt.toml"
     params.write_text("[filters]\naltitude_min_m = 2.0\n[contour]\nmap_overhang_m = 0.27\n")
     zone = centre + np.array([[-2, -2], [2, -2], [2, 2], [-2, 2]])
-    code = main(
-        [
-            "land-check",
-            str(path),
-            "--map",
-            str(DATA / "city3d" / "delft_bgt_buildings.geojson"),
-            "--zone",
-            ";".join(f"{x},{y}" for x, y in zone),
-            "--prior",
-            f"{centre[0] + 6},{centre[1] - 5}",
-            "--params",
-            str(params),
-            "--json",
-            "--png",
-            str(tmp_path / "check.png"),
-        ]
+    code = land_check_on_bgt(
+        path,
+        ";".join(f"{x},{y}" for x, y in zone),
+        f"{centre[0] + 6},{centre[1] - 5}",
+        *("--params", str(params), "--json", "--png", str(tmp_path / "check.png")),
     )
     out = json.loads(capsys.readouterr().out)
     assert code in (0, 3) and out["frame"] == {"crs": "EPSG:28992", "north": "grid"}
