@@ -199,20 +199,19 @@ class _Refiner:
         self.rigid_p = replace(p, estimate_scale=False)
 
     def _pairs(self, yaw, scale, centre, gate):
-        q = scale * self.local @ _rot(yaw).T + centre
-        nq = self.scan.normal @ _rot(yaw).T
-        d, j = self.nearest.query(q, distance_upper_bound=gate)
-        ok = np.isfinite(d)
-        jj = np.where(ok, j, 0)
-        ok &= np.einsum("ij,ij->i", nq, self.ref.normal[jj]) > self.cos_agree
-        return q, ok, jj
+        """(q, ok, j): the scan's samples placed by the pose, which have a map sample within
+        ``gate`` facing the same way (``normal_agree_deg``), and which sample."""
+        r = np.radians(yaw)
+        a, b = np.array([scale * np.cos(r)]), np.array([scale * np.sin(r)])
+        q, ok, j = self._pairs_many(a, b, np.asarray(centre, float)[None, :2], gate)
+        return q[0], ok[0], j[0]
 
     def refine(self, yaw, centre, scale=1.0, gates=()):
         return self.refine_many([(yaw, centre, scale)], gates)[0]
 
     def _pairs_many(self, a, b, centre, gate):
-        """``_pairs`` for K poses at once, as the similarity (a, b) = scale (cos, sin) yaw:
-        (q (K, N, 2), ok (K, N), j (K, N))."""
+        """``_pairs`` for K poses, each the similarity (a, b) = scale (cos, sin) yaw and a
+        centre: (q (K, N, 2), ok (K, N), j (K, N))."""
         a, b = a[:, None], b[:, None]
         lx, ly = self.local[:, 0], self.local[:, 1]
         q = np.stack([a * lx - b * ly + centre[:, :1], b * lx + a * ly + centre[:, 1:]], axis=-1)
