@@ -48,7 +48,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args()
     city = load_city(DEFAULT_MAP)
-    city.tree, city.faces.tree  # noqa: B018 - indexes are part of loading
+    city.build_indexes(faces=True)
     lat, lon, alt = DEFAULT_POI_LAT_LON_ALT
     poi = Poi(tuple(float(v) for v in city.frame.to_local(lat, lon, alt)))
     plan_perch(city, poi)  # warm-up

@@ -17,6 +17,9 @@ mavlink = mavutil.mavlink
 
 GCS_SYSTEM_ID = 255
 GCS_COMPONENT_ID = mavlink.MAV_COMP_ID_MISSIONPLANNER  # 190
+# the tilting 2D LiDAR, a camera to MAVLink (101): the simulator's and the payload riding
+# along SITL; a real one names its own
+LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2
 
 
 def enum_name(enum: str, value: int) -> str:

@@ -23,7 +23,7 @@ from gcs.conventions import Autopilot
 from gcs.ftp import FtpClient, parse_mftp_url
 from gcs.gcs_failsafe import GcsFailsafe, read_gcs_failsafe
 from gcs.link import Link, VehicleInfo
-from gcs.mavlink import mavlink
+from gcs.mavlink import LIDAR_COMPONENT, mavlink
 from gcs.mission_transfer import MissionClient
 from gcs.telemetry import Telemetry, VehicleState
 from missions.items import Mission
@@ -32,7 +32,6 @@ from planning.errors import ExitCode, VantageError
 STREAM_REQUEST_TRIES = 8
 STREAM_REQUEST_WAIT_S = 1.5
 LAND_OVER_TOLERANCE_M = 0.1  # ArduCopter's LAND holds where it starts: 0.3 m had landed 0.3 m off
-LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2  # the simulator's LiDAR; a real one names its own
 
 
 class CaptureTimeout(VantageError):

@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"one --sensor per cloud: {len(clouds)} clouds, {len(args.sensor)} --sensor")
         sensor = ScanGeometry.merged([_sensor(text) for text in args.sensor])
     xyz = np.vstack([c.xyz for c in clouds])
-    city.tree  # noqa: B018 - indexes belong to loading
+    city.build_indexes()
     local = check_landing(xyz, city, zones, prior, sensor, params)
     report = in_map_frame(local, frame)
     out = {"frame": frame.as_dict(), **report.as_dict()}

@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     if args.hazard:
         city = replace(city, hazards=tuple(Hazard(tuple(floats(h, 3, "--hazard"))) for h in args.hazard))
     params = coverage_params(args.params, args.selector)
-    city.tree  # noqa: B018 - indexes belong to loading
+    city.build_indexes()
     bar = ProgressPrinter(enabled=not args.json)
     plan = plan_coverage(
         city,

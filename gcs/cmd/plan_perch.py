@@ -35,8 +35,7 @@ def run(args: argparse.Namespace) -> int:
     city = load_map(args.map, args)
     target = target_from_args(city, args)
     # spatial indexes belong to loading the map, not to planning
-    city.tree  # noqa: B018
-    city.faces.tree  # noqa: B018
+    city.build_indexes(faces=True)
     started = time.perf_counter()
     plan = plan_perch(city, target, params)
     elapsed = time.perf_counter() - started

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from gcs.mavlink import mavlink
+from gcs.mavlink import LIDAR_COMPONENT, mavlink
 
 CAMERA_COMPONENT = mavlink.MAV_COMP_ID_CAMERA  # 100: the gimbaled camera
-LIDAR_COMPONENT = mavlink.MAV_COMP_ID_CAMERA2  # 101: the tilting 2D LiDAR, a camera to MAVLink
+__all__ = ["CAMERA_COMPONENT", "LIDAR_COMPONENT", "send_autopilot_version"]
 
 
 def send_autopilot_version(mav, version: tuple[int, int, int]) -> None:

@@ -16,6 +16,7 @@ from gcs.mavlink import mavlink
 from gcs.sim.captures import Captures
 from gcs.sim.components import CAMERA_COMPONENT, LIDAR_COMPONENT
 from gcs.sim.payload import euler_quaternion
+from planning.geo import wrap_deg
 
 if TYPE_CHECKING:
     from gcs.sim.vehicle import SimVehicle
@@ -193,7 +194,7 @@ class Streams:
         # the turn rate since the last ATTITUDE, in the vehicle's (simulated) time
         last_t, last_yaw = self._last_attitude
         dt = v.sim_time_s - last_t
-        rate = math.radians(((yaw - last_yaw + 180) % 360 - 180) / dt) if dt > 1e-6 else 0.0
+        rate = math.radians(wrap_deg(yaw - last_yaw) / dt) if dt > 1e-6 else 0.0
         self._last_attitude = (v.sim_time_s, yaw)
         v.send(
             v.conn.mav.attitude_encode(

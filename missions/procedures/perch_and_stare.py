@@ -472,9 +472,7 @@ class PerchAndStare:
     def _fly_mission(self, leg) -> None:
         p = self.params
         self._go("uploading", f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
-        result = self.vehicle.upload(leg.mission)
-        if not getattr(result, "ok", True):
-            raise _Refused(f"mission upload failed: {getattr(result, 'error', '')}")
+        self.vehicle.upload(leg.mission)  # a failed transfer raises, the vehicle's mission kept
         self._go("arming", "mission verified on the vehicle")
         if self.vehicle.autopilot == "ardupilot":
             self.vehicle.set_behaviour("guided")  # ArduCopter does not arm in AUTO
@@ -745,7 +743,3 @@ class PerchAndStare:
 
 class _NoPerch(VantageError):
     exit_code = ExitCode.NOT_FEASIBLE
-
-
-class _Refused(VantageError):
-    exit_code = ExitCode.REJECTED

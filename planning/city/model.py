@@ -139,6 +139,14 @@ class City:
     def top_m(self) -> np.ndarray:
         return np.array([b.top_m for b in self.buildings], dtype=float)
 
+    def build_indexes(self, faces: bool = False) -> City:
+        """Build the spatial indexes now (the footprints', and the walls' with ``faces``), so
+        their cost is counted as loading, not as the first query's stage."""
+        _ = self.tree
+        if faces:
+            _ = self.faces.tree
+        return self
+
     @cached_property
     def tree(self) -> shapely.STRtree:
         """Spatial index over the footprints."""

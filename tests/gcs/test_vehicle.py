@@ -28,7 +28,8 @@ def test_vehicle_facade_arms_uploads_and_fetches(tmp_path):
             mission = Mission(
                 (takeoff(1.2841, 103.8515, 20), waypoint(1.2845, 103.8519, 25), return_to_launch())
             )
-            assert v.upload(mission) is not None
+            sent = v.upload(mission)
+            assert sent.items == 3 and sent.protocol == "mission" and sent.seconds > 0
             deadline = time.monotonic() + 5
             while not peer.incoming and time.monotonic() < deadline:
                 time.sleep(0.05)

@@ -16,7 +16,7 @@ from perception.landing import LandingParams, vet_zone
 from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
 from planning.city import load_city
-from planning.geo import ProjectedToLocal
+from planning.geo import ProjectedToLocal, wrap_deg
 from tests.conftest import DATA
 
 
@@ -53,7 +53,7 @@ def test_delft_patches_are_localized_and_pitched_roofs_refused(delft):
         if m is None or not m.accepted:
             continue
         est = m.to_map(drift.to_vehicle(np.array([[*centre, 0.0]]))[:, :2])[0]
-        err_m, err_deg = np.hypot(*(est - centre)), abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)
+        err_m, err_deg = np.hypot(*(est - centre)), abs(wrap_deg(m.yaw_deg - drift.yaw_deg))
         assert err_m < 1.0 and err_deg < 2.0, f"seed {seed}: accepted {err_m:.2f} m, {err_deg:.2f} deg off"
         found += 1
         # the verdict is the one the true transform gives
@@ -134,7 +134,7 @@ def test_delft_corners_on_the_3d_model_are_localized_tightly():
         if m is None or not m.accepted:
             continue
         err_m = float(np.hypot(*(m.to_map(sensor.xy[None])[0] - corner)))
-        err_deg = abs((m.yaw_deg - drift.yaw_deg + 180) % 360 - 180)
+        err_deg = abs(wrap_deg(m.yaw_deg - drift.yaw_deg))
         assert err_m < 1.0 and err_deg < 2.0, f"seed {seed}: accepted {err_m:.2f} m, {err_deg:.2f} deg off"
         errors.append((err_m, err_deg))
     assert len(errors) >= 5, f"only {len(errors)} of 6 corners localized"

@@ -12,7 +12,7 @@ from perception.edges import OrientedEdges, from_map
 from perception.matching import match_fast
 from perception.params import FilterParams
 from perception.pipeline import LandingCheckParams, localize
-from planning.geo import rotate_deg
+from planning.geo import rotate_deg, wrap_deg
 from tests.planning.synthetic import box_building, city_of
 
 CITY = city_of(
@@ -30,9 +30,7 @@ BAND = FilterParams(altitude_min_m=5, altitude_max_m=20)
 def _pose_error_at(point_map, drift, m):
     pv = drift.to_vehicle(np.array([point_map]))[0]
     est = m.to_map(pv[:2])[0]
-    return float(np.hypot(*(est - np.asarray(point_map[:2])))), abs(
-        (m.yaw_deg - drift.yaw_deg + 180) % 360 - 180
-    )
+    return float(np.hypot(*(est - np.asarray(point_map[:2])))), abs(wrap_deg(m.yaw_deg - drift.yaw_deg))
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -9,7 +9,7 @@ import numpy as np
 from perception.contour import rasterize_edges
 from perception.matching_thesis import match_thesis
 from planning.city.raster import map_contours
-from planning.geo import rotate_deg
+from planning.geo import rotate_deg, wrap_deg
 from tests.perception.test_matching import CITY
 
 
@@ -24,4 +24,4 @@ def test_thesis_matcher_recovers_a_template_cut_from_the_map():
     m = match_thesis(template, tframe, *map_contours(CITY, window, 0.1))
     assert m.accepted, m.reason
     assert np.hypot(*(m.to_map(np.zeros((1, 2)))[0] - centre)) < 0.3
-    assert abs((m.yaw_deg - yaw + 180) % 360 - 180) < 1.5
+    assert abs(wrap_deg(m.yaw_deg - yaw)) < 1.5

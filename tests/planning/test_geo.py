@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 from pyproj import Geod
 
 from planning.errors import InputError
-from planning.geo import LocalFrame, ProjectedToLocal
+from planning.geo import LocalFrame, ProjectedToLocal, wrap_deg
 
 
 @given(st.floats(-70, 70), st.floats(-179, 179), st.floats(-3000, 3000), st.floats(-3000, 3000))
@@ -24,7 +24,7 @@ def test_distance_and_bearing_from_origin_are_geodesic(lat0, lon0, az_deg, dist_
     # PROJ's aeqd is exact to well under a millimetre; near the origin that floor (its
     # EPS10 snapping, ~0.6 mm) is what limits distance and bearing, not the projection
     assert np.hypot(x, y) == pytest.approx(dist_m, rel=1e-7, abs=1e-3)
-    bearing_error = (np.degrees(np.arctan2(x, y)) - az_deg + 180) % 360 - 180
+    bearing_error = wrap_deg(np.degrees(np.arctan2(x, y)) - az_deg)
     assert abs(bearing_error) < max(1e-5, np.degrees(1e-3 / dist_m))
 
 

@@ -17,6 +17,7 @@ import pytest
 from gcs.commands import CommandError
 from gcs.params import ParamClient
 from gcs.vehicle import Vehicle
+from planning.geo import wrap_deg
 from tests.gcs.sim.conftest import wait_until
 
 TAKEOFF_M = 10.0
@@ -78,7 +79,7 @@ def test_guided_flight_roi_hold_rtl_and_landing_at_a_local_point(fresh_sitl_copt
 
         def facing_east():
             v.goto_local(20.0, 10.0, -TAKEOFF_M, yaw_deg=90.0)
-            return abs((v.state.heading_deg - 90 + 180) % 360 - 180) < 3
+            return abs(wrap_deg(v.state.heading_deg - 90)) < 3
 
         wait_until(facing_east, 30, "the yaw of 90 deg", poll_s=0.5)
         assert _horizontal_m(v, 20, 10) < 1.5

@@ -24,6 +24,7 @@ from gcs.vehicle import Vehicle
 from missions.procedures.perch_and_stare import ABORTED, FAILED, LINK_LOST, PERCHING, PerchAndStare
 from missions.procedures.procedure_file import load_procedure
 from planning.city.load import load_city
+from planning.geo import wrap_deg
 from tests.gcs.sim.conftest import wait_until
 
 PROCEDURE = "data/procedures/parliament_house.toml"
@@ -119,7 +120,7 @@ def test_a_rejected_match_never_descends_and_the_vehicle_is_left_holding(rig, si
         wait_until(lambda: _last_mode(rig) == ARDUCOPTER_BRAKE, 10, "BRAKE on the autopilot")
     samples, scans = rig.record()
     assert len(scans) == 2
-    turn = abs((scans[1]["true_heading_deg"] - scans[0]["true_heading_deg"] + 180) % 360 - 180)
+    turn = abs(wrap_deg(scans[1]["true_heading_deg"] - scans[0]["true_heading_deg"]))
     assert abs(turn - SPEC.procedure.second_look_deg) < 5.0
     # each scan was taken holding still (ArduCopter swings through the asked heading: the
     # second scan had been started mid-turn before the procedure waited for the turn to end)
@@ -157,7 +158,7 @@ def test_an_abort_at_approval_holds_over_the_perch(rig, singapore, tmp_path):
 
     with _connect(rig.url, rig) as v:
         r = _procedure(v, singapore, tmp_path, approve=refuse).run()
-        assert asked.is_set()
+        assert asked.is_set(), f"{r.outcome}: {r.reason}"
         assert r.outcome == ABORTED and "did not approve" in r.reason, r.reason
         assert "descending" not in _states(r) and _states(r)[-2:] == ["hold", "done"]
         wait_until(lambda: _last_mode(rig) == ARDUCOPTER_BRAKE, 10, "BRAKE on the autopilot")
