@@ -34,6 +34,7 @@ class MatchResult:
     sigma_yaw_deg: float = float("nan")
     reason: str = ""
     evidence: dict = field(default_factory=dict)  # every acceptance test's value, by name
+    posed: bool = True  # False: no pose was fitted at all (x, y, yaw mean nothing)
 
     def as_dict(self) -> dict:
         out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}
@@ -57,6 +58,8 @@ class MatchResult:
         (RD, UTM) is a similarity to micrometres over a scan, so the fit is exact there;
         its heading absorbs the frame's turn (grid against true north), its scale the
         projection's scale factor."""
+        if not self.posed:
+            return self
         src = np.atleast_2d(np.asarray(probe_cloud_xy, float))[:, :2]
         dst = np.asarray(local_to_map(self.to_map(src)), float)[:, :2]
         # least-squares similarity (Umeyama) in complex form: dst ~ z * src + t
@@ -75,7 +78,7 @@ class MatchResult:
 
 
 def rejected(reason: str) -> MatchResult:
-    return MatchResult(0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0, reason=reason)
+    return MatchResult(0.0, 0.0, 0.0, 0.0, 0.0, False, 0.0, 0.0, reason=reason, posed=False)
 
 
 def translation_for(centre_map: np.ndarray, centre_cloud: np.ndarray, yaw_deg: float) -> tuple[float, float]:

@@ -29,7 +29,7 @@ def draw_landing_report(xyz: np.ndarray, report: LandingReport, city: City, path
             LineCollection(report.edges_cloud, colors="orange", linewidths=1.2, label="roof outlines")
         )
     m = report.match
-    if m is not None:
+    if m is not None and m.posed:
         # the map's footprints near the match, brought into the cloud frame
         lo, hi = xyz[:, :2].min(axis=0), xyz[:, :2].max(axis=0)
         corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])

@@ -54,6 +54,10 @@ class MapFrame:
         authority = CRS.from_user_input(self.crs).to_authority()
         return f"{authority[0]}:{authority[1]}" if authority else self.crs
 
+    @property
+    def name(self) -> str:
+        return self.crs_name or "the map's local frame"
+
     def describe(self) -> str:
         if self.crs:
             return f"{self.crs_name}, headings from grid north"

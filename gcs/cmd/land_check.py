@@ -25,6 +25,7 @@ from perception.params_file import defaults_toml, load_check_params
 from perception.pipeline import LandingReport, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.atomic_file import check_writable
+from planning.city.on_map import check_near_map
 from planning.errors import ExitCode, InputError
 from planning.map_frame import MapFrame
 
@@ -44,6 +45,10 @@ def run(args: argparse.Namespace) -> int:
     frame = MapFrame.of(city)
     zones = [frame.to_local(points(z, 4, 2, "--zone")) for z in args.zone]
     prior = frame.to_local([floats(args.prior, 2, "--prior")])[0]
+    in_frame = f"(in {frame.name})"
+    check_near_map(city, prior, f"--prior {args.prior} {in_frame}")
+    for text, zone in zip(args.zone, zones, strict=True):
+        check_near_map(city, zone.mean(axis=0), f"--zone {text} {in_frame}")
     sensor = None
     if args.sensor:
         if len(args.sensor) != len(clouds):
@@ -69,7 +74,9 @@ def run(args: argparse.Namespace) -> int:
         m = report.match
         print(f"{'LAND' if report.land else 'DO NOT LAND'}: {report.reason}")
         print(f"  frame  {frame.describe()}")
-        if m is not None:
+        if m is not None and not m.posed:
+            print(f"  match  none ({m.reason})")
+        elif m is not None:
             print(
                 f"  match  x {m.x_m:.3f} m, y {m.y_m:.3f} m, yaw {m.yaw_deg:.3f} deg, scale {m.scale:.5f}; "
                 f"r_pa {m.r_pa:.0%}, r_fspd {m.r_fspd:.0%}, on the map {m.inlier_fraction:.0%}, "

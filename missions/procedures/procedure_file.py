@@ -26,14 +26,13 @@ from missions.procedures.params import ProcedureParams
 from perception.params_file import CHECK_TABLES, FORMER_NAMES, check_params_from
 from perception.pipeline import LandingCheckParams
 from planning.city.model import City
+from planning.city.on_map import check_near_map
 from planning.errors import InputError
 from planning.params import params_from_mapping, read_toml
 from planning.perch.params import PerchParams
 from planning.perch.target import Foi, Poi
 
 TARGET_KEYS = {"poi", "poi_local", "foi_local"}
-# the procedure's home and target must lie on its map: the transit is planned over it
-MAX_OFF_MAP_M = 2_000.0
 KNOWN = {"map", "map_crs", "target", "vehicle", "procedure", "perch", *CHECK_TABLES, *FORMER_NAMES}
 
 
@@ -69,7 +68,7 @@ class ProcedureSpec:
                 raise InputError(f"{where}: poi is [lat, lon, alt_m]")
             _check_lat_lon(value[:2], f"{where}: poi")
             local = city.frame.to_local(*value)
-            _check_near_map(city, local[:2], f"{where}: poi")
+            check_near_map(city, local[:2], f"{where}: poi")
             return Poi(tuple(float(v) for v in local))
         if given[0] == "poi_local":
             if value.shape != (3,):
@@ -85,7 +84,7 @@ class ProcedureSpec:
 
         if self.home_lat_lon is not None:
             x, y, _ = city.frame.to_local(*self.home_lat_lon)
-            _check_near_map(city, (x, y), f"{self.source} [vehicle]: home")
+            check_near_map(city, (x, y), f"{self.source} [vehicle]: home")
         elif default_xy is not None:
             x, y = default_xy
         else:
@@ -99,19 +98,6 @@ def _check_lat_lon(lat_lon, where: str) -> None:
     lat, lon = (float(v) for v in lat_lon)
     if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
         raise InputError(f"{where} [{lat:g}, {lon:g}] is not a latitude, longitude (-90..90, -180..180)")
-
-
-def _check_near_map(city: City, xy, where: str) -> None:
-    """A place the procedure flies from or looks at lies on (or beside) its map."""
-    import shapely
-
-    if not len(city):
-        return
-    off = shapely.box(*city.bounds_m).distance(shapely.Point(float(xy[0]), float(xy[1])))
-    if off > MAX_OFF_MAP_M:
-        raise InputError(
-            f"{where} lies {off / 1000:,.1f} km off the map (at most {MAX_OFF_MAP_M / 1000:g} km)"
-        )
 
 
 def _table(data: dict, name: str, source: Path) -> dict:

@@ -102,3 +102,33 @@ def test_land_check_round_trips_a_known_pose_through_rd(tmp_path, capsys):
     rgb = plt.imread(tmp_path / "check.png")[..., :3]
     red = (rgb[..., 0] > 0.9) & (rgb[..., 1] < 0.2) & (rgb[..., 2] < 0.2)
     assert red.sum() > 500, red.sum()
+
+
+def test_a_match_without_a_pose_is_not_carried_anywhere():
+    from perception.match_result import rejected
+
+    def never(_xy):
+        raise AssertionError("a match without a pose has nothing to carry")
+
+    m = rejected("too little outline to match")
+    assert not m.posed and m.expressed(never, np.zeros((3, 2))) is m
+    assert MatchResult(1.0, 2.0, 3.0, 0.9, 0.5, True, 1.0, 1.0).posed
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("--prior", "4.365,52.015"), ("--zone", "4.36,52.01;4.37,52.01;4.37,52.02;4.36,52.02")],
+)
+def test_a_position_typed_in_another_frame_is_refused_naming_the_frame(tmp_path, capsys, option, value):
+    """Degrees given for an EPSG:28992 map land 455 km away: refused before any work."""
+    from perception.cloud import PointCloud, write_cloud
+    from tests.perception.test_delft import land_check_on_bgt
+
+    path = write_cloud(tmp_path / "c.ply", PointCloud(np.random.default_rng(0).uniform(0, 10, (500, 3))))
+    zone, prior = "85028,447498;85032,447498;85032,447502;85028,447502", "85030,447500"
+    args = (value, prior) if option == "--zone" else (zone, value)
+    assert land_check_on_bgt(path, *args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert (
+        len(err) == 1 and f"{option} {value} (in EPSG:28992) lies 45" in err[0] and "km off the map" in err[0]
+    )
