@@ -49,13 +49,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from benchmarks.airborne_patches import DELFT_MAPS, DELFT_OVERHANG_M, AirborneScene, draw_patch
 from gcs.sim.lidar import Drift, simulate_scan
 from missions.procedures.perch_and_stare import roof_band_m
-from perception.cloud import read_cloud
 from perception.localizability import predict_localization
 from perception.params import ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams, localize
 from perception.scan_geometry import ScanGeometry
 from planning.city import load_city
-from planning.geo import ProjectedToLocal, wrap_deg
+from planning.geo import wrap_deg
 from tests.perception.test_matching import CITY
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -275,9 +274,8 @@ def load_scenes(delft_map: str = "lod1") -> dict:
             if 6 <= tops[i] <= 40 and b.footprint.buffer(-3).area > 100
         ]
         scenes[kind] = (city, candidates)
-    dcity = load_city(DELFT_MAPS[delft_map])
-    cloud = read_cloud(DATA / "lidar" / "delft_ahn3_cropped_2.laz")
-    xyz = ProjectedToLocal("EPSG:28992", frame=dcity.frame).to_local(*cloud.xyz.T)
+    delft = AirborneScene.load(delft_map)  # the map and the strip in its local frame
+    dcity, xyz = delft.city, delft.xyz_local
     lo, hi = xyz[:, :2].min(axis=0) + DELFT_PATCH_M, xyz[:, :2].max(axis=0) - DELFT_PATCH_M
     inside = [
         i

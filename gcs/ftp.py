@@ -337,12 +337,13 @@ class FtpClient:
                     have[r.offset : r.offset + r.size] = r.data[: size - r.offset]
                     got[k] = 1
 
-        last_tick = [time.monotonic()]
+        last_tick = time.monotonic()
 
         def tick() -> None:  # progress at least every TICK_S, so a caller's watch runs in stalls too
+            nonlocal last_tick
             now = time.monotonic()
-            if progress is not None and now - last_tick[0] >= TICK_S:
-                last_tick[0] = now
+            if progress is not None and now - last_tick >= TICK_S:
+                last_tick = now
                 progress(min(got.count(1) * DATA_MAX, size), size)
 
         try:

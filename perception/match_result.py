@@ -67,11 +67,11 @@ class MatchResult:
         a, b = src - s0, dst - d0
         ac, bc = a[:, 0] + 1j * a[:, 1], b[:, 0] + 1j * b[:, 1]
         z = np.vdot(ac, bc) / max(float(np.vdot(ac, ac).real), 1e-12)
-        t = d0 - np.array([(z * complex(*s0)).real, (z * complex(*s0)).imag])
+        t = complex(*d0) - z * complex(*s0)
         return replace(
             self,
-            x_m=float(t[0]),
-            y_m=float(t[1]),
+            x_m=float(t.real),
+            y_m=float(t.imag),
             yaw_deg=float(np.degrees(np.angle(z)) % 360),
             scale=float(abs(z)),
         )

@@ -20,12 +20,12 @@ from planning.errors import InputError
 from planning.param_bounds import bounds_of
 from planning.params import params_from_mapping, read_toml
 
-# table -> (LandingCheckParams field, its class), in the order the check runs them
-CHECK_TABLES: dict[str, tuple[str, type]] = {
-    "filters": ("filters", FilterParams),
-    "contour": ("contour", ContourParams),
-    "match": ("match", MatchParams),
-    "zone": ("zone", LandingParams),
+# table (and LandingCheckParams field) -> its stage's parameters, in the order the check runs
+CHECK_TABLES: dict[str, type] = {
+    "filters": FilterParams,
+    "contour": ContourParams,
+    "match": MatchParams,
+    "zone": LandingParams,
 }
 FORMER_NAMES = {"landing": "zone"}
 UNITS = {"_m": "m", "_mm": "mm", "_deg": "deg", "_s": "s"}
@@ -34,16 +34,18 @@ UNITS = {"_m": "m", "_mm": "mm", "_deg": "deg", "_s": "s"}
 def check_params_from(data: dict, source: Path | str, **top_level) -> LandingCheckParams:
     """``LandingCheckParams`` from the check's tables in ``data`` (other keys are the
     caller's to refuse), each key checked against its stage's dataclass."""
-    tables = {}
+    key = {name: name for name in CHECK_TABLES}  # the table each stage is read from
     for former, name in FORMER_NAMES.items():
-        if former in data and name in data:
-            raise InputError(f"{source}: [{former}] is the former name of [{name}]; give one of them")
-    for name, (attr, cls) in CHECK_TABLES.items():
-        key = next((f for f, n in FORMER_NAMES.items() if n == name and f in data), name)
-        values = data.get(key, {})
+        if former in data:
+            if name in data:
+                raise InputError(f"{source}: [{former}] is the former name of [{name}]; give one of them")
+            key[name] = former
+    tables = {}
+    for name, cls in CHECK_TABLES.items():
+        values = data.get(key[name], {})
         if not isinstance(values, dict):
-            raise InputError(f"{source}: [{key}] must be a table")
-        tables[attr] = params_from_mapping(cls, values, f"{source} [{key}]")
+            raise InputError(f"{source}: [{key[name]}] must be a table")
+        tables[name] = params_from_mapping(cls, values, f"{source} [{key[name]}]")
     return LandingCheckParams(**tables, **top_level)
 
 
@@ -69,8 +71,8 @@ def defaults_toml(params: LandingCheckParams | None = None) -> str:
         "# vantage land-check --params FILE: the landing check's parameters by stage.",
         "# Every key is optional; a procedure file takes the same tables.",
     ]
-    for name, (attr, cls) in CHECK_TABLES.items():
-        stage = getattr(params, attr)
+    for name, cls in CHECK_TABLES.items():
+        stage = getattr(params, name)
         lines += ["", f"[{name}]  # {cls.__module__}.{cls.__name__}"]
         bounds = bounds_of(cls)
         for f in dataclasses.fields(cls):

@@ -97,10 +97,8 @@ def in_map_frame(report: LandingReport, frame: MapFrame) -> LandingReport:
     stay in the cloud's frame, where the vehicle lands)."""
     if report.match is None or frame.crs is None:
         return report
-    probe = report.edges_cloud.reshape(-1, 2)
-    if len(probe) < 3:
-        probe = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    return replace(report, match=report.match.expressed(frame.from_local, probe))
+    # a match rests on at least MIN_OUTLINE_EDGES of outline: its extent is the probe
+    return replace(report, match=report.match.expressed(frame.from_local, report.edges_cloud.reshape(-1, 2)))
 
 
 def _required(args: argparse.Namespace) -> dict[str, bool]:

@@ -20,7 +20,7 @@ def test_print_params_writes_every_table_and_key_and_reads_back(tmp_path, capsys
     text = capsys.readouterr().out
     data = tomllib.loads(text)
     assert list(data) == ["filters", "contour", "match", "zone"]
-    for table, (_attr, cls) in CHECK_TABLES.items():
+    for table, cls in CHECK_TABLES.items():
         assert set(data[table]) == {f.name for f in dataclasses.fields(cls)}, table
     assert data["contour"]["map_overhang_m"] == 0.0
     assert "alpha_m = 2.0  # m, within 0.1..50" in text
