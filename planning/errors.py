@@ -40,6 +40,12 @@ class InputError(VantageError):
     exit_code = ExitCode.BAD_INPUT
 
 
+class TaskFailedError(VantageError):
+    """A distributed task raised or its worker died; the message names the task (a tile)."""
+
+    exit_code = ExitCode.NOT_FEASIBLE
+
+
 class NoSolutionError(VantageError):
     """The input is valid but the planner found nothing feasible (e.g. no perch in range)."""
 

@@ -1,6 +1,6 @@
 # Sourced by scripts/demo and scripts/test: make .venv ready, idempotently.
 #  - system library libusb-1.0-0 (Open3D's wheel loads it): installed when root, else the command to run
-#  - .venv with the package and its dev extra, reinstalled only when pyproject.toml changed
+#  - .venv with the package and its dev and cluster extras, reinstalled only when pyproject.toml changed
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -45,6 +45,6 @@ stamp=$(cat pyproject.toml | "$PYTHON_BIN" -c 'import hashlib,sys; print(hashlib
 if [ "$(cat .venv/.setup-stamp 2>/dev/null || true)" != "$stamp" ]; then
     echo "vantage setup: installing the package and its dependencies into .venv (first run takes a few minutes)" >&2
     .venv/bin/python -m pip install --quiet --upgrade pip
-    .venv/bin/python -m pip install --quiet -e '.[dev]'
+    .venv/bin/python -m pip install --quiet -e '.[dev,cluster]'
     echo "$stamp" > .venv/.setup-stamp
 fi

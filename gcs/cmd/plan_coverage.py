@@ -23,19 +23,9 @@ from planning.city.model import Hazard
 from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, UavParams
 from planning.coverage.planner import plan_coverage
 from planning.coverage.scenario import load_scenario
+from planning.coverage.stage import Stage
 from planning.errors import ExitCode, InputError
 from planning.params import params_from_mapping, read_toml
-
-STAGES = [
-    "sampling",
-    "visibility",
-    "stage I (PSO)",
-    "stage II (selection)",
-    "sequencing",
-    "paths",
-    "verification",
-]
-
 
 TABLES = {"camera": CameraParams, "pso": PsoParams, "uav": UavParams, "ga": GaParams}
 
@@ -98,14 +88,17 @@ def run(args: argparse.Namespace) -> int:
     params = coverage_params(args.params, args.selector)
     city.build_indexes()
     bar = ProgressPrinter(enabled=not args.json)
-    plan = plan_coverage(
-        city,
-        area,
-        interval,
-        args.uavs,
-        params,
-        progress=lambda s: bar("plan", STAGES.index(s) + 1, len(STAGES)),
-    )
+
+    def progress(stage: Stage, done: int, total: int) -> None:
+        bar(stage.label, done, total)
+
+    if args.workers or args.ray_address:
+        from planning.coverage.ray_tiles import RayTiles
+
+        with RayTiles(args.workers, args.ray_address, args.tile_m) as engine:
+            plan = plan_coverage(city, area, interval, args.uavs, params, progress, engine)
+    else:
+        plan = plan_coverage(city, area, interval, args.uavs, params, progress)
     out = plan.as_dict()
     hazards = [h.position_m for h in city.hazards]
     if args.missions:
@@ -198,6 +191,18 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--camera", choices=["v2", "v1"], default="v2", help="v1: DO_DIGICAM_CONTROL (ArduPilot before 4.4)"
+    )
+    p.add_argument(
+        "--workers",
+        type=integer_within(1, 1024, "a number of workers"),
+        help="plan in tiles on a local Ray runtime of N workers (needs vantage[cluster])",
+    )
+    p.add_argument("--ray-address", metavar="ADDR", help="plan in tiles on the Ray cluster at ADDR")
+    p.add_argument(
+        "--tile-m",
+        type=number_within(1.0, 100000.0, "m"),
+        default=100.0,
+        help="tile side with --workers or --ray-address (default 100 m)",
     )
     p.add_argument("--json", action="store_true")
     p.add_argument("--png", help="write a picture of the plan")

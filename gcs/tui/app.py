@@ -43,6 +43,7 @@ from gcs.tui.params_form import ParamsForm
 from gcs.tui.params_pane import ParamsPane
 from gcs.tui.vehicle_panel import VehiclePanel
 from planning.coverage.params import CoverageParams
+from planning.coverage.stage import Stage
 from planning.errors import VantageError
 from planning.perch.params import PerchParams
 from planning.perch.target import Poi
@@ -402,17 +403,16 @@ class VantageApp(App):
         b = canvas.to_map(canvas.size.width - 1, 0)
         self.coverage_area = shapely.box(*np.minimum(a, b), *np.maximum(a, b))
         bar = self.query_one("#progress", ProgressBar)
-        bar.update(total=9, progress=0)
+        bar.update(total=len(Stage), progress=0)
         self.query_one("#plan-status", Static).update("planning coverage of the view...")
         self._plan_coverage(self.coverage_area, interval, uavs, params)
 
     @work(thread=True, exclusive=True, group="plan")
     def _plan_coverage(self, area, interval, uavs, params) -> None:
-        from gcs.cmd.plan_coverage import STAGES
         from planning.coverage.planner import plan_coverage
 
-        def progress(stage: str) -> None:
-            self.call_from_thread(self._stage, stage, STAGES.index(stage) + 1, len(STAGES))
+        def progress(stage: Stage, done: int, total: int) -> None:
+            self.call_from_thread(self._stage, stage, done, total)
 
         try:
             plan = plan_coverage(self.city, area, interval, uavs, params, progress=progress)
@@ -421,9 +421,16 @@ class VantageApp(App):
             return
         self.call_from_thread(self._show_coverage, plan)
 
-    def _stage(self, stage: str, done: int, total: int) -> None:
-        self.query_one("#progress", ProgressBar).update(total=total, progress=done)
-        self.query_one("#plan-status", Static).update(f"coverage: {stage} ({done}/{total})")
+    def _stage(self, stage: Stage, done: int, total: int) -> None:
+        """The bar runs over the whole plan; a tiled stage counts its tiles in the text."""
+        stages = len(Stage)
+        self.query_one("#progress", ProgressBar).update(
+            total=stages, progress=stage.number - 1 + (done / total if total else 1)
+        )
+        tiles = f", {done}/{total} tiles" if total > 1 else ""
+        self.query_one("#plan-status", Static).update(
+            f"coverage: {stage.label} ({stage.number}/{stages}{tiles})"
+        )
 
     def _show_coverage(self, plan) -> None:
         self.coverage_plan = plan

@@ -62,6 +62,24 @@ class Horizon:
             t[i : i + per] = sight.first_hit_m(o, d).reshape(-1, k)
         self.t_hit = t.reshape(n, len(self.zeniths), len(self.azimuths))
 
+    @classmethod
+    def of_hits(
+        cls, points_m: np.ndarray, normals: np.ndarray, t_hit: np.ndarray, step_deg: float
+    ) -> Horizon:
+        """A horizon from skies cast elsewhere (a tiled plan's workers), ``t_hit`` in the
+        layout ``__init__`` makes: (points, zeniths, azimuths)."""
+        h = cls.__new__(cls)
+        h.step = np.radians(step_deg)
+        h.zeniths = np.arange(0.0, np.pi / 2 + 1e-9, h.step)
+        h.azimuths = np.arange(0.0, 2 * np.pi - 1e-9, h.step)
+        if t_hit.shape != (len(points_m), len(h.zeniths), len(h.azimuths)):
+            raise ValueError(
+                f"skies of shape {t_hit.shape} do not fit {len(points_m)} points at {step_deg} deg"
+            )
+        h.origins = points_m + normals * LIFT_M
+        h.t_hit = t_hit
+        return h
+
     @property
     def rays_cast(self) -> int:
         return int(self.t_hit.size)

@@ -3,12 +3,14 @@
 1. sampling: surface points with normals (``surface``);
 2. visibility: each point's sky, one batched ray cast (``horizon``); points no admissible
    camera can image are set aside as unreachable;
-3. stage I, view directions by PSO (``view_search``): ``per_point`` is the thesis - one
-   PSO per surface point; ``greedy`` (the default) runs PSO only for a still-uncovered
-   point, hardest first, scoring what it newly covers - the same optimizer, a fraction of
-   the runs;
+3. stage I, view directions by PSO (``view_search``), run greedily: PSO only for a
+   still-uncovered point, hardest first, scoring what it newly covers - the thesis's
+   optimizer, a fraction of its one run per point (``vantage_set``);
 4. stage II, the vantage set (``selection``): set cover (ILP, greedy beyond) or the GA;
    with hazards a view's cost grows with its closeness to them;
+
+   with an engine (``ray_tiles``) stages 2-4 run per tile on a cluster and the tiles'
+   sets are merged into one cover (``tiles``);
 5. sequencing: tours per UAV (``sequence``);
 6. paths: a closed C2 B-spline per UAV within the airframe's limits (``path``); each
    photo is taken from the loop sample nearest its vantage point, gimbal re-aimed;
@@ -19,25 +21,28 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import shapely
 
 from planning.city.model import City
-from planning.coverage.altitude import level_views
-from planning.coverage.camera import aim, imaged, reachable, view_freedom
+from planning.coverage.camera import aim, reachable
 from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure, path_hazard
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
 from planning.coverage.path import Loop, check_loop, fly_loops
-from planning.coverage.selection import ga_cover, set_cover
-from planning.coverage.sequence import edge_costs, plan_tours, tour_length
+from planning.coverage.sequence import plan_tours
+from planning.coverage.stage import Progress, Stage, StageRun
 from planning.coverage.surface import SurfacePoints, sample_surface
+from planning.coverage.vantage_set import find_vantage_set
 from planning.coverage.verify import verified_coverage
-from planning.coverage.view_search import View, ViewFitness, pso_view
+from planning.coverage.view_search import View
 from planning.errors import InputError, NoSolutionError
-from planning.timing import StageTimer
 from planning.visibility import SightLines
+
+if TYPE_CHECKING:
+    from planning.coverage.tiles import TiledVantage
 
 
 @dataclass(frozen=True)
@@ -68,6 +73,7 @@ class CoveragePlan:
     timing_s: dict[str, float]
     notes: dict[str, str] = field(default_factory=dict)
     candidates: int = 0
+    tiles: tuple = ()  # a tiled plan's per-tile report (``TileReport``); empty in one process
 
     @property
     def coverage_fraction(self) -> float:
@@ -115,10 +121,8 @@ class CoveragePlan:
             "feasible": self.feasible,
             "notes": self.notes,
             "timing_s": {k: round(v, 4) for k, v in self.timing_s.items()},
+            **({"tiles": [t.as_dict() for t in self.tiles]} if self.tiles else {}),
         }
-
-
-SCORE_SAMPLE = 1500  # uncovered points a particle is scored on, at most
 
 
 def cruise_altitude(city: City, area, params: CoverageParams) -> float:
@@ -138,44 +142,19 @@ def cruise_altitude(city: City, area, params: CoverageParams) -> float:
     )
 
 
-def _greedy_views(surface, horizon, reach, params, rng, hazards, cruise_m, keep_out=None) -> list[View]:
-    cam, pso = params.camera, params.pso
-    uncovered = reach.copy()
-    freedom = view_freedom(surface, horizon, cam)  # hardest first: the fewest admissible directions
-    views, tried = [], np.zeros(len(surface), bool)
-    while (uncovered & ~tried).any():
-        open_ = np.flatnonzero(uncovered & ~tried)
-        target = int(open_[np.argmin(freedom[open_])])
-        tried[target] = True
-        score = np.flatnonzero(uncovered)
-        if len(score) > SCORE_SAMPLE:  # rank particles on a random sample of what is left
-            score = np.sort(rng.choice(score, SCORE_SAMPLE, replace=False))
-            score = np.union1d(score, [target])
-        fit = ViewFitness(
-            surface, horizon, cam, None, score, altitude_m=cruise_m, avoid_m=hazards, keep_out=keep_out
-        )
-        radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
-        v = pso_view(fit, target, radius, pso, rng)
-        if v.fitness <= 0:
-            continue
-        views.append(v)
-        seen = imaged(v.position_m[None], v.axis[None], surface, horizon, cam)[0]
-        uncovered &= ~seen
-    return views
+class VantageEngine(Protocol):
+    """Where stages I and II run when not in this process (``planning.coverage.ray_tiles``)."""
 
-
-def _per_point_views(
-    surface, horizon, reach, params, rng, hazards, cruise_m=None, keep_out=None
-) -> list[View]:
-    cam, pso = params.camera, params.pso
-    fit = ViewFitness(surface, horizon, cam, hazards if len(hazards) else None, keep_out=keep_out)
-    views = []
-    for target in np.flatnonzero(reach):
-        radius = rng.uniform(cam.range_min_m, min(cam.range_max_m, pso.radius_max_m))
-        v = pso_view(fit, int(target), radius, pso, rng)
-        if v.fitness > 0:
-            views.append(v)
-    return views
+    def vantage_set(
+        self,
+        city: City,
+        area,
+        surface: SurfacePoints,
+        cruise_m: float,
+        params: CoverageParams,
+        keep_out: KeepOut | None,
+        run: StageRun,
+    ) -> TiledVantage: ...
 
 
 def plan_coverage(
@@ -184,84 +163,81 @@ def plan_coverage(
     interval_m: float,
     uavs: int = 1,
     params: CoverageParams | None = None,
-    stage1: str = "greedy",
-    progress=None,
+    progress: Progress | None = None,
+    engine: VantageEngine | None = None,
 ) -> CoveragePlan:
+    """The plan, in this process, or with ``engine`` its stages I and II per tile there."""
     if uavs < 1:
         raise InputError("--uavs must be at least 1")
-    if stage1 not in ("greedy", "per_point"):
-        raise InputError(f"stage I mode {stage1!r} is not greedy or per_point")
     params = params or CoverageParams()  # validated where it is made
-    rng = np.random.default_rng(params.seed)
-    timer = StageTimer()
-    hazards = np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)
-    say = progress or (lambda stage: None)
-    cam = params.camera
+    run = StageRun(progress)
+    hazards = hazard_positions(city)
     notes: dict[str, str] = {}
 
-    say("sampling")
-    with timer.stage("sampling"):
+    with run.stage(Stage.SAMPLING):
         surface = sample_surface(city, area, interval_m)
     if not len(surface):
         raise InputError("the area holds no surface to cover (check [area] bounds_m and the map)")
-    say("visibility")
-    with timer.stage("visibility"):
-        sight = SightLines(scene_mesh(city))
-        horizon = Horizon(surface.xyz_m, surface.normal, sight, params.horizon_step_deg)
-        reach = reachable(surface, horizon, cam)
     keep_out = None
     if params.hazard_keep_out_m > 0 and len(hazards):
         # the loops keep a margin beyond the fence's circle: the legs between waypoints are chords
         keep_out = KeepOut(hazards, params.hazard_keep_out_m + KEEP_OUT_MARGIN_M)
-    say("stage I (PSO)")
-    with timer.stage("stage1_views"):
-        make = _greedy_views if stage1 == "greedy" else _per_point_views
-        cruise = cruise_altitude(city, area, params)
-        views = make(surface, horizon, reach, params, rng, hazards, cruise, keep_out)
-    if not views:
+    cruise = cruise_altitude(city, area, params)
+    tiles: tuple = ()
+    if engine is None:
+        with run.stage(Stage.VISIBILITY):
+            sight = SightLines(scene_mesh(city))
+            horizon = Horizon(surface.xyz_m, surface.normal, sight, params.horizon_step_deg)
+            reach = reachable(surface, horizon, params.camera)
+        rng = np.random.default_rng(params.seed)
+        found = find_vantage_set(surface, horizon, reach, params, rng, hazards, cruise, keep_out, run)
+    else:
+        tiled = engine.vantage_set(city, area, surface, cruise, params, keep_out, run)
+        found, reach, tiles = tiled.found, tiled.reach, tiled.tiles
+        notes["tiles"] = tiled.describe()
+        sight = SightLines(scene_mesh(city))
+    if not found.views:
         where = f" from outside the {params.hazard_keep_out_m:g} m hazard keep-out" if keep_out else ""
         raise NoSolutionError(f"no camera configuration{where} images any surface point")
-    say("stage II (selection)")
-    with timer.stage("stage2_selection"):
-        pos = np.array([v.position_m for v in views])
-        axes = np.array([v.axis for v in views])
-        cover = imaged(pos, axes, surface, horizon, cam).T  # (points, views)
-        cost = np.ones(len(views))
-        if len(hazards):
-            cost += np.array([closeness(p[None], hazards) for p in pos]) * 10.0
-        if params.selector == "setcover":
-            chosen, how = set_cover(cover, cost)
-        else:
-            climb = params.uav.climb_max_deg
-
-            def fitness(sel):
-                if len(hazards):
-                    return float(sum(path_hazard(pos[[j]], hazards, params.hazard_fitness) for j in sel))
-                c = edge_costs(pos[sel], 90.0 if len(sel) < 3 else climb)
-                order = _nearest_neighbour(c)
-                return tour_length(np.where(np.isfinite(c), c, 1e6), order)
-
-            g = params.ga
-            chosen, _ = ga_cover(cover, fitness, g.offspring, g.mutation, g.population, rng)
-            how = "GA (thesis sec. 2.6.2)"
-    notes["selection"] = how
-    with timer.stage("stage2_altitude"):
-        leveled, cruise = level_views([views[j] for j in chosen], surface, horizon, cam, cruise)
-        for j, v in zip(chosen, leveled, strict=True):
-            views[j] = v
-        chosen_pos = np.array([v.position_m for v in leveled])
+    notes["selection"] = found.how
     notes["cruise_altitude_m"] = f"{cruise:.1f}"
-    say("sequencing")
-    with timer.stage("sequencing"):
-        k = min(uavs, len(chosen))
+    plan = fly_vantage_set(city, surface, reach, found.views, uavs, params, sight, run, notes, keep_out)
+    return replace(plan, candidates=found.candidates, tiles=tiles)
+
+
+def hazard_positions(city: City) -> np.ndarray:
+    return np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)
+
+
+def fly_vantage_set(
+    city: City,
+    surface: SurfacePoints,
+    reach: np.ndarray,
+    vantage: list[View],
+    uavs: int,
+    params: CoverageParams,
+    sight: SightLines,
+    run: StageRun,
+    notes: dict[str, str],
+    keep_out: KeepOut | None,
+) -> CoveragePlan:
+    """Sequencing, paths and the exact verification of a vantage set: the same for a plan
+    made in one process and one made in tiles.
+
+    Long because the loops are chosen by what their photos verifiably image, which ties
+    the paths and the verification together; each step is commented."""
+    hazards = hazard_positions(city)
+    cam = params.camera
+    chosen_pos = np.array([v.position_m for v in vantage])
+    with run.stage(Stage.SEQUENCING):
+        k = min(uavs, len(vantage))
         if k < uavs:
-            notes["uavs"] = f"{len(chosen)} vantage points for {uavs} UAVs: {k} fly"
+            notes["uavs"] = f"{len(vantage)} vantage points for {uavs} UAVs: {k} fly"
         tours, how = plan_tours(chosen_pos, k, params.uav.climb_max_deg)
         if not tours or any(not t for t in tours):
             raise NoSolutionError("no visiting order respects the climb/dive limit")
     notes["sequencing"] = how
-    say("paths")
-    with timer.stage("paths"):
+    with run.stage(Stage.PATHS):
         import open3d as o3d
 
         scene = o3d.t.geometry.RaycastingScene()
@@ -287,7 +263,7 @@ def plan_coverage(
             options = fly_loops(chosen_pos[t], params.uav, clearance, keep_out=keep_out)
             results = []
             for loop in options:
-                vps, got = _photos(loop, t, views, chosen, surface, sight, cam)
+                vps, got = _photos(loop, t, vantage, surface, sight, cam)
                 _repair_on_loops([UavPlan(vps, loop)], surface, sight, cam, reach, got)
                 results.append((vps, got))
             seen = [int((got & reach).sum()) for _, got in results]
@@ -315,11 +291,10 @@ def plan_coverage(
         notes["separation"] = (
             f"altitude bands {params.uav.separation_m:g} m apart; closest approach {gap:.1f} m"
         )
-    say("verification")
-    with timer.stage("verification"):
+    with run.stage(Stage.VERIFICATION):
         plans, covered = [], np.zeros(len(surface), bool)
         for t, loop, taken in zip(tours, loops, photos, strict=True):
-            vps, seen = taken if taken is not None else _photos(loop, t, views, chosen, surface, sight, cam)
+            vps, seen = taken if taken is not None else _photos(loop, t, vantage, surface, sight, cam)
             covered |= seen
             plans.append(UavPlan(vps, loop))
         _repair_on_loops(plans, surface, sight, cam, reach, covered)  # what no single loop saw
@@ -334,7 +309,7 @@ def plan_coverage(
     for i, u in enumerate(plans):
         if not u.loop.check.ok:
             notes[f"uav{i + 1}"] = "limits not met: " + "; ".join(u.loop.check.violations)
-    return CoveragePlan(surface, plans, reach, covered, hz, timer.as_dict(), notes, len(views))
+    return CoveragePlan(surface, plans, reach, covered, hz, run.timer.as_dict(), notes)
 
 
 def _repair_on_loops(
@@ -380,12 +355,12 @@ def _repair_on_loops(
     return added
 
 
-def _photos(loop, tour, views, chosen, surface, sight, cam):
+def _photos(loop, tour, vantage, surface, sight, cam):
     """A photo per vantage point of the tour, from the loop sample nearest it, the gimbal
     aimed at its target: (vantage points, what they image together, verified)."""
     vps, seen_all = [], np.zeros(len(surface), bool)
     for j in tour:
-        view = views[chosen[j]]
+        view = vantage[j]
         near = loop.samples_m[np.argmin(np.linalg.norm(loop.samples_m - view.position_m, axis=1))]
         axis = aim(near, surface.xyz_m[view.target], cam)
         seen = verified_coverage(near[None], axis[None], surface, sight, cam)[0]
@@ -399,16 +374,3 @@ def _raised(loop: Loop, dz_m: float, uav, clearance, keep_out: KeepOut | None) -
         return loop
     samples = loop.samples_m + np.array([0.0, 0.0, dz_m])
     return replace(loop, samples_m=samples, check=check_loop(samples, uav, clearance, keep_out))
-
-
-def _nearest_neighbour(cost: np.ndarray) -> list[int]:
-    n = len(cost)
-    if n == 0:
-        return []
-    order, left = [0], set(range(1, n))
-    while left:
-        last = order[-1]
-        j = min(left, key=lambda k: cost[last, k])
-        order.append(j)
-        left.remove(j)
-    return order

@@ -1,0 +1,145 @@
+"""The tiled plan on a real local Ray runtime of 2 workers (started once for this module,
+stopped at its end): the same plan on 1 or 2 workers, per-tile progress, coverage beside
+the single-process plan, and a tile that fails named instead of silently missing."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from planning.coverage.params import CoverageParams
+from planning.coverage.planner import plan_coverage
+from planning.coverage.scenario import load_scenario
+from planning.coverage.stage import Stage
+from planning.errors import ExitCode, TaskFailedError
+from tests.conftest import DATA
+
+ray = pytest.importorskip("ray", reason="Ray is vantage[cluster]'s; the README's test command installs it")
+pytestmark = pytest.mark.xdist_group("ray")  # one runtime for the module, on one pytest worker
+
+TILE_M = 8.0  # the 20 m city in 9 tiles
+
+
+@pytest.fixture(scope="module")
+def runtime():
+    ray.init(num_cpus=2, include_dashboard=False, configure_logging=False, log_to_driver=False)
+    try:
+        yield
+    finally:
+        ray.shutdown()
+
+
+@pytest.fixture(scope="module")
+def city20():
+    return load_scenario(DATA / "scenarios" / "thesis_20m.toml")
+
+
+def _tiled(sc, workers, progress=None, vantage=None, uavs=1):
+    from planning.coverage.ray_tiles import RayTiles
+
+    kwargs = {"vantage": vantage} if vantage else {}
+    with RayTiles(workers, tile_m=TILE_M, **kwargs) as engine:
+        return plan_coverage(sc.city, sc.area, sc.interval_m, uavs, CoverageParams(), progress, engine)
+
+
+def _vantage(sc, workers, progress=None):
+    """The merged vantage set alone: the plan after it has OR-Tools' time-limited search,
+    which need not give the same tours twice."""
+    from planning.coverage.planner import cruise_altitude
+    from planning.coverage.ray_tiles import RayTiles
+    from planning.coverage.stage import StageRun
+    from planning.coverage.surface import sample_surface
+
+    params = CoverageParams()
+    surface = sample_surface(sc.city, sc.area, sc.interval_m)
+    cruise = cruise_altitude(sc.city, sc.area, params)
+    with RayTiles(workers, tile_m=TILE_M) as engine:
+        return engine.vantage_set(sc.city, sc.area, surface, cruise, params, None, StageRun(progress))
+
+
+def test_the_tiles_vantage_set_is_the_same_on_one_worker_and_on_two(runtime, city20):
+    calls = []
+    two = _vantage(city20, 2, lambda s, d, n: calls.append((s, d, n)))
+    one = _vantage(city20, 1)
+    assert len(two.tiles) == 9 and "9 tiles on 2 workers" in two.describe()
+    assert one.workers == 1 and two.workers == 2
+    assert [v.target for v in one.found.views] == [v.target for v in two.found.views]
+    assert np.array_equal([v.position_m for v in one.found.views], [v.position_m for v in two.found.views])
+    assert (one.reach == two.reach).all() and one.dropped == two.dropped
+    # per tile: each tiled stage counts its 9 tiles as they end
+    for stage in (Stage.VISIBILITY, Stage.VIEWS):
+        assert [d for s, d, n in calls if s is stage] == list(range(10))
+        assert {n for s, d, n in calls if s is stage} == {9}
+
+
+def test_every_stage_of_a_tiled_plan_is_announced_and_timed(runtime, city20):
+    calls = []
+    plan = _tiled(city20, 2, lambda s, d, n: calls.append(s))
+    assert set(calls) == {
+        Stage.SAMPLING, Stage.VISIBILITY, Stage.VIEWS, Stage.MERGE, Stage.SEQUENCING, Stage.PATHS,
+        Stage.VERIFICATION,
+    }
+    assert set(calls) | {"total"} == set(plan.timing_s)
+
+
+def test_the_tiled_plan_covers_what_the_single_process_plan_covers(runtime, city20):
+    single = plan_coverage(city20.city, city20.area, city20.interval_m, 2)
+    tiled = _tiled(city20, 2, uavs=2)
+    assert tiled.feasible
+    assert (tiled.reachable == single.reachable).all()
+    assert tiled.coverage_fraction >= single.coverage_fraction - 0.005
+    # every tile reports what it cost and what it sent through the object store
+    for t in tiled.tiles:
+        assert t.own_points > 0 and t.window_points >= t.own_points
+        assert t.task_s["visibility"] > 0 and t.task_s["stage1_views"] > 0
+        assert t.bytes_in > 0 and t.bytes_out > 0
+    assert sum(t.own_points for t in tiled.tiles) == len(tiled.surface)
+    assert json.loads(json.dumps(tiled.as_dict()))["tiles"][0]["name"].startswith("tile 0 (row 0, col 0")
+
+
+def test_a_tile_that_raises_ends_the_plan_with_its_name(runtime, city20):
+    from planning.coverage.tiles import tile_vantage
+
+    def fails_on_tile_4(job, window, *skies):
+        if job.tile.index == 4:
+            raise ValueError("a fault injected in tile 4")
+        return tile_vantage(job, window, *skies)
+
+    with pytest.raises(TaskFailedError) as caught:
+        _tiled(city20, 2, vantage=fails_on_tile_4)
+    message = str(caught.value)
+    assert message.startswith("tile 4 (row 1, col 1; x ")
+    assert "stage I (PSO)" in message and "ValueError: a fault injected in tile 4" in message
+    assert caught.value.exit_code == ExitCode.NOT_FEASIBLE
+    assert "\n" not in message
+
+
+def test_a_worker_that_dies_ends_the_plan_with_the_tile_it_held(runtime, city20):
+    from planning.coverage.tiles import tile_vantage
+
+    def dies_on_tile_2(job, window, *skies):
+        if job.tile.index == 2:
+            import os
+
+            os._exit(3)
+        return tile_vantage(job, window, *skies)
+
+    with pytest.raises(TaskFailedError, match=r"^tile 2 \(row 0, col 2; .*stage I \(PSO\)"):
+        _tiled(city20, 2, vantage=dies_on_tile_2)
+
+
+def test_the_command_line_plans_in_tiles_and_reports_them(runtime, capsys):
+    from gcs.cli import main
+
+    code = main(
+        [
+            "plan", "coverage", "--scenario", str(DATA / "scenarios" / "thesis_20m.toml"),
+            "--workers", "2", "--tile-m", str(TILE_M), "--json",
+        ]
+    )
+    out = json.loads(capsys.readouterr().out)
+    assert code == ExitCode.OK
+    assert len(out["tiles"]) == 9 and "9 tiles on 2 workers" in out["notes"]["tiles"]
+    assert out["timing_s"]["merge"] >= 0 and out["coverage_fraction"] > 0.95
