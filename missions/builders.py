@@ -28,7 +28,7 @@ from missions.hazard_fence import HazardCircle, closest_approach_m, hazard_circl
 from missions.items import Mission
 from missions.mavlink_enums import mavlink
 from planning.coverage.hazard import horizontal_distance_m
-from planning.coverage.planner import CoveragePlan, UavPlan
+from planning.coverage.plan import CoveragePlan, UavPlan
 from planning.geo import LocalFrame
 
 

@@ -30,8 +30,14 @@ class SightLines:
 
     def first_hit_m(self, origins: np.ndarray, directions: np.ndarray) -> np.ndarray:
         """Distance along each unit ``direction`` to the first surface (inf if none)."""
-        rays = np.concatenate([origins, directions], axis=1).astype(np.float32)
-        return self.scene.cast_rays(o3d.core.Tensor(rays))["t_hit"].numpy().astype(float)
+        rays = np.empty((len(origins), 6), np.float32)
+        rays[:, :3], rays[:, 3:] = origins, directions
+        return self.cast(rays).astype(float)
+
+    def cast(self, rays: np.ndarray) -> np.ndarray:
+        """``first_hit_m`` of rays already laid out as Open3D takes them: (n, 6) float32,
+        origin then unit direction; float32 distances. For callers that cast millions."""
+        return self.scene.cast_rays(o3d.core.Tensor.from_numpy(rays))["t_hit"].numpy()
 
     def clear(self, a: np.ndarray, b: np.ndarray, margin_m: float = 1e-3) -> np.ndarray:
         """True where nothing lies between ``a[i]`` and ``b[i]`` (ends excluded by ``margin_m``)."""

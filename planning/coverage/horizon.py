@@ -57,9 +57,11 @@ class Horizon:
         t = np.empty((n, k), np.float32)
         per = max(CHUNK_RAYS // k, 1)
         for i in range(0, n, per):  # chunks of points, each one batched cast
-            o = np.repeat(self.origins[i : i + per], k, axis=0)
-            d = np.tile(dirs, (len(self.origins[i : i + per]), 1))
-            t[i : i + per] = sight.first_hit_m(o, d).reshape(-1, k)
+            chunk = self.origins[i : i + per]
+            rays = np.empty((len(chunk), k, 6), np.float32)  # laid out in place: no float64 copies
+            rays[:, :, :3] = chunk[:, None, :]
+            rays[:, :, 3:] = dirs[None]
+            t[i : i + per] = sight.cast(rays.reshape(-1, 6)).reshape(-1, k)
         self.t_hit = t.reshape(n, len(self.zeniths), len(self.azimuths))
 
     @classmethod

@@ -9,7 +9,7 @@ import numpy as np
 
 from planning.atomic_file import atomic_path
 from planning.city.model import City
-from planning.coverage.planner import CoveragePlan
+from planning.coverage.plan import CoveragePlan
 
 COLOURS = ["tab:blue", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive"]
 

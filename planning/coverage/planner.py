@@ -20,109 +20,30 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import shapely
 
 from planning.city.model import City
-from planning.coverage.camera import aim, reachable
-from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure, path_hazard
+from planning.coverage.camera import reachable
+from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
-from planning.coverage.path import Loop, check_loop, fly_loops
+from planning.coverage.path import Loop, check_loop
+from planning.coverage.photos import Clearance, fly_tour, photos_on_loop, repair_on_loops
+from planning.coverage.plan import CoveragePlan, UavPlan
 from planning.coverage.sequence import plan_tours
 from planning.coverage.stage import Progress, Stage, StageRun
 from planning.coverage.surface import SurfacePoints, sample_surface
 from planning.coverage.vantage_set import find_vantage_set
-from planning.coverage.verify import verified_coverage
 from planning.coverage.view_search import View
 from planning.errors import InputError, NoSolutionError
 from planning.visibility import SightLines
 
 if TYPE_CHECKING:
     from planning.coverage.tiles import TiledVantage
-
-
-@dataclass(frozen=True)
-class VantagePoint:
-    position_m: np.ndarray  # where the photo is taken (on the loop)
-    view_dir: np.ndarray  # unit gimbal axis, ENU
-    target: int  # the surface point the view was built for
-    covers: np.ndarray  # surface point ids imaged (verified)
-
-
-@dataclass(frozen=True)
-class UavPlan:
-    vantage_points: list[VantagePoint]
-    loop: Loop
-
-    @property
-    def length_m(self) -> float:
-        return self.loop.length_m
-
-
-@dataclass(frozen=True)
-class CoveragePlan:
-    surface: SurfacePoints
-    uavs: list[UavPlan]
-    reachable: np.ndarray  # (N,) bool
-    covered: np.ndarray  # (N,) bool, verified
-    exposure: dict[str, float]
-    timing_s: dict[str, float]
-    notes: dict[str, str] = field(default_factory=dict)
-    candidates: int = 0
-    tiles: tuple = ()  # a tiled plan's per-tile report (``TileReport``); empty in one process
-
-    @property
-    def coverage_fraction(self) -> float:
-        """Verified share of the reachable surface points."""
-        return float(self.covered[self.reachable].mean()) if self.reachable.any() else 1.0
-
-    @property
-    def unreachable_points(self) -> int:
-        return int((~self.reachable).sum())
-
-    @property
-    def feasible(self) -> bool:
-        return all(u.loop.check.ok for u in self.uavs)
-
-    def as_dict(self) -> dict:
-        return {
-            "surface_points_m": np.round(self.surface.xyz_m, 3).tolist(),
-            "uavs": [
-                {
-                    "vantage_points": [
-                        {
-                            "position_m": np.round(v.position_m, 3).tolist(),
-                            "view_dir": np.round(v.view_dir, 4).tolist(),
-                            "covers": v.covers.tolist(),
-                        }
-                        for v in u.vantage_points
-                    ],
-                    "path_m": np.round(u.loop.samples_m, 3).tolist(),
-                    "length_m": round(u.length_m, 2),
-                    "limits": {
-                        "ok": u.loop.check.ok,
-                        "violations": list(u.loop.check.violations),
-                        "turn_radius_min_m": round(1 / max(u.loop.check.curvature_max, 1e-9), 2),
-                        "climb_max_deg": round(u.loop.check.climb_max_deg, 2),
-                        "clearance_min_m": round(u.loop.check.clearance_min_m, 2),
-                    },
-                }
-                for u in self.uavs
-            ],
-            "coverage_fraction": round(self.coverage_fraction, 5),
-            "covered_points": int(self.covered.sum()),
-            "reachable_points": int(self.reachable.sum()),
-            "unreachable_points": self.unreachable_points,
-            "exposure": {k: round(v, 6) for k, v in self.exposure.items()},
-            "feasible": self.feasible,
-            "notes": self.notes,
-            "timing_s": {k: round(v, 4) for k, v in self.timing_s.items()},
-            **({"tiles": [t.as_dict() for t in self.tiles]} if self.tiles else {}),
-        }
 
 
 def cruise_altitude(city: City, area, params: CoverageParams) -> float:
@@ -142,8 +63,16 @@ def cruise_altitude(city: City, area, params: CoverageParams) -> float:
     )
 
 
+class FlyTours(Protocol):
+    """The paths stage elsewhere: ``fly_tour`` for each tour, answers in tour order."""
+
+    def __call__(self, tours, vantage, surface, reach, params, keep_out, hazards, run: StageRun) -> list: ...
+
+
 class VantageEngine(Protocol):
-    """Where stages I and II run when not in this process (``planning.coverage.ray_tiles``)."""
+    """Where stages 2-4 and the paths run when not in this process (``ray_tiles``)."""
+
+    fly_tours: FlyTours
 
     def vantage_set(
         self,
@@ -201,7 +130,8 @@ def plan_coverage(
         raise NoSolutionError(f"no camera configuration{where} images any surface point")
     notes["selection"] = found.how
     notes["cruise_altitude_m"] = f"{cruise:.1f}"
-    plan = fly_vantage_set(city, surface, reach, found.views, uavs, params, sight, run, notes, keep_out)
+    fly = engine.fly_tours if engine is not None else None
+    plan = fly_vantage_set(city, surface, reach, found.views, uavs, params, sight, run, notes, keep_out, fly)
     return replace(plan, candidates=found.candidates, tiles=tiles)
 
 
@@ -220,12 +150,10 @@ def fly_vantage_set(
     run: StageRun,
     notes: dict[str, str],
     keep_out: KeepOut | None,
+    fly: FlyTours | None = None,
 ) -> CoveragePlan:
     """Sequencing, paths and the exact verification of a vantage set: the same for a plan
-    made in one process and one made in tiles.
-
-    Long because the loops are chosen by what their photos verifiably image, which ties
-    the paths and the verification together; each step is commented."""
+    made in one process and one made in tiles (whose engine flies the tours in parallel)."""
     hazards = hazard_positions(city)
     cam = params.camera
     chosen_pos = np.array([v.position_m for v in vantage])
@@ -238,43 +166,16 @@ def fly_vantage_set(
             raise NoSolutionError("no visiting order respects the climb/dive limit")
     notes["sequencing"] = how
     with run.stage(Stage.PATHS):
-        import open3d as o3d
-
-        scene = o3d.t.geometry.RaycastingScene()
-        mesh = scene_mesh(city)
-        scene.add_triangles(
-            o3d.core.Tensor(mesh.vertices.astype(np.float32)),
-            o3d.core.Tensor(mesh.triangles.astype(np.uint32)),
-        )
-
-        def clearance(samples):
-            d = scene.compute_distance(o3d.core.Tensor(samples.astype(np.float32))).numpy()
-            ground = (
-                city.terrain.height_at(samples[:, 0], samples[:, 1])
-                if city.terrain
-                else np.zeros(len(samples))
-            )
-            return np.minimum(d, samples[:, 2] - ground)
-
-        loops, photos = [], []  # per UAV: its loop, and (photos, what they image) on it
-        for t in tours:
-            # of the flyable loops, scored by what their photos (with repair photos along
-            # them) image: within half a percent of the best, the safest, else the shortest
-            options = fly_loops(chosen_pos[t], params.uav, clearance, keep_out=keep_out)
-            results = []
-            for loop in options:
-                vps, got = _photos(loop, t, vantage, surface, sight, cam)
-                _repair_on_loops([UavPlan(vps, loop)], surface, sight, cam, reach, got)
-                results.append((vps, got))
-            seen = [int((got & reach).sum()) for _, got in results]
-            good = [k for k, n in enumerate(seen) if n >= 0.995 * max(seen)]
-            if len(hazards):
-                rank = [path_hazard(options[k].samples_m, hazards, params.hazard_fitness) for k in good]
-            else:
-                rank = [options[k].length_m for k in good]
-            pick = good[int(np.argmin(rank))]
-            loops.append(options[pick])
-            photos.append(results[pick])
+        clearance = Clearance(scene_mesh(city), city.terrain)
+        if fly is None:
+            flown = [
+                fly_tour(t, vantage, surface, reach, params, sight, clearance, keep_out, hazards)
+                for t in tours
+            ]
+        else:
+            flown = fly(tours, vantage, surface, reach, params, keep_out, hazards, run)
+        loops = [loop for loop, _ in flown]
+        photos: list = [taken for _, taken in flown]
         # separation: each further UAV flies its whole loop a band above the one before
         for i in range(1, len(loops)):
             floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m
@@ -294,10 +195,10 @@ def fly_vantage_set(
     with run.stage(Stage.VERIFICATION):
         plans, covered = [], np.zeros(len(surface), bool)
         for t, loop, taken in zip(tours, loops, photos, strict=True):
-            vps, seen = taken if taken is not None else _photos(loop, t, vantage, surface, sight, cam)
+            vps, seen = taken if taken is not None else photos_on_loop(loop, t, vantage, surface, sight, cam)
             covered |= seen
             plans.append(UavPlan(vps, loop))
-        _repair_on_loops(plans, surface, sight, cam, reach, covered)  # what no single loop saw
+        repair_on_loops(plans, surface, sight, cam, reach, covered)  # what no single loop saw
         added = sum(len(u.vantage_points) - len(t) for u, t in zip(plans, tours, strict=True))
         if added:
             notes["repair"] = f"{added} photos added along the loops for points the vantage set missed"
@@ -310,63 +211,6 @@ def fly_vantage_set(
         if not u.loop.check.ok:
             notes[f"uav{i + 1}"] = "limits not met: " + "; ".join(u.loop.check.violations)
     return CoveragePlan(surface, plans, reach, covered, hz, run.timer.as_dict(), notes)
-
-
-def _repair_on_loops(
-    plans, surface, sight, cam, reach, covered, per_point: int = 32, rounds: int = 3000
-) -> int:
-    """Photos along the flown loops for reachable points still unimaged: for the point, the
-    loop samples it can be imaged from (range, incidence, clear line), each aimed at it,
-    and the one imaging most still-uncovered points is added. ``covered`` is updated."""
-    samples = [(u, p) for u, plan in enumerate(plans) for p in plan.loop.samples_m[::3]]
-    if not samples:
-        return 0
-    owner = np.array([u for u, _ in samples])
-    pts = np.array([p for _, p in samples])
-    added, skipped = 0, np.zeros(len(surface), bool)
-    for _ in range(rounds):
-        todo = np.flatnonzero(reach & ~covered & ~skipped)
-        if not len(todo):
-            break
-        t = int(todo[0])
-        v = surface.xyz_m[t] - pts
-        r = np.linalg.norm(v, axis=1)
-        ok = (r >= cam.range_min_m) & (r <= cam.range_max_m)
-        ok &= -np.einsum("ij,j->i", v, surface.normal[t]) >= np.cos(np.radians(cam.incidence_max_deg)) * r
-        cand = np.flatnonzero(ok)
-        if len(cand):
-            lifted = surface.xyz_m[t] + surface.normal[t] * 0.05
-            cand = cand[sight.clear(np.broadcast_to(lifted, (len(cand), 3)), pts[cand])]
-        if not len(cand):
-            skipped[t] = True
-            continue
-        cand = cand[np.linspace(0, len(cand) - 1, min(per_point, len(cand))).astype(int)]
-        axes = aim(pts[cand], np.broadcast_to(surface.xyz_m[t], (len(cand), 3)), cam)
-        seen = verified_coverage(pts[cand], axes, surface, sight, cam)
-        gain = (seen & ~covered).sum(axis=1)
-        best = int(np.argmax(gain))
-        if gain[best] == 0:
-            skipped[t] = True
-            continue
-        c = cand[best]
-        covered |= seen[best]
-        plans[owner[c]].vantage_points.append(VantagePoint(pts[c], axes[best], t, np.flatnonzero(seen[best])))
-        added += 1
-    return added
-
-
-def _photos(loop, tour, vantage, surface, sight, cam):
-    """A photo per vantage point of the tour, from the loop sample nearest it, the gimbal
-    aimed at its target: (vantage points, what they image together, verified)."""
-    vps, seen_all = [], np.zeros(len(surface), bool)
-    for j in tour:
-        view = vantage[j]
-        near = loop.samples_m[np.argmin(np.linalg.norm(loop.samples_m - view.position_m, axis=1))]
-        axis = aim(near, surface.xyz_m[view.target], cam)
-        seen = verified_coverage(near[None], axis[None], surface, sight, cam)[0]
-        seen_all |= seen
-        vps.append(VantagePoint(near, axis, view.target, np.flatnonzero(seen)))
-    return vps, seen_all
 
 
 def _raised(loop: Loop, dz_m: float, uav, clearance, keep_out: KeepOut | None) -> Loop:

@@ -22,10 +22,11 @@ from typing import Any
 import numpy as np
 
 from planning.city.mesh import TriangleMesh
-from planning.city.model import City
+from planning.city.model import City, Terrain
 from planning.coverage.hazard import KeepOut
 from planning.coverage.horizon import scene_mesh
 from planning.coverage.params import CoverageParams
+from planning.coverage.photos import Clearance, fly_tour
 from planning.coverage.stage import Stage, StageRun
 from planning.coverage.surface import SurfacePoints
 from planning.coverage.tiles import (
@@ -48,10 +49,14 @@ TILE_M = 100.0  # default tile side: several tiles per worker on a district, so 
 
 
 class TileWorker:
-    """One per Ray worker: the city's ray-casting scene, built once, and the tile work."""
+    """One per Ray worker: the city's ray-casting and distance scenes, built once, and the
+    work of a tile or a tour."""
 
-    def __init__(self, mesh: TriangleMesh, vantage: Callable[..., TileVantage] = tile_vantage) -> None:
+    def __init__(
+        self, mesh: TriangleMesh, terrain: Terrain | None, vantage: Callable[..., TileVantage] = tile_vantage
+    ) -> None:
         self.sight = SightLines(mesh)
+        self.clearance = Clearance(mesh, terrain)
         self.vantage_fn = vantage
 
     def sky(self, surface: SurfacePoints, step_deg: float) -> tuple[np.ndarray, float]:
@@ -62,10 +67,14 @@ class TileWorker:
     def vantage(self, job: TileJob, window: SurfacePoints, *skies: np.ndarray) -> TileVantage:
         return self.vantage_fn(job, window, *skies)
 
+    def fly(self, tour, vantage, surface, reach, params, keep_out, hazards):
+        return fly_tour(tour, vantage, surface, reach, params, self.sight, self.clearance, keep_out, hazards)
+
 
 class RayTiles:
-    """A ``VantageEngine`` on Ray. Use as a context manager: a runtime it started is
-    stopped on the way out, however the plan ends (an existing cluster is left running)."""
+    """A ``VantageEngine`` on Ray. Use as a context manager: its workers, and a runtime it
+    started, are stopped on the way out however the plan ends (a cluster it joined is
+    left running)."""
 
     def __init__(
         self,
@@ -81,6 +90,9 @@ class RayTiles:
         self.workers, self.address, self.tile_m, self.vantage_fn = workers, address, tile_m, vantage
         self._started = False
         self._ray: Any = None
+        self._actors: list = []
+        self._city: City | None = None
+        self.shared_bytes = 0
 
     def __enter__(self) -> RayTiles:
         try:
@@ -106,14 +118,29 @@ class RayTiles:
         return self
 
     def __exit__(self, *exc_info) -> None:
+        for a in self._actors:
+            self._ray.kill(a)
+        self._actors = []
         if self._started:
             self._ray.shutdown()
             self._started = False
 
-    def _actor_count(self) -> int:
-        if self.workers:
-            return self.workers
-        return max(int(self._ray.cluster_resources().get("CPU", 1)), 1)
+    def _workers_for(self, city: City, jobs: int) -> list:
+        """The actors, made once per city: each builds its scenes from the mesh in the store."""
+        ray = self._ray
+        if ray is None:
+            raise RuntimeError("RayTiles is used inside a with block")
+        if self._city is not city:
+            for a in self._actors:
+                ray.kill(a)
+            mesh = scene_mesh(city)
+            self.shared_bytes = int(mesh.vertices.nbytes + mesh.triangles.nbytes + mesh.building.nbytes)
+            mesh_ref, terrain_ref = ray.put(mesh), ray.put(city.terrain)
+            count = self.workers or max(int(ray.cluster_resources().get("CPU", 1)), 1)
+            worker_cls = ray.remote(num_cpus=1)(TileWorker)
+            self._actors = [worker_cls.remote(mesh_ref, terrain_ref, self.vantage_fn) for _ in range(count)]
+            self._city = city
+        return self._actors[: max(min(len(self._actors), jobs), 1)]
 
     def vantage_set(
         self,
@@ -125,91 +152,99 @@ class RayTiles:
         keep_out: KeepOut | None,
         run: StageRun,
     ) -> TiledVantage:
-        """Long because it is the plan's two distributed phases and their bookkeeping:
-        skies per tile, then views and selection per tile, then the merge."""
+        """Skies per tile, then views and selection per tile, then the merge."""
         ray = self._ray
-        if ray is None:
-            raise RuntimeError("RayTiles is used inside a with block")
         hazards = np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)
         ground = float(surface.xyz_m[:, 2].min())
         grid = split_area(area, surface, self.tile_m, overlap_m(cruise_m, ground, params.camera))
         jobs = tile_jobs(grid, surface, cruise_m, params, hazards, keep_out)
-        mesh = scene_mesh(city)
-        shared = int(mesh.vertices.nbytes + mesh.triangles.nbytes + mesh.building.nbytes)
-        mesh_ref = ray.put(mesh)
-        worker_cls = ray.remote(num_cpus=1)(TileWorker)
-        actors = [
-            worker_cls.remote(mesh_ref, self.vantage_fn) for _ in range(min(self._actor_count(), len(jobs)))
-        ]
-        try:
-            with run.timed(Stage.VISIBILITY):
-                own = [ray.put(surface.subset(grid.own(t))) for t in grid.tiles]
-                skies = self._each(
-                    actors,
-                    jobs,
-                    lambda a, j: a.sky.options(num_returns=2).remote(
-                        own[j.tile.index], params.horizon_step_deg
-                    ),
-                    Stage.VISIBILITY,
-                    run,
-                    fetch=False,
-                )
-                sky_refs = [s[0] for s in skies]
-                sky_s = ray.get([s[1] for s in skies])
-            with run.timed(Stage.VIEWS):
-                windows = [ray.put(surface.subset(j.window)) for j in jobs]
-                results = self._each(
-                    actors,
-                    jobs,
-                    lambda a, j: a.vantage.remote(
-                        j, windows[j.tile.index], *[sky_refs[u] for u, _ in j.sources]
-                    ),
-                    Stage.VIEWS,
-                    run,
-                    fetch=True,
-                )
-        finally:
-            for a in actors:
-                ray.kill(a)
+        actors = self._workers_for(city, len(jobs))
+        names = [j.tile.name for j in jobs]
+        with run.timed(Stage.VISIBILITY):
+            own = [ray.put(surface.subset(grid.own(t))) for t in grid.tiles]
+            step = params.horizon_step_deg
+            skies = self._each(
+                actors,
+                names,
+                lambda a, i: a.sky.options(num_returns=2).remote(own[i], step),
+                Stage.VISIBILITY,
+                run,
+                fetch=False,
+            )
+            sky_refs = [s[0] for s in skies]
+            sky_s = ray.get([s[1] for s in skies])
+        with run.timed(Stage.VIEWS):
+            windows = [ray.put(surface.subset(j.window)) for j in jobs]
+            results = self._each(
+                actors,
+                names,
+                lambda a, i: a.vantage.remote(
+                    jobs[i], windows[i], *[sky_refs[u] for u, _ in jobs[i].sources]
+                ),
+                Stage.VIEWS,
+                run,
+                fetch=True,
+            )
+        for refs in (skies, sky_refs, own, windows):  # the store may free them: the paths need none
+            refs.clear()
         with run.stage(Stage.MERGE):
             found, dropped = merge_vantage(results, len(surface))
             reach = np.zeros(len(surface), bool)
             for t, r in zip(grid.tiles, results, strict=True):
                 reach[grid.own(t)] = r.reach
-        per_point = 4 * int(np.prod(ray.get(sky_refs[0]).shape[1:])) if sky_refs else 0
+        per_point = (
+            4
+            * len(np.arange(0.0, np.pi / 2 + 1e-9, np.radians(step)))
+            * len(np.arange(0.0, 2 * np.pi - 1e-9, np.radians(step)))
+        )
         reports = tuple(
             _report(j, r, s, surface, per_point) for j, r, s in zip(jobs, results, sky_s, strict=True)
         )
-        return TiledVantage(found, reach, reports, dropped, len(actors), shared)
+        return TiledVantage(found, reach, reports, dropped, len(actors), self.shared_bytes)
 
-    def _each(
-        self, actors, jobs: Sequence[TileJob], submit, stage: Stage, run: StageRun, fetch: bool
-    ) -> list:
-        """Every job on the next idle actor, in tile order; per-tile progress as each ends.
-        With ``fetch`` the answers come back; without, their references (the data stays)."""
+    def fly_tours(self, tours, vantage, surface, reach, params, keep_out, hazards, run: StageRun) -> list:
+        """The paths stage, one tour per task; the surface and the vantage set put once."""
         ray = self._ray
-        out: list = [None] * len(jobs)
-        idle, pending, queue = list(actors), {}, list(jobs)
+        if self._city is None:
+            raise RuntimeError("fly_tours follows vantage_set")
+        actors = self._workers_for(self._city, len(tours))
+        refs = [ray.put(x) for x in (vantage, surface, reach)]
+        return self._each(
+            actors,
+            [f"UAV {k + 1}'s tour" for k in range(len(tours))],
+            lambda a, i: a.fly.remote(tours[i], *refs, params, keep_out, hazards),
+            Stage.PATHS,
+            run,
+            fetch=True,
+        )
+
+    def _each(self, actors, names: Sequence[str], submit, stage: Stage, run: StageRun, fetch: bool) -> list:
+        """Every task on the next idle actor, in order; progress as each one ends. With
+        ``fetch`` the answers come back; without, their references (the data stays put).
+        A task that raised, or whose worker died, ends the plan with its name."""
+        ray = self._ray
+        out: list = [None] * len(names)
+        idle, pending, queue = list(actors), {}, list(range(len(names)))
         done = 0
-        run.say(stage, 0, len(jobs))
+        run.say(stage, 0, len(names))
         while queue or pending:
             while idle and queue:
-                job, actor = queue.pop(0), idle.pop(0)
-                refs = submit(actor, job)
+                i, actor = queue.pop(0), idle.pop(0)
+                refs = submit(actor, i)
                 first = refs[0] if isinstance(refs, list) else refs
-                pending[first] = (job, actor, refs)
+                pending[first] = (i, actor, refs)
             ready, _ = ray.wait(list(pending), num_returns=1)
-            job, actor, refs = pending.pop(ready[0])
+            i, actor, refs = pending.pop(ready[0])
             try:
                 value = ray.get(refs) if fetch else refs
                 if not fetch:
                     ray.get(refs[1])  # the task's own failure shows here, not in a neighbour
             except ray.exceptions.RayError as exc:
-                raise TaskFailedError(f"{job.tile.name} failed in {stage.label}: {_cause(exc)}") from exc
-            out[job.tile.index] = value
+                raise TaskFailedError(f"{names[i]} failed in {stage.label}: {_cause(exc)}") from exc
+            out[i] = value
             idle.append(actor)
             done += 1
-            run.say(stage, done, len(jobs))
+            run.say(stage, done, len(names))
         return out
 
 
