@@ -54,6 +54,10 @@ def coverage_params(path, selector: str | None) -> CoverageParams:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.tile_m and not (args.workers or args.ray_address):
+        raise InputError(
+            "--tile-m cuts a plan into tiles for Ray: give --workers N or --ray-address ADDR too"
+        )
     for path in (args.output, args.png):
         if path:
             check_writable(path)  # before planning, not after minutes of it
@@ -93,9 +97,9 @@ def run(args: argparse.Namespace) -> int:
         bar(stage.label, done, total)
 
     if args.workers or args.ray_address:
-        from planning.coverage.ray_tiles import RayTiles
+        from planning.coverage.ray_tiles import TILE_M, RayTiles
 
-        with RayTiles(args.workers, args.ray_address, args.tile_m) as engine:
+        with RayTiles(args.workers, args.ray_address, args.tile_m or TILE_M) as engine:
             plan = plan_coverage(city, area, interval, args.uavs, params, progress, engine)
     else:
         plan = plan_coverage(city, area, interval, args.uavs, params, progress)
@@ -201,7 +205,6 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--tile-m",
         type=number_within(1.0, 100000.0, "m"),
-        default=100.0,
         help="tile side with --workers or --ray-address (default 100 m)",
     )
     p.add_argument("--json", action="store_true")

@@ -151,6 +151,8 @@ class VantageApp(App):
                         yield Input("4.0", id="interval_m", type="number")
                         yield Label("UAVs")
                         yield Input("2", id="uavs", type="integer")
+                        yield Label("Ray workers (0: here)")
+                        yield Input("0", id="workers", type="integer")
                     yield Label("[b]perch[/] (thesis table 3.1)")
                     yield ParamsForm(PerchParams, "perch", id="perch-params", classes="params")
                     yield Label("[b]coverage[/] (thesis ch. 2)")
@@ -392,6 +394,7 @@ class VantageApp(App):
 
         try:
             interval, uavs = self._number("interval_m"), self._number("uavs", int)
+            workers = self._workers()
             params = self.query_one("#coverage-params", ParamsForm).value()
         except (ValueError, VantageError) as exc:
             self.notify(str(exc), severity="error")
@@ -405,17 +408,31 @@ class VantageApp(App):
         bar = self.query_one("#progress", ProgressBar)
         bar.update(total=len(Stage), progress=0)
         self.query_one("#plan-status", Static).update("planning coverage of the view...")
-        self._plan_coverage(self.coverage_area, interval, uavs, params)
+        self._plan_coverage(self.coverage_area, interval, uavs, params, workers)
+
+    def _workers(self) -> int:
+        """0 plans in this process; N plans in tiles on a local Ray runtime of N workers."""
+        text = self.query_one("#workers", Input).value.strip() or "0"
+        if not text.isdigit():
+            raise ValueError(f"workers: {text!r} is not a whole number (0 plans in this process)")
+        return int(text)
 
     @work(thread=True, exclusive=True, group="plan")
-    def _plan_coverage(self, area, interval, uavs, params) -> None:
+    def _plan_coverage(self, area, interval, uavs, params, workers: int = 0) -> None:
         from planning.coverage.planner import plan_coverage
 
         def progress(stage: Stage, done: int, total: int) -> None:
             self.call_from_thread(self._stage, stage, done, total)
 
         try:
-            plan = plan_coverage(self.city, area, interval, uavs, params, progress=progress)
+            if workers:
+                from planning.coverage.ray_tiles import RayTiles
+
+                with RayTiles(workers) as engine:
+                    plan = plan_coverage(self.city, area, interval, uavs, params, progress, engine)
+                self.call_from_thread(self.log_event, f"coverage in tiles: {plan.notes['tiles']}")
+            else:
+                plan = plan_coverage(self.city, area, interval, uavs, params, progress=progress)
         except Exception as exc:
             self.call_from_thread(self._plan_failed, str(exc))
             return
@@ -427,7 +444,8 @@ class VantageApp(App):
         self.query_one("#progress", ProgressBar).update(
             total=stages, progress=stage.number - 1 + (done / total if total else 1)
         )
-        tiles = f", {done}/{total} tiles" if total > 1 else ""
+        unit = "tours" if stage is Stage.PATHS else "tiles"
+        tiles = f", {done}/{total} {unit}" if total > 1 else ""
         self.query_one("#plan-status", Static).update(
             f"coverage: {stage.label} ({stage.number}/{stages}{tiles})"
         )

@@ -45,6 +45,7 @@ from planning.coverage.tiles import (
 from planning.errors import InputError, TaskFailedError
 from planning.visibility import SightLines
 
+WORKER_CPUS = 1
 TILE_M = 100.0  # default tile side: several tiles per worker on a district, so none waits long
 
 
@@ -55,6 +56,11 @@ class TileWorker:
     def __init__(
         self, mesh: TriangleMesh, terrain: Terrain | None, vantage: Callable[..., TileVantage] = tile_vantage
     ) -> None:
+        import open3d as o3d
+
+        # a worker is one core: Open3D's ray casts would otherwise take every core of the
+        # machine, and N workers would fight over them instead of dividing the work
+        o3d.utility.set_max_threads(WORKER_CPUS)
         self.sight = SightLines(mesh)
         self.clearance = Clearance(mesh, terrain)
         self.vantage_fn = vantage
@@ -108,6 +114,7 @@ class RayTiles:
             }
             try:
                 if self.address:
+                    _check_listening(self.address)
                     ray.init(address=self.address, **kwargs)
                 else:
                     ray.init(num_cpus=self.workers or 1, **kwargs)
@@ -137,7 +144,7 @@ class RayTiles:
             self.shared_bytes = int(mesh.vertices.nbytes + mesh.triangles.nbytes + mesh.building.nbytes)
             mesh_ref, terrain_ref = ray.put(mesh), ray.put(city.terrain)
             count = self.workers or max(int(ray.cluster_resources().get("CPU", 1)), 1)
-            worker_cls = ray.remote(num_cpus=1)(TileWorker)
+            worker_cls = ray.remote(num_cpus=WORKER_CPUS)(TileWorker)
             self._actors = [worker_cls.remote(mesh_ref, terrain_ref, self.vantage_fn) for _ in range(count)]
             self._city = city
         return self._actors[: max(min(len(self._actors), jobs), 1)]
@@ -170,6 +177,7 @@ class RayTiles:
                 Stage.VISIBILITY,
                 run,
                 fetch=False,
+                sizes=[j.own for j in jobs],
             )
             sky_refs = [s[0] for s in skies]
             sky_s = ray.get([s[1] for s in skies])
@@ -184,6 +192,7 @@ class RayTiles:
                 Stage.VIEWS,
                 run,
                 fetch=True,
+                sizes=[j.own + len(j.window) / 4 for j in jobs],  # PSO per own point, scored over the window
             )
         for refs in (skies, sky_refs, own, windows):  # the store may free them: the paths need none
             refs.clear()
@@ -216,15 +225,20 @@ class RayTiles:
             Stage.PATHS,
             run,
             fetch=True,
+            sizes=[len(t) for t in tours],
         )
 
-    def _each(self, actors, names: Sequence[str], submit, stage: Stage, run: StageRun, fetch: bool) -> list:
-        """Every task on the next idle actor, in order; progress as each one ends. With
-        ``fetch`` the answers come back; without, their references (the data stays put).
-        A task that raised, or whose worker died, ends the plan with its name."""
+    def _each(
+        self, actors, names: Sequence[str], submit, stage: Stage, run: StageRun, fetch: bool, sizes=None
+    ) -> list:
+        """Every task on the next idle actor, the largest first (``sizes``: so no worker is
+        left with a big one while the others wait at the stage's end); progress as each
+        ends. With ``fetch`` the answers come back; without, their references (the data
+        stays put). A task that raised, or whose worker died, ends the plan with its name."""
         ray = self._ray
         out: list = [None] * len(names)
-        idle, pending, queue = list(actors), {}, list(range(len(names)))
+        order = range(len(names)) if sizes is None else sorted(range(len(names)), key=lambda i: -sizes[i])
+        idle, pending, queue = list(actors), {}, list(order)
         done = 0
         run.say(stage, 0, len(names))
         while queue or pending:
@@ -246,6 +260,20 @@ class RayTiles:
             done += 1
             run.say(stage, done, len(names))
         return out
+
+
+def _check_listening(address: str, timeout_s: float = 3.0) -> None:
+    """Refuse a HOST:PORT where nothing listens at once: Ray itself retries for minutes."""
+    import socket
+
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit():
+        return  # "auto", "local" and the like: Ray's to resolve
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout_s):
+            pass
+    except OSError as exc:
+        raise ConnectionError(f"nothing answers at {host}:{port} ({exc.strerror or exc})") from exc
 
 
 def _cause(exc: Exception) -> str:

@@ -78,7 +78,12 @@ def test_every_stage_of_a_tiled_plan_is_announced_and_timed(runtime, city20):
     calls = []
     plan = _tiled(city20, 2, lambda s, d, n: calls.append(s))
     assert set(calls) == {
-        Stage.SAMPLING, Stage.VISIBILITY, Stage.VIEWS, Stage.MERGE, Stage.SEQUENCING, Stage.PATHS,
+        Stage.SAMPLING,
+        Stage.VISIBILITY,
+        Stage.VIEWS,
+        Stage.MERGE,
+        Stage.SEQUENCING,
+        Stage.PATHS,
         Stage.VERIFICATION,
     }
     assert set(calls) | {"total"} == set(plan.timing_s)
@@ -135,11 +140,70 @@ def test_the_command_line_plans_in_tiles_and_reports_them(runtime, capsys):
 
     code = main(
         [
-            "plan", "coverage", "--scenario", str(DATA / "scenarios" / "thesis_20m.toml"),
-            "--workers", "2", "--tile-m", str(TILE_M), "--json",
+            "plan",
+            "coverage",
+            "--scenario",
+            str(DATA / "scenarios" / "thesis_20m.toml"),
+            "--workers",
+            "2",
+            "--tile-m",
+            str(TILE_M),
+            "--json",
         ]
     )
     out = json.loads(capsys.readouterr().out)
     assert code == ExitCode.OK
     assert len(out["tiles"]) == 9 and "9 tiles on 2 workers" in out["notes"]["tiles"]
     assert out["timing_s"]["merge"] >= 0 and out["coverage_fraction"] > 0.95
+
+
+def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapore, tmp_path):
+    import asyncio
+
+    from gcs.tui.app import VantageApp
+    from gcs.tui.map_canvas import MapCanvas
+    from tests.gcs.tui.test_tui import SIZE, SPEC
+
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause(0.1)
+            canvas = app.query_one(MapCanvas)
+            centre = singapore.frame.to_local(1.2841, 103.8515)[:2]
+            canvas.centre_on(centre, m_per_dot=60.0 / (canvas.size.width * 2))  # about 60 m across
+            app.query_one("#workers").value = "2"
+            app.query_one("#interval_m").value = "6"
+            await pilot.press("C")
+            seen = set()
+            for _ in range(2400):  # the status as the operator sees it, every 50 ms
+                seen.add(str(app.query_one("#plan-status").render()))
+                if app.coverage_plan is not None:
+                    break
+                await pilot.pause(0.05)
+            plan = app.coverage_plan
+            assert plan is not None, f"no plan; the status went {sorted(seen)}"
+            assert plan.tiles and len(plan.uavs) == 2
+            tiles = len(plan.tiles)
+            assert any(f"/{tiles} tiles)" in s and "visibility" in s for s in seen), sorted(seen)
+            assert any("tiles on 2 workers" in e for e in app.events)
+
+    asyncio.run(go())
+
+
+def test_the_tui_refuses_a_workers_count_that_is_not_a_number(singapore, tmp_path):
+    import asyncio
+
+    from gcs.tui.app import VantageApp
+    from tests.gcs.tui.test_tui import SIZE, SPEC
+
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause(0.1)
+            app.query_one("#workers").value = "two"
+            await pilot.press("C")
+            await pilot.pause(0.2)
+            assert app.coverage_plan is None
+            assert "workers: 'two' is not a whole number" in str(app.query_one("#plan-status").render())
+
+    asyncio.run(go())

@@ -88,7 +88,8 @@ def test_borrowed_skies_are_the_skies_the_whole_area_would_cast(city20):
     whole = Horizon(surface.xyz_m, surface.normal, sight, step)
     grid = split_area(sc.area, surface, 7.0, 4.0)
     skies = [tile_sky(sight, surface.subset(grid.own(t)), step) for t in grid.tiles]
-    job = max(tile_jobs(grid, surface, 20.0, CoverageParams(), np.zeros((0, 3)), None), key=lambda j: len(j.window))
+    jobs = tile_jobs(grid, surface, 20.0, CoverageParams(), np.zeros((0, 3)), None)
+    job = max(jobs, key=lambda j: len(j.window))
     sky = np.concatenate([skies[u][local] for u, local in job.sources])
     assert np.array_equal(sky, whole.t_hit[job.window])
 
@@ -118,7 +119,8 @@ def test_one_tile_over_the_whole_area_finds_the_single_process_vantage_set(city2
 
 
 def _view(target: int) -> View:
-    return View(target, 20.0, 0.1, 0.2, 1.0, np.array([float(target), 0.0, 30.0]), np.array([0.0, 0.0, -1.0]), 1)
+    down = np.array([0.0, 0.0, -1.0])
+    return View(target, 20.0, 0.1, 0.2, 1.0, np.array([float(target), 0.0, 30.0]), down, 1)
 
 
 def _answer(index: int, covers: list[list[int]]) -> TileVantage:

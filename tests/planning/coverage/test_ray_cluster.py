@@ -1,0 +1,132 @@
+"""``--ray-address``: a tiled plan joins a Ray cluster that is already running (a head
+started here with ``ray start --block`` on free ports, stopped by this test with its
+whole process group), and leaves it running when the plan ends."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import DATA
+
+ray = pytest.importorskip("ray", reason="Ray is vantage[cluster]'s; the README's test command installs it")
+pytestmark = pytest.mark.xdist_group("ray")  # never beside the other Ray runtime's tests
+
+RAY = Path(sys.executable).with_name("ray")
+
+
+def _free_tcp_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture()
+def head():
+    """A one-node cluster of 2 CPUs, every port it listens on picked free."""
+    port = _free_tcp_port()
+    ports = {
+        "--port": port,
+        "--object-manager-port": _free_tcp_port(),
+        "--node-manager-port": _free_tcp_port(),
+        "--dashboard-agent-listen-port": _free_tcp_port(),
+        "--dashboard-agent-grpc-port": _free_tcp_port(),
+        "--runtime-env-agent-port": _free_tcp_port(),
+        "--metrics-export-port": _free_tcp_port(),
+    }
+    args = [str(RAY), "start", "--head", "--block", "--num-cpus=2", "--include-dashboard=false"]
+    args += ["--disable-usage-stats", "--node-ip-address=127.0.0.1"]
+    args += [f"{k}={v}" for k, v in ports.items()]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    address = f"127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            if proc.poll() is not None:
+                pytest.fail(f"ray start exited {proc.returncode}: {proc.stdout.read().decode()[-2000:]}")
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            time.sleep(0.2)
+        else:
+            pytest.fail("the Ray head never listened")
+        yield address
+    finally:
+        # Ctrl-C is how `ray start --block` is meant to end: it stops what it started;
+        # whatever outlives that goes with the process group
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            pass
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+        proc.stdout.close()
+
+
+def test_a_plan_joins_a_running_cluster_by_address_and_leaves_it_running(head, capsys):
+    from gcs.cli import main
+
+    assert not ray.is_initialized()
+    code = main(
+        [
+            "plan",
+            "coverage",
+            "--scenario",
+            str(DATA / "scenarios" / "thesis_20m.toml"),
+            "--ray-address",
+            head,
+            "--tile-m",
+            "10",
+            "--json",
+        ]
+    )
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and len(out["tiles"]) == 4
+    assert "4 tiles on 2 workers" in out["notes"]["tiles"]  # the cluster's CPUs, none asked for
+    assert not ray.is_initialized()  # disconnected, not shut down: the cluster is still there
+    host, port = head.rsplit(":", 1)
+    with socket.socket() as s:
+        assert s.connect_ex((host, int(port))) == 0
+
+
+def test_an_address_with_no_cluster_is_one_line_naming_it(capsys):
+    from gcs.cli import main
+
+    port = _free_tcp_port()
+    code = main(
+        [
+            "plan",
+            "coverage",
+            "--scenario",
+            str(DATA / "scenarios" / "thesis_20m.toml"),
+            "--ray-address",
+            f"127.0.0.1:{port}",
+        ]
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert err[-1].startswith(f"vantage: error: could not start or join the Ray cluster at 127.0.0.1:{port}")
+
+
+def test_a_tile_size_without_workers_is_refused_before_any_work(capsys):
+    from gcs.cli import main
+
+    code = main(
+        ["plan", "coverage", "--scenario", str(DATA / "scenarios" / "thesis_20m.toml"), "--tile-m", "50"]
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert err[0] == (
+        "vantage: error: --tile-m cuts a plan into tiles for Ray: give --workers N or --ray-address ADDR too"
+    )
