@@ -394,7 +394,7 @@ class VantageApp(App):
 
         try:
             interval, uavs = self._number("interval_m"), self._number("uavs", int)
-            workers = self._workers()
+            workers = self._ray_workers()
             params = self.query_one("#coverage-params", ParamsForm).value()
         except (ValueError, VantageError) as exc:
             self.notify(str(exc), severity="error")
@@ -410,7 +410,7 @@ class VantageApp(App):
         self.query_one("#plan-status", Static).update("planning coverage of the view...")
         self._plan_coverage(self.coverage_area, interval, uavs, params, workers)
 
-    def _workers(self) -> int:
+    def _ray_workers(self) -> int:
         """0 plans in this process; N plans in tiles on a local Ray runtime of N workers."""
         text = self.query_one("#workers", Input).value.strip() or "0"
         if not text.isdigit():

@@ -117,7 +117,8 @@ class RayTiles:
                     _check_listening(self.address)
                     ray.init(address=self.address, **kwargs)
                 else:
-                    ray.init(num_cpus=self.workers or 1, **kwargs)
+                    # "local": a runtime of its own, even beside a cluster `ray start` left running
+                    ray.init(address="local", num_cpus=self.workers or 1, **kwargs)
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 where = f"the Ray cluster at {self.address}" if self.address else "a local Ray runtime"
                 raise InputError(f"could not start or join {where}: {exc}") from exc

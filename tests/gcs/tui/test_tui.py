@@ -180,6 +180,12 @@ def test_a_bad_parameter_is_named_and_nothing_is_planned(singapore, tmp_path):
             await pilot.press("C")
             await pilot.pause(0.2)
             assert app.coverage_plan is None and "aov_deg" in str(app.query_one("#plan-status").render())
+            app.query_one("#coverage-params-camera-aov_deg").value = "45"
+            app.query_one("#workers").value = "two"
+            await pilot.press("C")
+            await pilot.pause(0.2)
+            status = str(app.query_one("#plan-status").render())
+            assert app.coverage_plan is None and "workers: 'two' is not a whole number" in status
 
     asyncio.run(go())
 

@@ -7,10 +7,12 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -22,6 +24,13 @@ ray = pytest.importorskip("ray", reason="Ray is vantage[cluster]'s; the README's
 pytestmark = pytest.mark.xdist_group("ray")  # never beside the other Ray runtime's tests
 
 RAY = Path(sys.executable).with_name("ray")
+SCENARIO = str(DATA / "scenarios" / "thesis_20m.toml")
+
+
+def _plan(*options: str) -> int:
+    from gcs.cli import main
+
+    return main(["plan", "coverage", "--scenario", SCENARIO, *options])
 
 
 def _free_tcp_port() -> int:
@@ -44,7 +53,8 @@ def head():
         "--metrics-export-port": _free_tcp_port(),
     }
     args = [str(RAY), "start", "--head", "--block", "--num-cpus=2", "--include-dashboard=false"]
-    args += ["--disable-usage-stats", "--node-ip-address=127.0.0.1"]
+    temp = tempfile.mkdtemp(prefix="ray-", dir="/tmp")  # short: Ray's socket paths stay under 108 characters
+    args += ["--disable-usage-stats", "--node-ip-address=127.0.0.1", f"--temp-dir={temp}"]
     args += [f"{k}={v}" for k, v in ports.items()]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
     address = f"127.0.0.1:{port}"
@@ -64,33 +74,18 @@ def head():
         # Ctrl-C is how `ray start --block` is meant to end: it stops what it started;
         # whatever outlives that goes with the process group
         proc.send_signal(signal.SIGINT)
-        try:
+        with contextlib.suppress(subprocess.TimeoutExpired):
             proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            pass
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait(timeout=10)
         proc.stdout.close()
+        shutil.rmtree(temp, ignore_errors=True)
 
 
 def test_a_plan_joins_a_running_cluster_by_address_and_leaves_it_running(head, capsys):
-    from gcs.cli import main
-
     assert not ray.is_initialized()
-    code = main(
-        [
-            "plan",
-            "coverage",
-            "--scenario",
-            str(DATA / "scenarios" / "thesis_20m.toml"),
-            "--ray-address",
-            head,
-            "--tile-m",
-            "10",
-            "--json",
-        ]
-    )
+    code = _plan("--ray-address", head, "--tile-m", "10", "--json")
     out = json.loads(capsys.readouterr().out)
     assert code == 0 and len(out["tiles"]) == 4
     assert "4 tiles on 2 workers" in out["notes"]["tiles"]  # the cluster's CPUs, none asked for
@@ -101,30 +96,15 @@ def test_a_plan_joins_a_running_cluster_by_address_and_leaves_it_running(head, c
 
 
 def test_an_address_with_no_cluster_is_one_line_naming_it(capsys):
-    from gcs.cli import main
-
     port = _free_tcp_port()
-    code = main(
-        [
-            "plan",
-            "coverage",
-            "--scenario",
-            str(DATA / "scenarios" / "thesis_20m.toml"),
-            "--ray-address",
-            f"127.0.0.1:{port}",
-        ]
-    )
+    code = _plan("--ray-address", f"127.0.0.1:{port}")
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2
     assert err[-1].startswith(f"vantage: error: could not start or join the Ray cluster at 127.0.0.1:{port}")
 
 
 def test_a_tile_size_without_workers_is_refused_before_any_work(capsys):
-    from gcs.cli import main
-
-    code = main(
-        ["plan", "coverage", "--scenario", str(DATA / "scenarios" / "thesis_20m.toml"), "--tile-m", "50"]
-    )
+    code = _plan("--tile-m", "50")
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
     assert err[0] == (

@@ -5,6 +5,8 @@ the single-process plan, and a tile that fails named instead of silently missing
 from __future__ import annotations
 
 import json
+import shutil
+import tempfile
 
 import numpy as np
 import pytest
@@ -24,11 +26,22 @@ TILE_M = 8.0  # the 20 m city in 9 tiles
 
 @pytest.fixture(scope="module")
 def runtime():
-    ray.init(num_cpus=2, include_dashboard=False, configure_logging=False, log_to_driver=False)
+    """Its own runtime and its own short temp dir (Ray's socket paths must stay under 108
+    characters), both gone at the end."""
+    temp = tempfile.mkdtemp(prefix="ray-", dir="/tmp")
+    ray.init(
+        address="local",
+        num_cpus=2,
+        include_dashboard=False,
+        configure_logging=False,
+        log_to_driver=False,
+        _temp_dir=temp,
+    )
     try:
         yield
     finally:
         ray.shutdown()
+        shutil.rmtree(temp, ignore_errors=True)
 
 
 @pytest.fixture(scope="module")
@@ -170,9 +183,9 @@ def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapor
             await pilot.pause(0.1)
             canvas = app.query_one(MapCanvas)
             centre = singapore.frame.to_local(1.2841, 103.8515)[:2]
-            canvas.centre_on(centre, m_per_dot=60.0 / (canvas.size.width * 2))  # about 60 m across
+            canvas.centre_on(centre, m_per_dot=250.0 / (canvas.size.width * 2))  # 250 m: tiles of 100 m
             app.query_one("#workers").value = "2"
-            app.query_one("#interval_m").value = "6"
+            app.query_one("#interval_m").value = "8"
             await pilot.press("C")
             seen = set()
             for _ in range(2400):  # the status as the operator sees it, every 50 ms
@@ -186,24 +199,5 @@ def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapor
             tiles = len(plan.tiles)
             assert any(f"/{tiles} tiles)" in s and "visibility" in s for s in seen), sorted(seen)
             assert any("tiles on 2 workers" in e for e in app.events)
-
-    asyncio.run(go())
-
-
-def test_the_tui_refuses_a_workers_count_that_is_not_a_number(singapore, tmp_path):
-    import asyncio
-
-    from gcs.tui.app import VantageApp
-    from tests.gcs.tui.test_tui import SIZE, SPEC
-
-    async def go():
-        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
-        async with app.run_test(size=SIZE) as pilot:
-            await pilot.pause(0.1)
-            app.query_one("#workers").value = "two"
-            await pilot.press("C")
-            await pilot.pause(0.2)
-            assert app.coverage_plan is None
-            assert "workers: 'two' is not a whole number" in str(app.query_one("#plan-status").render())
 
     asyncio.run(go())
