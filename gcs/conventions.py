@@ -10,26 +10,12 @@ server (PX4's conventions); the README's "checked against SITL" table lists them
 
 from __future__ import annotations
 
-import enum
 import math
 import struct
 from dataclasses import dataclass
 
 from gcs.mavlink import mavlink
-
-
-class Autopilot(enum.StrEnum):
-    ARDUPILOT = "ardupilot"
-    PX4 = "px4"
-    OTHER = "other"
-
-    @classmethod
-    def from_heartbeat(cls, autopilot_field: int) -> Autopilot:
-        if autopilot_field == mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA:
-            return cls.ARDUPILOT
-        if autopilot_field == mavlink.MAV_AUTOPILOT_PX4:
-            return cls.PX4
-        return cls.OTHER
+from missions.autopilot import Autopilot
 
 
 def float32(value: float) -> float:

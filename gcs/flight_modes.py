@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cache
 
+from gcs.conventions import Autopilot
 from gcs.mavlink import mavlink, mavutil
 from planning.errors import InputError
 
@@ -56,7 +57,7 @@ def modes(autopilot: str, mav_type: int) -> dict[str, FlightMode]:
     """Every mode of that autopilot and vehicle type, by upper-case name."""
     custom = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
     out: dict[str, FlightMode] = {}
-    if autopilot == "px4":
+    if autopilot == Autopilot.PX4:
         for name, (base, main, sub) in mavutil.px4_map.items():
             packed = (main << 16) | (sub << 24)
             out[name] = FlightMode(name, base | custom, packed, main, sub, _PX4_BEHAVIOUR.get(name, HOLD))
@@ -89,7 +90,7 @@ def mode_of(autopilot: str, mav_type: int, custom_mode: int) -> FlightMode | Non
 def mode_for_command(autopilot: str, mav_type: int, main_mode: int, sub_mode: int) -> FlightMode | None:
     """The mode DO_SET_MODE's params 2 and 3 ask for (None if none matches)."""
     for mode in modes(autopilot, mav_type).values():
-        if mode.main_mode == main_mode and (autopilot != "px4" or mode.sub_mode == sub_mode):
+        if mode.main_mode == main_mode and (autopilot != Autopilot.PX4 or mode.sub_mode == sub_mode):
             return mode
     return None
 
@@ -100,7 +101,7 @@ def standard_mode_name(autopilot: str, mav_type: int, behaviour: str) -> str:
     it is BRAKE, which holds position whatever the sticks say: its LOITER is a pilot mode
     that climbs and sinks with the throttle stick (SITL's, at rest at its minimum,
     brought a hovering copter down 11 m in 5 s)."""
-    if autopilot == "px4":
+    if autopilot == Autopilot.PX4:
         table = {
             AUTO: "MISSION",
             GUIDED: "OFFBOARD",

@@ -156,8 +156,8 @@ class Vehicle:
         return self.commands.land()
 
     @property
-    def autopilot(self) -> str:
-        """Whose conventions it follows: "ardupilot", "px4" or "other" (from its heartbeat)."""
+    def autopilot(self) -> Autopilot:
+        """Whose conventions it follows (from its heartbeat)."""
         return self.missions.conventions
 
     def land_local(self, north_m: float, east_m: float, timeout_s: float = 60.0) -> CommandAck:

@@ -23,6 +23,7 @@ from pathlib import Path
 import shapely
 
 from gcs.cmd.output import dumps, print_json
+from gcs.conventions import Autopilot
 from gcs.defaults import DATA_DIR
 from planning.atomic_file import writable_folder, write_text_atomic
 from planning.errors import ExitCode
@@ -101,7 +102,7 @@ def coverage(city, out: Path, quiet: bool) -> dict:
     missions = coverage_missions(plan, city.frame, area, [], params.uav.turn_radius_min_m).per_uav
     uploads = []
     for i, m in enumerate(missions):
-        config = SimConfig(vehicle="plane", autopilot="px4" if i else "ardupilot")
+        config = SimConfig(vehicle="plane", autopilot=Autopilot.PX4 if i else Autopilot.ARDUPILOT)
         with start_simulated(city, config, FaultModel(drop=0.05, seed=i), system_id=2 + i) as s:
             for kind in ("mission", "fence"):
                 r = s.vehicle.upload(m[kind])

@@ -17,6 +17,7 @@ from gcs.link import Link
 from gcs.mission_transfer import MissionClient
 from gcs.point_protocol import inclusion_only
 from gcs.transfer_errors import TransferError
+from missions.autopilot import FLOWN, Autopilot
 from missions.formats import read_mission_file, write_mission_file
 from missions.items import Mission
 from missions.mavlink_enums import FRAME_NAME, MISSION_TYPES
@@ -142,7 +143,7 @@ def _common(p, connect: bool = True) -> None:
         add_connection_options(p)
         p.add_argument("--type", default="mission", choices=[*MISSION_TYPES, "all"])
         p.add_argument(
-            "--autopilot", choices=["ardupilot", "px4"], help="force conventions (default: from HEARTBEAT)"
+            "--autopilot", type=Autopilot, choices=FLOWN, help="force conventions (default: from HEARTBEAT)"
         )
         p.add_argument(
             "--source-system",

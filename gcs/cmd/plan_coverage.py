@@ -18,6 +18,7 @@ from gcs.cmd.args import floats, integer_within, number_within, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.progress import ProgressPrinter
+from gcs.conventions import Autopilot
 from planning.atomic_file import check_writable, writable_folder, write_text_atomic
 from planning.city.model import Hazard
 from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, UavParams
@@ -126,7 +127,11 @@ def run(args: argparse.Namespace) -> int:
         out["fence_notes"] = built.fence_notes
         for i, m in enumerate(built.per_uav):
             written.append(
-                str(write_mission_file(folder / f"uav{i + 1}.{args.mission_format}", m, "px4", "plane"))
+                str(
+                    write_mission_file(
+                        folder / f"uav{i + 1}.{args.mission_format}", m, Autopilot.PX4, "plane"
+                    )
+                )
             )
             if args.mission_format == "waypoints" and len(m["fence"]):
                 # a .waypoints file holds a flight plan only: the fence goes beside it, said aloud

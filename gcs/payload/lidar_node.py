@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 from types import SimpleNamespace
 
+from gcs.conventions import Autopilot
 from gcs.mavlink import mavlink
 from gcs.payload.pose_watch import Pose, PoseWatch
 from gcs.sim.captures import Captures
@@ -55,7 +56,7 @@ class LidarNode:
         # the simulator's own LiDAR (the thesis's quiet one), so the two scan alike
         params = params or SimConfig().lidar
         self.lidar = Lidar(self.world, nominal, params, Path(files_dir), clutter, seed)
-        self.ftp = FtpServer(SimpleNamespace(mav=self.encoder), files_dir, "ardupilot")
+        self.ftp = FtpServer(SimpleNamespace(mav=self.encoder), files_dir, Autopilot.ARDUPILOT)
         self.captures = Captures()
         self.scans: list[dict] = []  # each finished scan: what it was cast from, for the rig's record
         self._running: dict[int, tuple[Pose, Drift]] = {}  # scan index -> the pose it is cast from

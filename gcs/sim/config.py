@@ -9,13 +9,14 @@ from gcs.sim.copter import CopterParams
 from gcs.sim.estimate import DriftParams
 from gcs.sim.lidar import LidarParams
 from gcs.sim.plane import PlaneParams
+from missions.autopilot import FLOWN, Autopilot
 from planning.errors import InputError
 
 
 @dataclass(frozen=True)
 class SimConfig:
     vehicle: str = "copter"  # copter | plane
-    autopilot: str = "ardupilot"  # ardupilot | px4
+    autopilot: Autopilot = Autopilot.ARDUPILOT  # one of FLOWN
     home_map_m: tuple[float, float] | None = None  # None: a free spot near the map centre
     speedup: float = 1.0
     gps_denied: bool = False
@@ -50,8 +51,9 @@ class SimConfig:
     def __post_init__(self) -> None:
         if self.vehicle not in ("copter", "plane"):
             raise InputError(f"simulated vehicle must be copter or plane, got {self.vehicle!r}")
-        if self.autopilot not in ("ardupilot", "px4"):
+        if self.autopilot not in FLOWN:
             raise InputError(f"simulated autopilot must be ardupilot or px4, got {self.autopilot!r}")
+        object.__setattr__(self, "autopilot", Autopilot(self.autopilot))  # a string from a file or a test
         if not 0.1 <= self.speedup <= 100:
             raise InputError(f"speed-up must be within 0.1..100, got {self.speedup}")
         if self.battery_minutes <= 0 or self.rtl_altitude_m <= 0:

@@ -17,6 +17,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from gcs.conventions import Autopilot
 from gcs.ftp import (
     DATA_MAX,
     HEADER,
@@ -52,7 +53,11 @@ class _Burst:
 
 class FtpServer:
     def __init__(
-        self, conn, root: str | Path, conventions: str = "ardupilot", bytes_per_s: float = 400_000.0
+        self,
+        conn,
+        root: str | Path,
+        conventions: Autopilot = Autopilot.ARDUPILOT,
+        bytes_per_s: float = 400_000.0,
     ) -> None:
         self.conn, self.root = conn, Path(root).resolve()
         self.conventions, self.bytes_per_s = conventions, bytes_per_s
@@ -111,7 +116,7 @@ class FtpServer:
             b.offset += len(piece)
             if last or not piece:
                 self._burst = None
-                if self.conventions == "ardupilot" and b.end >= len(content):
+                if self.conventions == Autopilot.ARDUPILOT and b.end >= len(content):
                     # ArduPilot reads on past the last byte and says so with a NAK end-of-file
                     b.seq += 1
                     self._send(b.target, self._nak(b.seq, b.session, OP_BURST, NAK_EOF, b.offset))
@@ -139,7 +144,7 @@ class FtpServer:
             path = self._path(data)
             if path is None or not path.is_file():
                 return self._nak(rseq, 0, opcode, NAK_NOT_FOUND)
-            if self.conventions == "ardupilot":
+            if self.conventions == Autopilot.ARDUPILOT:
                 # ArduPilot keeps the session the request names, one open file in each
                 if session in self.sessions:
                     return self._nak(rseq, session, opcode, NAK_FAIL)
@@ -161,11 +166,11 @@ class FtpServer:
                 return self._nak(rseq, session, opcode, NAK_INVALID_SESSION)
             if offset >= len(content):
                 return self._nak(rseq, session, opcode, NAK_EOF, offset)
-            chunk = DATA_MAX if self.conventions == "px4" else max(1, min(size or DATA_MAX, DATA_MAX))
+            chunk = DATA_MAX if self.conventions == Autopilot.PX4 else max(1, min(size or DATA_MAX, DATA_MAX))
             if opcode == OP_READ:
                 return self._packet(rseq, session, OP_ACK, opcode, offset, content[offset : offset + chunk])
             end = len(content)
-            if self.conventions == "px4":
+            if self.conventions == Autopilot.PX4:
                 end = min(end, offset + PX4_BURST_BYTES)
             self._burst = _Burst(session, offset, end, chunk, seq, target)
             self.tick()

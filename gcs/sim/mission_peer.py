@@ -9,6 +9,7 @@ from __future__ import annotations
 import threading
 import time
 
+from gcs.conventions import Autopilot
 from gcs.mavlink import mavlink
 from gcs.sim.components import send_autopilot_version
 from gcs.sim.mission_server import MissionStore
@@ -18,17 +19,14 @@ class MissionPeer:
     def __init__(
         self,
         conn,
-        conventions: str = "px4",
+        conventions: Autopilot = Autopilot.PX4,
         heartbeat_hz: float = 1.0,
         firmware_version: tuple[int, int, int] | None = (4, 5, 7),
     ) -> None:
         self.conn = conn
         self.firmware_version = firmware_version
         self.store = MissionStore(conn, conventions)
-        autopilot = (
-            mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA if conventions == "ardupilot" else mavlink.MAV_AUTOPILOT_PX4
-        )
-        self._autopilot = autopilot
+        self._autopilot = Autopilot(conventions).heartbeat_id
         self._period = 1.0 / heartbeat_hz
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="mission-peer", daemon=True)

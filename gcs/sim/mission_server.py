@@ -20,7 +20,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
-from gcs.conventions import centimetres_truncated
+from gcs.conventions import Autopilot, centimetres_truncated
 from gcs.mavlink import mavlink
 from gcs.mission_wire import item_from_message, item_message
 from missions.items import FRAME_OF_DEPRECATED_INT, MissionItem, deg_e7
@@ -45,7 +45,7 @@ class MissionStore:
     def __init__(
         self,
         conn,
-        conventions: str = "px4",
+        conventions: Autopilot = Autopilot.PX4,
         capacity: int = 10_000,
         home=None,
         legacy_fence: bool = False,
@@ -111,7 +111,7 @@ class MissionStore:
         if rx is None:
             return
         rx.last_request_s = time.monotonic()
-        if self.conventions == "ardupilot":
+        if self.conventions == Autopilot.ARDUPILOT:
             # ArduPilot still asks with the legacy MISSION_REQUEST (and takes MISSION_ITEM_INT)
             self.conn.mav.mission_request_send(rx.gcs[0], rx.gcs[1], seq, rx.mission_type)
         else:
@@ -137,18 +137,18 @@ class MissionStore:
         rx = self._rx
         mtype = getattr(msg, "mission_type", 0)
         if rx is None or mtype != rx.mission_type:
-            if self.conventions == "ardupilot":
+            if self.conventions == Autopilot.ARDUPILOT:
                 self._ack(self._src(msg), mavlink.MAV_MISSION_ERROR, mtype)
             return
         expected = len(rx.items)
         if msg.seq < expected:
             return  # a duplicate of an item already stored; the request timer covers losses
         if msg.seq > expected:
-            if self.conventions == "ardupilot":
+            if self.conventions == Autopilot.ARDUPILOT:
                 self._ack(rx.gcs, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype)
             self._request(expected)
             return
-        if self.conventions == "ardupilot" and msg.frame in FRAME_OF_DEPRECATED_INT:
+        if self.conventions == Autopilot.ARDUPILOT and msg.frame in FRAME_OF_DEPRECATED_INT:
             self._rx = None
             self._ack(rx.gcs, mavlink.MAV_MISSION_UNSUPPORTED_FRAME, mtype)
             return
@@ -157,7 +157,7 @@ class MissionStore:
             self._ack(rx.gcs, mavlink.MAV_MISSION_UNSUPPORTED, mtype)
             return
         params = (msg.param1, msg.param2, msg.param3, msg.param4)
-        if self.conventions == "ardupilot" and any(math.isnan(v) for v in params):
+        if self.conventions == Autopilot.ARDUPILOT and any(math.isnan(v) for v in params):
             # ArduPlane 4.0.7 SITL dies of a floating-point exception on such an item; the
             # simulator refuses it instead, so a GCS that sends NaN to ArduPilot fails fast
             self._rx = None
@@ -176,7 +176,7 @@ class MissionStore:
 
     def _stored(self, msg) -> MissionItem:
         item = item_from_message(msg)
-        if self.conventions != "ardupilot":
+        if self.conventions != Autopilot.ARDUPILOT:
             return item
         # ArduPilot stores altitude as int32 centimetres (truncated) and cannot store NaN;
         # of DO_MOUNT_CONTROL it keeps the angles and not the mode (param 7)
@@ -218,7 +218,11 @@ class MissionStore:
             self._ack(gcs, mavlink.MAV_MISSION_INVALID_SEQUENCE, mtype)
             return
         item = items[msg.seq]
-        if self.conventions == "ardupilot" and msg.seq == 0 and mtype == mavlink.MAV_MISSION_TYPE_MISSION:
+        if (
+            self.conventions == Autopilot.ARDUPILOT
+            and msg.seq == 0
+            and mtype == mavlink.MAV_MISSION_TYPE_MISSION
+        ):
             item = self._home_item()
         self.conn.mav.send(item_message(self.conn.mav, gcs[0], gcs[1], msg.seq, item, mtype))
 

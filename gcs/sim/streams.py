@@ -12,6 +12,7 @@ import math
 from typing import TYPE_CHECKING
 
 from gcs import flight_modes as fm
+from gcs.conventions import Autopilot
 from gcs.mavlink import mavlink
 from gcs.sim.captures import Captures
 from gcs.sim.components import CAMERA_COMPONENT, LIDAR_COMPONENT
@@ -108,7 +109,7 @@ class Streams:
             state = M.MAV_STATE_ACTIVE
         else:
             state = M.MAV_STATE_STANDBY
-        autopilot = M.MAV_AUTOPILOT_PX4 if v.autopilot == "px4" else M.MAV_AUTOPILOT_ARDUPILOTMEGA
+        autopilot = Autopilot(v.autopilot).heartbeat_id
         v.send(v.conn.mav.heartbeat_encode(v.mav_type, autopilot, base, v.mode.custom_mode, state))
         for component in v.encoders:
             hb = v.encoders[component].heartbeat_encode(
@@ -259,7 +260,7 @@ class Streams:
         seq = (
             v.runner.current_seq
             if v.runner is not None
-            else (1 if v.autopilot == "ardupilot" and items else 0)
+            else (1 if v.autopilot == Autopilot.ARDUPILOT and items else 0)
         )
         if v.runner is None:
             state = M.MISSION_STATE_NO_MISSION if not items else M.MISSION_STATE_NOT_STARTED

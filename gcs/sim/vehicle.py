@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from gcs import flight_modes as fm
+from gcs.conventions import Autopilot
 from gcs.firmware_support import refused_on_upload
 from gcs.gcs_failsafe import ARDUCOPTER_ACTIONS, PX4_ACTIONS, LinkLossAction
 from gcs.mavlink import mavlink
@@ -112,7 +113,7 @@ class SimVehicle:
                 cfg.rtl_altitude_m,
                 cfg.gcs_failsafe_s,
                 cfg.copter.max_speed_m_s,
-                px4=cfg.autopilot == "px4",
+                px4=cfg.autopilot == Autopilot.PX4,
             ),
             self._param_set,
         )
@@ -126,7 +127,7 @@ class SimVehicle:
             legacy_rally=cfg.legacy_rally,
             refused_commands=(
                 refused_on_upload(cfg.firmware_version, cfg.vehicle == "plane")
-                if cfg.autopilot == "ardupilot"
+                if cfg.autopilot == Autopilot.ARDUPILOT
                 else frozenset()
             ),
         )
@@ -186,7 +187,7 @@ class SimVehicle:
         self.stop()
 
     def _initial_mode(self) -> str:
-        if self.autopilot == "px4":
+        if self.autopilot == Autopilot.PX4:
             return "LOITER"
         return "MANUAL" if self.model.is_plane else "STABILIZE"
 
@@ -408,7 +409,7 @@ class SimVehicle:
         return (
             self.config.throttle_stick_low
             and not self.pilot_on_sticks
-            and self.autopilot == "ardupilot"
+            and self.autopilot == Autopilot.ARDUPILOT
             and not self.model.is_plane
             and self.mode.name in fm.ARDUCOPTER_PILOT_MODES
         )
@@ -463,7 +464,7 @@ class SimVehicle:
         if self.kin.crashed:
             return M.MAV_RESULT_FAILED, "Arm: vehicle crashed"
         if (
-            self.autopilot == "ardupilot"
+            self.autopilot == Autopilot.ARDUPILOT
             and not self.model.is_plane
             and self.mode.name in ARDUCOPTER_UNARMABLE
         ):
@@ -488,7 +489,7 @@ class SimVehicle:
         mode = fm.mode_named(self.autopilot, self.mav_type, name)
         if mode.behaviour == fm.AUTO:
             items = self.missions.missions[0]
-            first = 1 if self.autopilot == "ardupilot" else 0
+            first = 1 if self.autopilot == Autopilot.ARDUPILOT else 0
             if len(items) <= first:
                 return M.MAV_RESULT_FAILED, "Mode change failed: no mission"
             if self.runner is None or self.runner.finished or self.mode.behaviour != fm.AUTO:
@@ -511,7 +512,7 @@ class SimVehicle:
         return M.MAV_RESULT_ACCEPTED, ""
 
     def _new_runner(self, start_seq: int | None) -> None:
-        first = 1 if self.autopilot == "ardupilot" else 0
+        first = 1 if self.autopilot == Autopilot.ARDUPILOT else 0
         self.runner = MissionRunner(
             list(self.missions.missions[0]),
             first,
@@ -584,7 +585,11 @@ class SimVehicle:
         self._retry = getattr(msg, "confirmation", 0) > 0
         if component in (CAMERA_COMPONENT, LIDAR_COMPONENT):
             result, text = self._payload_command(component, command, params)
-        elif component in (0, 1) and self.autopilot == "ardupilot" and any(math.isnan(v) for v in params):
+        elif (
+            component in (0, 1)
+            and self.autopilot == Autopilot.ARDUPILOT
+            and any(math.isnan(v) for v in params)
+        ):
             # ArduCopter 4.0.7 SITL dies on a NAV_TAKEOFF with NaN params; the simulator
             # refuses instead of dying, so a GCS that sends NaN to ArduPilot fails a fast test
             result, text = M.MAV_RESULT_DENIED, "NaN command parameter (ArduPilot 4.0 crashes on it)"
@@ -657,7 +662,7 @@ class SimVehicle:
         if command == M.MAV_CMD_NAV_LAND_LOCAL:
             if self.model.is_plane:
                 return M.MAV_RESULT_UNSUPPORTED, "Land: a plane lands from its mission"
-            if self.autopilot == "ardupilot":
+            if self.autopilot == Autopilot.ARDUPILOT:
                 return M.MAV_RESULT_UNSUPPORTED, ""  # as ArduCopter 4.0.7 SITL answers
             self.land_target = self.estimate.map_from_local(np.array([p[4], p[5], 0.0]))
             return self._set_mode("LAND", "land at")
@@ -669,7 +674,7 @@ class SimVehicle:
             target = self._global_target(p[4], p[5], p[6], frame)
             if target is None:
                 return M.MAV_RESULT_FAILED, "Reposition: no position estimate origin"
-            if self.autopilot == "px4":  # PX4 holds (LOITER) at the new point
+            if self.autopilot == Autopilot.PX4:  # PX4 holds (LOITER) at the new point
                 self._set_mode("LOITER", "reposition")
                 self.hold_point = target
                 return M.MAV_RESULT_ACCEPTED, ""
@@ -738,7 +743,7 @@ class SimVehicle:
             return M.MAV_RESULT_FAILED, "Takeoff: not armed"
         if not math.isfinite(altitude_m) or altitude_m <= 0:
             return M.MAV_RESULT_DENIED, "Takeoff: altitude must be positive"
-        if self.autopilot == "ardupilot" and not self.model.is_plane:
+        if self.autopilot == Autopilot.ARDUPILOT and not self.model.is_plane:
             if self.mode.behaviour != fm.GUIDED:
                 return M.MAV_RESULT_FAILED, "Takeoff: switch to GUIDED first"
             if not self.kin.on_ground:

@@ -34,6 +34,7 @@ from textual.widgets import (
     TabPane,
 )
 
+from gcs.conventions import Autopilot
 from gcs.tui.cloud_view import CloudView
 from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.map_layers import LAYERS, MapScene, VehicleMark
@@ -495,7 +496,7 @@ class VantageApp(App):
             for ext in ("plan", "waypoints"):  # the copter mission to perch 1
                 written.append(
                     write_mission_file(
-                        self.out_dir / f"perch.{ext}", {"mission": self.planned_mission}, "ardupilot"
+                        self.out_dir / f"perch.{ext}", {"mission": self.planned_mission}, Autopilot.ARDUPILOT
                     )
                 )
             written.append(write_kml(self.out_dir / "perch.kml", self.planned_mission))
@@ -503,7 +504,9 @@ class VantageApp(App):
             return
         for i, m in enumerate(self._coverage_missions(), 1):
             for ext in ("plan", "waypoints"):
-                written.append(write_mission_file(self.out_dir / f"uav{i}.{ext}", m, "ardupilot", "plane"))
+                written.append(
+                    write_mission_file(self.out_dir / f"uav{i}.{ext}", m, Autopilot.ARDUPILOT, "plane")
+                )
             written.append(write_kml(self.out_dir / f"uav{i}.kml", m["mission"]))
         self.log_event("exported " + ", ".join(str(p) for p in written))
         self.notify(f"{len(written)} files in {self.out_dir}")
@@ -522,7 +525,7 @@ class VantageApp(App):
 
         results = []
         for i, m in enumerate(missions):
-            config = SimConfig(vehicle="plane", autopilot="px4" if i % 2 else "ardupilot")
+            config = SimConfig(vehicle="plane", autopilot=Autopilot.PX4 if i % 2 else Autopilot.ARDUPILOT)
             with start_simulated(self.city, config, system_id=10 + i) as s:
                 for kind in ("mission", "fence"):
                     r = s.vehicle.upload(m[kind])
@@ -670,7 +673,7 @@ class VantageApp(App):
         v = self.vehicle
         try:
             if what == "arm":
-                if v.autopilot == "ardupilot":
+                if v.autopilot == Autopilot.ARDUPILOT:
                     v.set_behaviour("guided")
                 v.arm()
             elif what == "takeoff":

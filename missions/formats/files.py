@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from missions.autopilot import Autopilot
 from missions.formats.geo_export import write_geojson, write_kml
 from missions.formats.qgc_plan import read_plan, write_plan
 from missions.formats.wpl import read_waypoints, write_waypoints
@@ -42,7 +43,10 @@ def read_mission_file(path: str | Path) -> dict[str, Mission]:
 
 
 def write_mission_file(
-    path: str | Path, missions: dict[str, Mission], firmware: str = "px4", vehicle: str = "copter"
+    path: str | Path,
+    missions: dict[str, Mission],
+    firmware: Autopilot = Autopilot.PX4,
+    vehicle: str = "copter",
 ) -> Path:
     path = Path(path)
     suffix = path.suffix.lower()

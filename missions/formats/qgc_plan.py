@@ -12,6 +12,7 @@ import json
 import math
 from pathlib import Path
 
+from missions.autopilot import Autopilot
 from missions.items import (
     Mission,
     MissionItem,
@@ -24,11 +25,6 @@ from missions.mavlink_enums import mavlink
 from planning.atomic_file import write_text_atomic
 from planning.errors import InputError
 
-FIRMWARE = {
-    "px4": mavlink.MAV_AUTOPILOT_PX4,
-    "ardupilot": mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
-    "generic": mavlink.MAV_AUTOPILOT_GENERIC,
-}
 VEHICLE = {"copter": mavlink.MAV_TYPE_QUADROTOR, "plane": mavlink.MAV_TYPE_FIXED_WING}
 
 
@@ -56,7 +52,7 @@ def item_to_json(item: MissionItem, jump_id: int) -> dict:
 
 
 def write_plan(
-    path: Path, missions: dict[str, Mission], firmware: str = "px4", vehicle: str = "copter"
+    path: Path, missions: dict[str, Mission], firmware: Autopilot = Autopilot.PX4, vehicle: str = "copter"
 ) -> None:
     mission = missions.get("mission") or Mission(())
     home = mission.planned_home
@@ -66,7 +62,7 @@ def write_plan(
         "groundStation": "Vantage",
         "mission": {
             "version": 2,
-            "firmwareType": FIRMWARE.get(firmware, mavlink.MAV_AUTOPILOT_GENERIC),
+            "firmwareType": Autopilot(firmware).heartbeat_id,
             "vehicleType": VEHICLE.get(vehicle, mavlink.MAV_TYPE_GENERIC),
             "cruiseSpeed": mission.meta.get("cruise_speed_m_s", 15),
             "hoverSpeed": mission.meta.get("hover_speed_m_s", 5),

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import shapely
 
+from missions.autopilot import Autopilot
 from missions.procedures.frame_estimate import FrameEstimate
 from missions.procedures.landing_zone import zone_for_perch
 from missions.procedures.params import ProcedureParams
@@ -281,7 +282,7 @@ class PerchAndStare:
         pre-arm mode for a second after the procedure's own switch. A hold is the
         procedure's own while it asks again, and until a heartbeat shows it guided after."""
         ours = behaviour in PROCEDURE_BEHAVIOURS or (
-            self.vehicle.autopilot == "px4" and mode in PX4_OWN_MODES
+            self.vehicle.autopilot == Autopilot.PX4 and mode in PX4_OWN_MODES
         )
         if ours:
             self._leaving_hold = False
@@ -474,7 +475,7 @@ class PerchAndStare:
         self._go("uploading", f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
         self.vehicle.upload(leg.mission)  # a failed transfer raises, the vehicle's mission kept
         self._go("arming", "mission verified on the vehicle")
-        if self.vehicle.autopilot == "ardupilot":
+        if self.vehicle.autopilot == Autopilot.ARDUPILOT:
             self.vehicle.set_behaviour("guided")  # ArduCopter does not arm in AUTO
         self.vehicle.arm()
         self.vehicle.mission_start()

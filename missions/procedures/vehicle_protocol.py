@@ -11,6 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Protocol
 
+from missions.autopilot import Autopilot
+
 
 class ScanFilesLike(Protocol):
     cloud: Path
@@ -22,7 +24,7 @@ class VehicleLike(Protocol):
     def state(self) -> Any: ...  # local_ned_m, velocity_ned_m_s, armed, landed_state, mode, link
 
     @property
-    def autopilot(self) -> str: ...  # "ardupilot" | "px4" | "other"
+    def autopilot(self) -> Autopilot: ...
 
     def upload(self, mission, progress=None) -> Any: ...  # raises on failure; ok, verified
 
