@@ -82,6 +82,12 @@ class Horizon:
         h.t_hit = t_hit
         return h
 
+    @staticmethod
+    def sky_bytes(step_deg: float) -> int:
+        """What one point's sky takes (float32 per direction), for sizing the traffic."""
+        step = np.radians(step_deg)
+        return 4 * len(np.arange(0.0, np.pi / 2 + 1e-9, step)) * len(np.arange(0.0, 2 * np.pi - 1e-9, step))
+
     @property
     def rays_cast(self) -> int:
         return int(self.t_hit.size)

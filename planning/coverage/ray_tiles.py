@@ -24,7 +24,7 @@ import numpy as np
 from planning.city.mesh import TriangleMesh
 from planning.city.model import City, Terrain
 from planning.coverage.hazard import KeepOut
-from planning.coverage.horizon import scene_mesh
+from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
 from planning.coverage.photos import Clearance, fly_tour
 from planning.coverage.stage import Stage, StageRun
@@ -202,11 +202,7 @@ class RayTiles:
             reach = np.zeros(len(surface), bool)
             for t, r in zip(grid.tiles, results, strict=True):
                 reach[grid.own(t)] = r.reach
-        per_point = (
-            4
-            * len(np.arange(0.0, np.pi / 2 + 1e-9, np.radians(step)))
-            * len(np.arange(0.0, 2 * np.pi - 1e-9, np.radians(step)))
-        )
+        per_point = Horizon.sky_bytes(step)
         reports = tuple(
             _report(j, r, s, surface, per_point) for j, r, s in zip(jobs, results, sky_s, strict=True)
         )

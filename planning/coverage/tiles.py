@@ -98,22 +98,29 @@ class TileJob:
 
 
 def tile_jobs(grid: TileGrid, surface: SurfacePoints, cruise_m, params, hazards, keep_out) -> list[TileJob]:
-    """One job per tile; its overlap borrows the skies of the tiles that own those points."""
+    """One job per tile; its overlap borrows the skies of the tiles that own those points.
+    Only tiles within the overlap's reach are looked at: a city's thousands of tiles are
+    not each compared with every other."""
     xy = surface.xyz_m[:, :2]
     owned = [grid.own(t) for t in grid.tiles]
+    d = grid.overlap_m
+    by_cell = {(t.row, t.col): t for t in grid.tiles}
     jobs = []
     for t in grid.tiles:
         x0, y0, x1, y1 = t.bounds_m
-        d = grid.overlap_m
-        near = (xy[:, 0] >= x0 - d) & (xy[:, 0] < x1 + d) & (xy[:, 1] >= y0 - d) & (xy[:, 1] < y1 + d)
+        reach = math.ceil(d / (x1 - x0))  # tiles this many rows or columns off can hold window points
         sources, window = [(t.index, np.arange(len(owned[t.index])))], [owned[t.index]]
-        for u in grid.tiles:
-            if u.index == t.index:
-                continue
-            local = np.flatnonzero(near[owned[u.index]])
-            if len(local):
-                sources.append((u.index, local))
-                window.append(owned[u.index][local])
+        for dr in range(-reach, reach + 1):
+            for dc in range(-reach, reach + 1):
+                u = by_cell.get((t.row + dr, t.col + dc))
+                if u is None or u is t:
+                    continue
+                p = xy[owned[u.index]]
+                near = (p[:, 0] >= x0 - d) & (p[:, 0] < x1 + d) & (p[:, 1] >= y0 - d) & (p[:, 1] < y1 + d)
+                local = np.flatnonzero(near)
+                if len(local):
+                    sources.append((u.index, local))
+                    window.append(owned[u.index][local])
         jobs.append(
             TileJob(
                 t,
