@@ -134,20 +134,6 @@ def test_a_tile_that_raises_ends_the_plan_with_its_name(runtime, city20):
     assert "\n" not in message
 
 
-def test_a_worker_that_dies_ends_the_plan_with_the_tile_it_held(runtime, city20):
-    from planning.coverage.tiles import tile_vantage
-
-    def dies_on_tile_2(job, window, *skies):
-        if job.tile.index == 2:
-            import os
-
-            os._exit(3)
-        return tile_vantage(job, window, *skies)
-
-    with pytest.raises(TaskFailedError, match=r"^tile 2 \(row 0, col 2; .*stage I \(PSO\)"):
-        _tiled(city20, 2, vantage=dies_on_tile_2)
-
-
 def test_the_command_line_plans_in_tiles_and_reports_them(runtime, capsys):
     from gcs.cli import main
 
@@ -203,3 +189,19 @@ def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapor
             assert any("tiles on 2 workers" in e for e in app.events)
 
     asyncio.run(go())
+
+
+# last in the module: the raylet reports the killed worker on the driver's stdout a moment
+# later, which would land in the next test's captured output (a --json test reads it)
+def test_a_worker_that_dies_ends_the_plan_with_the_tile_it_held(runtime, city20):
+    from planning.coverage.tiles import tile_vantage
+
+    def dies_on_tile_2(job, window, *skies):
+        if job.tile.index == 2:
+            import os
+
+            os._exit(3)
+        return tile_vantage(job, window, *skies)
+
+    with pytest.raises(TaskFailedError, match=r"^tile 2 \(row 0, col 2; .*stage I \(PSO\)"):
+        _tiled(city20, 2, vantage=dies_on_tile_2)
