@@ -103,7 +103,9 @@ def test_coverage_mission_flown_by_arduplane(plans, plane_at_scenario, capsys):
                 currents.append(msg.seq)
         v.link.unsubscribe(sub)
         assert plane_at_scenario.alive()
-        assert currents[0] == 1 and v.state.alt_rel_m > 10  # took off
+        # before AUTO takes its first item ArduPlane may still report seq 0 (home) as current
+        flown = currents[next((k for k, c in enumerate(currents) if c != 0), len(currents)) :]
+        assert flown and flown[0] == 1 and v.state.alt_rel_m > 10, currents  # took off
         first_lap = currents[currents.index(nav[0]) : currents.index(nav[0], currents.index(nav[0]) + 1)]
         laps_navs = [s for s in first_lap if s in nav]
         assert laps_navs == sorted(laps_navs) and len(laps_navs) >= 0.8 * len(nav), (first_lap, nav)
