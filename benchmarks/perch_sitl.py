@@ -28,20 +28,17 @@ from gcs.cmd.demo import PROCEDURE
 from gcs.cmd.demo_copters import simulated_copter, sitl_copter
 from gcs.payload.rig import RigConfig
 from gcs.sitl import missing_reason
-from missions.procedures.perch_and_stare import PerchAndStare
 from missions.procedures.procedure_file import load_procedure
+from missions.procedures.state import Outcome
 from planning.city.load import load_city
 
 
 def fly(copter, city, spec, out: Path) -> dict:
     started = time.perf_counter()
     with copter as c:
-        proc = PerchAndStare(
-            c.vehicle, city, spec.target(city), spec.home_map_m(city), out, lambda _r: True,
-            perch_params=spec.perch, check_params=spec.check, params=spec.procedure,
-        )  # fmt: skip
+        proc = spec.build(c.vehicle, city, out, lambda _r: True)
         r = proc.run()
-        judged = c.judge(r.zone_centre_map_m) if r.outcome == "perching" else {}
+        judged = c.judge(r.zone_centre_map_m) if r.outcome == Outcome.PERCHING else {}
         return {
             "outcome": r.outcome,
             "reason": r.reason,

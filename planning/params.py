@@ -8,6 +8,7 @@ values of the wrong type, naming the file and the field.
 from __future__ import annotations
 
 import dataclasses
+import enum
 import math
 import tomllib
 import types
@@ -50,6 +51,12 @@ def _coerce(value: Any, annotation: Any, where: str) -> Any:
         if not isinstance(value, str):
             raise InputError(f"{where}: expected a string, got {value!r}")
         return value
+    if isinstance(annotation, type) and issubclass(annotation, enum.Enum):
+        try:
+            return annotation(value)
+        except ValueError:
+            names = ", ".join(str(m.value) for m in annotation)
+            raise InputError(f"{where}: expected one of {names}, got {value!r}") from None
     return value
 
 

@@ -36,7 +36,7 @@ DISTRICT = ((1.2836, 103.8510), (1.2836, 103.8520), (1.2846, 103.8520), (1.2846,
 def perch_and_stare(city, spec, out: Path, quiet: bool, sitl: bool = False) -> dict:
     from gcs.cmd.demo_copters import simulated_copter, sitl_copter
     from gcs.cmd.run import print_transition, write_outputs
-    from missions.procedures.perch_and_stare import PerchAndStare
+    from missions.procedures.state import Outcome
 
     target = spec.target(city)
     home = spec.home_map_m(city)
@@ -45,20 +45,17 @@ def perch_and_stare(city, spec, out: Path, quiet: bool, sitl: bool = False) -> d
     with copter as c:
         if not quiet:
             print(f"  flown by {c.flown_by}")
-        proc = PerchAndStare(
+        proc = spec.build(
             c.vehicle,
             city,
-            target,
-            home,
             out / "scans",
             lambda _request: True,
-            perch_params=spec.perch,
-            check_params=spec.check,
-            params=spec.procedure,
+            target=target,
+            home_map_m=home,
             on_transition=None if quiet else print_transition,
         )
         result = proc.run()
-        judged = c.judge(result.zone_centre_map_m) if result.outcome == "perching" else {}
+        judged = c.judge(result.zone_centre_map_m) if result.outcome == Outcome.PERCHING else {}
         drift = c.drift()
         flown_by = c.flown_by
     files = write_outputs(out, proc, result, city)

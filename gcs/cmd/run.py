@@ -19,18 +19,8 @@ from gcs.cmd.connection import add_heartbeat_option, add_out_option, add_target_
 from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
-from missions.procedures.perch_and_stare import (
-    ABORTED,
-    FAILED,
-    LINK_LOST,
-    PERCHING,
-    TAKEN_OVER,
-    ApprovalRequest,
-    PerchAndStare,
-    ProcedureResult,
-)
+from missions.procedures.perch_and_stare import ApprovalRequest, PerchAndStare, ProcedureResult
 from planning.atomic_file import writable_folder, write_text_atomic
-from planning.errors import ExitCode
 
 
 def terminal_approval(request: ApprovalRequest) -> bool:
@@ -99,16 +89,13 @@ def run(args: argparse.Namespace) -> int:
         ) as vehicle,
         interrupts_as_ctrl_c(),
     ):
-        proc = PerchAndStare(
+        proc = spec.build(
             vehicle,
             city,
-            target,
-            home,
             out_dir / "scans",
             (lambda _r: True) if args.yes else terminal_approval,
-            perch_params=spec.perch,
-            check_params=spec.check,
-            params=spec.procedure,
+            target=target,
+            home_map_m=home,
             on_transition=None if args.json else print_transition,
         )
         result = proc.run()
@@ -121,17 +108,7 @@ def run(args: argparse.Namespace) -> int:
             x, y, z = result.landed_map_m
             print(f"  landed at ({x:.2f}, {y:.2f}, {z:.2f}) m in the map frame (through the match)")
         print("  files: " + ", ".join(files.values()))
-    return EXIT_CODES.get(result.outcome, 3)
-
-
-# how the flight ended, as the shell sees it (the README's exit-code table)
-EXIT_CODES = {
-    PERCHING: ExitCode.OK,
-    ABORTED: ExitCode.CANCELLED,
-    TAKEN_OVER: ExitCode.CANCELLED,
-    LINK_LOST: ExitCode.NO_VEHICLE,
-    FAILED: ExitCode.NOT_FEASIBLE,
-}
+    return result.outcome.exit_code
 
 
 @contextlib.contextmanager

@@ -698,20 +698,15 @@ class VantageApp(App):
         if self.procedure is not None and self.result is None:
             self.notify("a procedure is already running (x aborts it)", severity="warning")
             return
-        from missions.procedures.perch_and_stare import PerchAndStare
-
-        target = Poi(self.scene.target_m) if self.scene.target_m is not None else self.spec.target(self.city)
+        target = Poi(self.scene.target_m) if self.scene.target_m is not None else None
         self.result = None
-        self.procedure = PerchAndStare(
+        self.procedure = self.spec.build(
             self.vehicle,
             self.city,
-            target,
-            self._home(),
             self.out_dir / "scans",
             self._approve,
-            perch_params=self.spec.perch,
-            check_params=self.spec.check,
-            params=self.spec.procedure,
+            target=target,
+            home_map_m=self._home(),
             on_transition=lambda t: self.call_from_thread(self._transition, t),
         )
         self.log_event("[b]perch and stare started[/]")
@@ -725,7 +720,7 @@ class VantageApp(App):
     def _transition(self, t) -> None:
         self.log_event(f"[yellow]{t.state}[/] {t.reason}")
         self.sub_title = f"{t.state}: {t.reason[:60]}"
-        if t.state in ("approval", "hold", "landing") and self.procedure.last_check is not None:
+        if t.state.shows_a_verdict and self.procedure.last_check is not None:
             xyz, report = self.procedure.last_check
             self.query_one(CloudView).show(xyz, report, self.city)
             self.query_one("#verdict", Static).update(

@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 from planning.errors import InputError
 from planning.param_bounds import Bounded, within
+
+
+class AbortAction(enum.StrEnum):
+    """What the procedure commands when a run ends early (an abort, a lost link, an error)."""
+
+    HOLD = "hold"  # stay where it is (BRAKE on ArduCopter, HOLD on PX4)
+    RTL = "rtl"  # return to launch
 
 
 @dataclass(frozen=True)
@@ -39,7 +47,7 @@ class ProcedureParams(Bounded):
     min_battery_pct: float = within(30.0, 0, 100)  # pre-flight: not below this charge
     # pre-flight: a vehicle that knows its position is this close to home
     home_tolerance_m: float = within(15.0, 0.1, 1000)
-    on_abort: str = "hold"  # hold | rtl
+    on_abort: AbortAction = AbortAction.HOLD
     takeoff_timeout_s: float = within(60.0, 1, 86400)
     approach_timeout_s: float = within(600.0, 1, 86400)
     scan_timeout_s: float = within(60.0, 1, 86400)
@@ -49,8 +57,10 @@ class ProcedureParams(Bounded):
     def __post_init__(self) -> None:
         object.__setattr__(self, "recheck_heights_m", tuple(float(h) for h in self.recheck_heights_m))
         super().__post_init__()
-        if self.on_abort not in ("hold", "rtl"):
-            raise InputError(f"on_abort must be hold or rtl, got {self.on_abort!r}")
+        try:
+            object.__setattr__(self, "on_abort", AbortAction(self.on_abort))
+        except ValueError:
+            raise InputError(f"on_abort must be hold or rtl, got {self.on_abort!r}") from None
         for h in self.recheck_heights_m:
             if not self.final_height_m < h < self.scan_height_m:
                 raise InputError(f"recheck height {h} m must lie between final_height_m and scan_height_m")

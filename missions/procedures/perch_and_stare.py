@@ -33,8 +33,9 @@ import shapely
 from missions.autopilot import Autopilot
 from missions.procedures.frame_estimate import FrameEstimate
 from missions.procedures.landing_zone import zone_for_perch
-from missions.procedures.params import ProcedureParams
+from missions.procedures.params import AbortAction, ProcedureParams
 from missions.procedures.perch_mission import perch_leg
+from missions.procedures.state import Outcome, State
 from missions.procedures.vehicle_protocol import VehicleLike
 from perception.cloud import read_cloud
 from perception.localizability import predict_localization
@@ -47,8 +48,6 @@ from planning.perch.params import PerchParams
 from planning.perch.planner import plan_perch
 from planning.perch.result import Perch
 
-PERCHING, ABORTED, FAILED, LINK_LOST = "perching", "aborted", "failed", "link_lost"
-TAKEN_OVER = "taken_over"  # the operator (or a failsafe) switched the vehicle to a mode of its own
 # what the procedure flies in; PX4 also loiters on its own when a mission ends
 PROCEDURE_BEHAVIOURS = {"auto", "guided", "land", "takeoff"}
 PX4_OWN_MODES = {"LOITER"}
@@ -111,7 +110,7 @@ class NextPerch(Exception):
 @dataclass(frozen=True)
 class Transition:
     t_s: float
-    state: str
+    state: State
     reason: str
 
     def as_dict(self) -> dict:
@@ -132,7 +131,7 @@ class ApprovalRequest:
 
 @dataclass
 class ProcedureResult:
-    outcome: str = FAILED
+    outcome: Outcome = Outcome.FAILED
     reason: str = ""
     log: list[Transition] = field(default_factory=list)
     perch_rank: int | None = None
@@ -204,7 +203,7 @@ class PerchAndStare:
         self.result = ProcedureResult()
         self._cancel = threading.Event()
         self._t0 = time.monotonic()
-        self._state = ""
+        self._state: State | None = None
         self._state_started = self._t0
         self._origin: LocalFrame | None = None
         self._scans = 0
@@ -225,7 +224,7 @@ class PerchAndStare:
         """Abort from another thread (the TUI's Abort): the run ends in a hold or RTL."""
         self._cancel.set()
 
-    def _go(self, state: str, reason: str) -> None:
+    def _go(self, state: State, reason: str) -> None:
         now = time.monotonic()
         if self._state:
             self.result.state_s[self._state] = (
@@ -301,29 +300,29 @@ class PerchAndStare:
         try:
             self._run()
         except LinkLost as exc:
-            self._safe_stop(LINK_LOST, self._with_failsafe(str(exc)))
+            self._safe_stop(Outcome.LINK_LOST, self._with_failsafe(str(exc)))
         except TakenOver as exc:
             # commanding a hold now would take the vehicle back from whoever has it
             self.result.outcome, self.result.reason = (
-                TAKEN_OVER,
+                Outcome.TAKEN_OVER,
                 f"{exc}; the procedure commands nothing more",
             )
-            self._go("released", self.result.reason)
+            self._go(State.RELEASED, self.result.reason)
         except Cancelled as exc:
-            self._safe_stop(ABORTED, str(exc))
+            self._safe_stop(Outcome.ABORTED, str(exc))
         except KeyboardInterrupt:
-            self._safe_stop(ABORTED, f"interrupted by the operator while {self._state or 'starting'}")
+            self._safe_stop(Outcome.ABORTED, f"interrupted by the operator while {self._state or 'starting'}")
         except (VantageError, OSError) as exc:
             # a command that found no answer because the link died is link loss, not a refusal
             lost = self.vehicle.state.link.heartbeat_age_s > self.params.link_timeout_s
             if lost:
-                self._safe_stop(LINK_LOST, self._with_failsafe(str(exc)))
+                self._safe_stop(Outcome.LINK_LOST, self._with_failsafe(str(exc)))
             else:
-                self._safe_stop(FAILED, str(exc))
+                self._safe_stop(Outcome.FAILED, str(exc))
         except Exception as exc:  # a bug must still leave the vehicle commanded
-            self._safe_stop(FAILED, f"unexpected {type(exc).__name__} while {self._state}: {exc}")
+            self._safe_stop(Outcome.FAILED, f"unexpected {type(exc).__name__} while {self._state}: {exc}")
         finally:
-            self._go("done", self.result.reason)
+            self._go(State.DONE, self.result.reason)
         return self.result
 
     def _with_failsafe(self, reason: str) -> str:
@@ -331,28 +330,28 @@ class PerchAndStare:
             return reason
         return f"{reason}; the vehicle's own GCS failsafe: {self.result.link_loss}"
 
-    def _safe_stop(self, outcome: str, reason: str) -> None:
+    def _safe_stop(self, outcome: Outcome, reason: str) -> None:
         """Hold (or RTL); a refusal or a dead link is reported, never raised over the cause."""
         self.result.outcome, self.result.reason = outcome, reason
-        action = "rtl" if self.params.on_abort == "rtl" else "hold"
+        action = State.RTL if self.params.on_abort == AbortAction.RTL else State.HOLD
         st = self.vehicle.state
         if not st.armed and st.landed_state in ("ON_GROUND", "UNDEFINED"):
             return
         try:
-            self.vehicle.return_to_launch() if action == "rtl" else self.vehicle.hold()
+            self.vehicle.return_to_launch() if action == State.RTL else self.vehicle.hold()
             self._go(action, f"{outcome}: {reason}")
         except (VantageError, OSError) as exc:
             self._go(action, f"{outcome}: {reason}; could not command {action}: {exc}")
 
     def _run(self) -> None:
         p = self.params
-        self._go("planning", f"{self.target.kind} target")
+        self._go(State.PLANNING, f"{self.target.kind} target")
         plan = plan_perch(self.city, self.target, self.perch_params)
         perches = plan.perches[: 3 * p.max_perches]  # ~50 ms a prediction
         perches = (self._ranked_by_localization(perches) if p.rank_by_localization else perches)[
             : p.max_perches
         ]
-        self._go("planning", f"{len(plan.perches)} perches, trying up to {len(perches)}")
+        self._go(State.PLANNING, f"{len(plan.perches)} perches, trying up to {len(perches)}")
         self._preflight()
         self._set_origin_if_needed()
         reasons = []
@@ -362,7 +361,7 @@ class PerchAndStare:
                 return
             except NextPerch as exc:
                 reasons.append(f"perch {rank}: {exc}")
-                self._go("next_perch", str(exc))
+                self._go(State.NEXT_PERCH, str(exc))
         raise _NoPerch("; ".join(reasons) or "no perch")
 
     def _ranked_by_localization(self, perches: list[Perch]) -> list[Perch]:
@@ -379,7 +378,9 @@ class PerchAndStare:
             )
             (good if m.accepted else poor).append(perch)
             if not m.accepted:
-                self._go("planning", f"perch {rank} is predicted not to localize ({m.reason}): tried last")
+                self._go(
+                    State.PLANNING, f"perch {rank} is predicted not to localize ({m.reason}): tried last"
+                )
         return good + poor
 
     def _preflight(self) -> None:
@@ -414,19 +415,21 @@ class PerchAndStare:
                 )
         if failed:
             raise PreflightFailed("pre-flight: " + "; ".join(failed))
-        self._go("planning", "pre-flight checks passed (multicopter, disarmed, link, mode, battery, home)")
+        self._go(
+            State.PLANNING, "pre-flight checks passed (multicopter, disarmed, link, mode, battery, home)"
+        )
         # on a lost link nothing the GCS sends arrives: the vehicle's own failsafe is what happens
         failsafe = self.vehicle.gcs_failsafe()
         self.result.link_loss = failsafe.describe()
-        self._go("planning", f"on link loss the vehicle does: {self.result.link_loss}")
+        self._go(State.PLANNING, f"on link loss the vehicle does: {self.result.link_loss}")
 
     def _set_origin_if_needed(self) -> None:
         if not all(map(math.isfinite, self.vehicle.state.local_ned_m)):
-            self._go("planning", "waiting for the vehicle's first local position")
+            self._go(State.PLANNING, "waiting for the vehicle's first local position")
         st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)
         lat, lon, alt = (float(v) for v in self.city.frame.to_geodetic(self.home_m))
         if not math.isfinite(st.lat_deg):
-            self._go("origin", "no global position (GPS-denied): setting the EKF origin at home")
+            self._go(State.ORIGIN, "no global position (GPS-denied): setting the EKF origin at home")
             self.vehicle.set_origin(lat, lon, alt)
             self._origin = LocalFrame(lat, lon, alt)
             sent = [time.monotonic()]
@@ -455,12 +458,12 @@ class PerchAndStare:
             self._fly_mission(leg)
         else:
             self._fly_guided(leg)
-        report, centre_local = self._scan_and_check(perch, zone, roof_z, "scanning")
+        report, centre_local = self._scan_and_check(perch, zone, roof_z, State.SCANNING)
         if (report.match is None or not report.match.accepted) and p.second_look_deg:
             report, centre_local = self._second_look(perch, zone, roof_z, report)
         if not report.land:
             raise NextPerch(report.reason)
-        self._go("approval", f"zone {report.reason}; waiting for the operator")
+        self._go(State.APPROVAL, f"zone {report.reason}; waiting for the operator")
         if not self._ask(ApprovalRequest(rank, perch, report, tuple(centre_local))):
             raise Cancelled("the operator did not approve the descent")
         self._descend(rank, perch, zone, roof_z, centre_local, report)
@@ -472,19 +475,19 @@ class PerchAndStare:
     # --- flying ----------------------------------------------------------------------------
     def _fly_mission(self, leg) -> None:
         p = self.params
-        self._go("uploading", f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
+        self._go(State.UPLOADING, f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
         self.vehicle.upload(leg.mission)  # a failed transfer raises, the vehicle's mission kept
-        self._go("arming", "mission verified on the vehicle")
+        self._go(State.ARMING, "mission verified on the vehicle")
         if self.vehicle.autopilot == Autopilot.ARDUPILOT:
             self.vehicle.set_behaviour("guided")  # ArduCopter does not arm in AUTO
         self.vehicle.arm()
         self.vehicle.mission_start()
-        self._go("takeoff", "armed, mission started")
+        self._go(State.TAKEOFF, "armed, mission started")
         self._texts_before_flight = frozenset(self.vehicle.state.status_texts)
         self._airborne = True
         self._wait("taking off", lambda s: s.armed and -s.local_ned_m[2] > 1.0, p.takeoff_timeout_s)
         target = self.frame.to_local(leg.scan_point_m)
-        self._go("approach", f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
+        self._go(State.APPROACH, f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
         self._wait_at(target, "approaching the scan point", p.approach_timeout_s)
 
     def _fly_guided(self, leg) -> None:
@@ -494,7 +497,7 @@ class PerchAndStare:
         self._enter_guided(here)
         scan_local = self.frame.to_local(leg.scan_point_m)
         transit_z = leg.transit_z_m - self.frame.home_z_m
-        self._go("approach", f"guided to the next perch via {transit_z:.0f} m")
+        self._go(State.APPROACH, f"guided to the next perch via {transit_z:.0f} m")
         for point in (
             np.array([here[0], here[1], transit_z]),
             np.array([scan_local[0], scan_local[1], transit_z]),
@@ -571,16 +574,17 @@ class PerchAndStare:
         st = self.vehicle.state
         yaw = (st.yaw_deg + p.second_look_deg) % 360
         self._go(
-            "turning", f"the scan did not localize ({first.reason}); turning to {yaw:.0f} deg to look again"
+            State.TURNING,
+            f"the scan did not localize ({first.reason}); turning to {yaw:.0f} deg to look again",
         )
         here = local_enu(st)
         self._enter_guided(here)  # the first perch is reached in a mission (AUTO)
         try:
             self._goto(here, "turning for the second look", p.turn_timeout_s, yaw_deg=yaw)
         except StateTimeout as exc:  # a vehicle that does not fly a target's yaw: one look only
-            self._go("turning", f"no second look: {exc}")
+            self._go(State.TURNING, f"no second look: {exc}")
             return first, None
-        return self._scan_and_check(perch, zone, roof_z, "second_look", merge_with=self._last_scan)
+        return self._scan_and_check(perch, zone, roof_z, State.SECOND_LOOK, merge_with=self._last_scan)
 
     def _settle(self, what: str, resend=None) -> None:
         """Hover ``scan_settle_s`` of the vehicle's own clock (ATTITUDE.time_boot_ms; the
@@ -599,7 +603,7 @@ class PerchAndStare:
         # a slow or stalled vehicle clock still ends the wait: the wall's time, ten-fold
         self._wait(what, settled, max(10 * self.params.scan_settle_s, 1.0), resend)
 
-    def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: str, merge_with=None):
+    def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: State, merge_with=None):
         self._settle(f"{state}: settling before the scan", self._hold_target)
         self._go(state, "LiDAR scan requested")
         self._scans += 1
@@ -617,16 +621,16 @@ class PerchAndStare:
             float(meta.get("tilt_max_deg", 40.0)),
             float(meta.get("range_max_m", 30.0)),
         )
-        self._go("checking", f"{len(cloud)} points downloaded ({files.cloud.name})")
+        self._go(State.CHECKING, f"{len(cloud)} points downloaded ({files.cloud.name})")
         xyz, merged = cloud.xyz, False
         self._last_scan = (xyz, sensor)
         if merge_with is not None:
             try:
                 sensor = ScanGeometry.merged([merge_with[1], sensor])
                 xyz, merged = np.vstack([merge_with[0], xyz]), True
-                self._go("checking", f"checking the two scans as one ({len(xyz)} points)")
+                self._go(State.CHECKING, f"checking the two scans as one ({len(xyz)} points)")
             except InputError as exc:  # the vehicle moved between them: the new scan alone
-                self._go("checking", f"not merged with the first scan: {exc}")
+                self._go(State.CHECKING, f"not merged with the first scan: {exc}")
         roof_local = roof_z - self.frame.home_z_m
         low, top = roof_band_m(roof_local, sensor.sensor_xyz[2])
         filters = replace(self.check_params.filters, altitude_min_m=low, altitude_max_m=top)
@@ -657,7 +661,7 @@ class PerchAndStare:
         centre = np.array([*corners.mean(axis=0), z])
         return report, centre
 
-    def _scan_watch(self, state: str) -> None:
+    def _scan_watch(self, state: State) -> None:
         """While a scan is taken and downloaded: the crash and link watch, and the guided
         target kept flowing (PX4 leaves OFFBOARD when setpoints stop for half a second)."""
         self._watch(f"{state}: waiting for the scan")
@@ -677,13 +681,14 @@ class PerchAndStare:
         p = self.params
         self._enter_guided(local_enu(self.vehicle.state))
         for h in p.recheck_heights_m:
-            self._go("descending", f"to {h:.0f} m over the zone for a re-check")
+            self._go(State.DESCENDING, f"to {h:.0f} m over the zone for a re-check")
             self._goto(centre + np.array([0, 0, h]), "descending to the re-check height", p.descent_timeout_s)
-            report, again = self._scan_and_check(perch, zone, roof_z, "rechecking")
+            report, again = self._scan_and_check(perch, zone, roof_z, State.RECHECKING)
             if again is None:  # lower down the scan may not pin the pose: no new verdict
                 self._hold_here()
                 self._go(
-                    "hold", f"the re-check at {h:.0f} m could not localize ({report.reason}); asking again"
+                    State.HOLD,
+                    f"the re-check at {h:.0f} m could not localize ({report.reason}); asking again",
                 )
                 if not self._ask(ApprovalRequest(rank, perch, first_report, tuple(centre), True, 0.0)):
                     raise Cancelled("the operator did not approve after an inconclusive re-check")
@@ -691,17 +696,17 @@ class PerchAndStare:
                 continue
             if not report.land:
                 self._hold_here()
-                self._go("hold", f"the verdict flipped on the re-check: {report.reason}")
+                self._go(State.HOLD, f"the verdict flipped on the re-check: {report.reason}")
                 raise NextPerch(f"re-check at {h:.0f} m: {report.reason}")
             moved = float(np.hypot(*(again[:2] - centre[:2])))
             if moved > p.zone_tolerance_m:
                 self._hold_here()
-                self._go("hold", f"the zone moved {moved:.2f} m on the re-check; asking again")
+                self._go(State.HOLD, f"the zone moved {moved:.2f} m on the re-check; asking again")
                 if not self._ask(ApprovalRequest(rank, perch, report, tuple(again), True, moved)):
                     raise Cancelled(f"the operator did not approve after the zone moved {moved:.2f} m")
                 self._enter_guided(local_enu(self.vehicle.state))
             centre = again
-        self._go("landing", "final approach, then landing on the zone")
+        self._go(State.LANDING, "final approach, then landing on the zone")
         final = centre + np.array([0, 0, p.final_height_m])
         self._goto(final, "descending to the final height", p.descent_timeout_s)
         self._goto(final, "settling over the zone", p.descent_timeout_s, tolerance_m=p.land_tolerance_m)
@@ -714,14 +719,14 @@ class PerchAndStare:
         self.result.landed_local_m = np.round(landed, 3).tolist()
         self.result.landed_map_m = np.round(self.frame.to_map(landed), 3).tolist()
         self._point_camera()
-        self.result.outcome = PERCHING
+        self.result.outcome = Outcome.PERCHING
         self.result.reason = f"perched on perch {rank} ({perch.building_id})"
-        self._go("perching", self.result.reason)
+        self._go(State.PERCHING, self.result.reason)
 
     def _point_camera(self) -> None:
         target_local = self.frame.to_local(np.asarray(self.target.centre_m, float))
         lat, lon, alt = self._believed_geodetic(target_local)
-        self._go("pointing", "camera to the target (ROI)")
+        self._go(State.POINTING, "camera to the target (ROI)")
         with contextlib.suppress(VantageError):
             self.vehicle.set_roi(float(lat), float(lon), float(alt))
 

@@ -17,12 +17,15 @@ and the parameters of each stage. Paths are relative to the file.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from missions.procedures.params import ProcedureParams
+from missions.procedures.perch_and_stare import ApprovalRequest, PerchAndStare, Transition
+from missions.procedures.vehicle_protocol import VehicleLike
 from perception.params_file import CHECK_TABLES, FORMER_NAMES, check_params_from
 from perception.pipeline import LandingCheckParams
 from planning.city.model import City
@@ -77,6 +80,35 @@ class ProcedureSpec:
         if value.shape != (4, 3):
             raise InputError(f"{where}: foi_local is four [x, y, z] corners")
         return Foi(tuple(tuple(float(v) for v in c) for c in value))
+
+    def build(
+        self,
+        vehicle: VehicleLike,
+        city: City,
+        work_dir: str | Path,
+        approve: Callable[[ApprovalRequest], bool],
+        *,
+        target=None,
+        home_map_m=None,
+        params: ProcedureParams | None = None,
+        check: LandingCheckParams | None = None,
+        on_transition: Callable[[Transition], None] | None = None,
+    ) -> PerchAndStare:
+        """The procedure this file describes, flown by ``vehicle``: one place that turns a
+        file into a run, for the CLI, the demo, the TUI and the tests. ``target`` and
+        ``home_map_m`` default to the file's; ``params`` and ``check`` replace its tables."""
+        return PerchAndStare(
+            vehicle,
+            city,
+            self.target(city) if target is None else target,
+            self.home_map_m(city) if home_map_m is None else home_map_m,
+            work_dir,
+            approve,
+            perch_params=self.perch,
+            check_params=check or self.check,
+            params=params or self.procedure,
+            on_transition=on_transition,
+        )
 
     def home_map_m(self, city: City, default_xy=None) -> np.ndarray:
         """Home in the map frame, standing on whatever is there (ground or roof)."""

@@ -20,15 +20,8 @@ from gcs.sim.copter import CopterParams
 from gcs.sim.estimate import DriftParams
 from gcs.sim.in_process import start_simulated
 from gcs.sim.lidar import box_mesh
-from missions.procedures.perch_and_stare import (
-    ABORTED,
-    FAILED,
-    LINK_LOST,
-    PERCHING,
-    TAKEN_OVER,
-    PerchAndStare,
-)
 from missions.procedures.procedure_file import load_procedure
+from missions.procedures.state import Outcome
 from tests.conftest import DATA
 from tests.gcs.sim.conftest import wait_until
 
@@ -51,15 +44,13 @@ def flight(city, *, failsafe_s=None, seed=5, autopilot="ardupilot"):
 
 
 def procedure(session, city, home, tmp_path, approve=lambda _r: True, check=None, params=None, **kw):
-    return PerchAndStare(
+    return SPEC.build(
         session.vehicle,
         city,
-        SPEC.target(city),
-        home,
         tmp_path,
         approve,
-        perch_params=SPEC.perch,
-        check_params=check or SPEC.check,
+        home_map_m=home,
+        check=check,
         params=params or replace(SPEC.procedure, max_perches=2),
         **kw,
     )
@@ -90,7 +81,7 @@ def test_happy_path_to_perching_within_30_cm_of_the_zone(singapore, tmp_path, au
     session, home = flight(singapore, autopilot=autopilot)
     with session as s:
         r = procedure(s, singapore, home, tmp_path).run()
-        assert r.outcome == PERCHING, r.reason
+        assert r.outcome == Outcome.PERCHING, r.reason
         wanted = ["planning", "origin", "uploading", "arming", "takeoff", "approach", "scanning", "checking",
                   "approval", "descending", "rechecking", "landing", "pointing", "perching"]  # fmt: skip
         assert in_order(states(r), wanted)
@@ -113,7 +104,7 @@ def test_a_rejected_match_never_descends(singapore, tmp_path):
     session, home = flight(singapore)
     with session as s:
         r = procedure(s, singapore, home, tmp_path, check=strict).run()
-        assert r.outcome == FAILED
+        assert r.outcome == Outcome.FAILED
         assert r.reason.count("match rejected") == 2  # both perches tried
         assert "descending" not in states(r) and "approval" not in states(r)
         # each perch was looked at twice: turned in the hover, scanned again, checked as one
@@ -136,7 +127,7 @@ def test_a_vehicle_that_does_not_turn_gets_one_look(singapore, tmp_path):
         s.vehicle.goto_local = lambda n, e, d, yaw_deg=None: goto(n, e, d)  # the yaw is not flown
         params = replace(SPEC.procedure, max_perches=1, turn_timeout_s=2.0)
         r = procedure(s, singapore, home, tmp_path, check=strict, params=params).run()
-        assert r.outcome == FAILED and "match rejected" in r.reason
+        assert r.outcome == Outcome.FAILED and "match rejected" in r.reason
         assert any(t.state == "turning" and "no second look" in t.reason for t in r.log)
         assert "second_look" not in states(r) and len(r.checks) == 1
         assert "descending" not in states(r)
@@ -156,7 +147,7 @@ def test_an_infeasible_zone_falls_over_to_the_next_perch(singapore, tmp_path):
 
         proc.on_transition = on_transition
         r = proc.run()
-        assert r.outcome == PERCHING, r.reason
+        assert r.outcome == Outcome.PERCHING, r.reason
         assert r.perch_rank == 2
         first = r.checks[0]
         assert first["match"]["accepted"] and not first["land"] and "above the plane" in first["reason"]
@@ -186,7 +177,7 @@ def test_a_verdict_that_flips_on_the_recheck_stops_the_descent(singapore, tmp_pa
         assert log[i + 1 : i + 4] == ["checking", "hold", "next_perch"]
         assert "flipped" in r.log[i + 2].reason
         # it never went below the re-check height over the first zone
-        assert r.outcome == PERCHING and r.perch_rank == 2
+        assert r.outcome == Outcome.PERCHING and r.perch_rank == 2
 
 
 def test_link_loss_on_the_approach_ends_in_the_vehicles_own_failsafe(singapore, tmp_path):
@@ -208,7 +199,7 @@ def test_link_loss_on_the_approach_ends_in_the_vehicles_own_failsafe(singapore, 
         watcher.start()
         r = procedure(s, singapore, home, tmp_path).run()
         watcher.join(5)
-        assert r.outcome == LINK_LOST, r.reason
+        assert r.outcome == Outcome.LINK_LOST, r.reason
         # read before take-off and named: FS_GCS_ENABLE 1, RTL (ArduCopter's meaning)
         assert r.link_loss == "RTL after 1.5 s without GCS heartbeats (FS_GCS_ENABLE 1)"
         assert r.link_loss in r.reason
@@ -222,7 +213,7 @@ def test_a_vehicle_far_from_its_home_is_refused_before_arming(singapore, tmp_pat
     config = SimConfig(speedup=30.0, home_map_m=(float(away[0]), float(away[1])))  # GPS: it knows
     with start_simulated(singapore, config) as s:
         r = procedure(s, singapore, home, tmp_path).run()
-        assert r.outcome == FAILED and "m from the procedure's home" in r.reason, r.reason
+        assert r.outcome == Outcome.FAILED and "m from the procedure's home" in r.reason, r.reason
         assert "uploading" not in states(r) and "arming" not in states(r)
         assert not s.sim.armed and s.sim.missions.missions[0] == []
 
@@ -232,7 +223,7 @@ def test_a_plane_is_refused_before_anything_is_sent(singapore, tmp_path):
     config = SimConfig(vehicle="plane", speedup=30.0, home_map_m=(float(home[0]), float(home[1])))
     with start_simulated(singapore, config) as s:
         r = procedure(s, singapore, home, tmp_path).run()
-        assert r.outcome == FAILED and "not a multicopter" in r.reason, r.reason
+        assert r.outcome == Outcome.FAILED and "not a multicopter" in r.reason, r.reason
         assert not s.sim.armed and s.sim.missions.missions[0] == []
 
 
@@ -243,7 +234,7 @@ def test_a_vehicle_in_a_failsafe_mode_is_refused_before_arming(singapore, tmp_pa
         s.sim.rc_mode_switch("RTL")
         wait_until(lambda: s.vehicle.state.mode == "RTL", 5, "the mode in the heartbeat")
         r = procedure(s, singapore, home, tmp_path).run()
-        assert r.outcome == FAILED and "the vehicle is in RTL" in r.reason, r.reason
+        assert r.outcome == Outcome.FAILED and "the vehicle is in RTL" in r.reason, r.reason
         assert not s.sim.armed and s.sim.missions.missions[0] == []
 
 
@@ -264,7 +255,7 @@ def test_a_crash_is_noticed_within_a_second(singapore, tmp_path):
         r = procedure(s, singapore, home, tmp_path, on_transition=on_transition).run()
         ended = time.monotonic()
         watcher.join(5)
-        assert r.outcome == FAILED and "crash" in r.reason and "hit a crane" in r.reason, r.reason
+        assert r.outcome == Outcome.FAILED and "crash" in r.reason and "hit a crane" in r.reason, r.reason
         assert crashed_at and ended - crashed_at[0] < 1.0  # in the approach or the scan
         assert "descending" not in states(r) and not s.sim.armed
 
@@ -302,7 +293,7 @@ def test_a_pilot_taking_over_is_noticed_and_not_fought(singapore, tmp_path):
 
         r = procedure(s, singapore, home, tmp_path, on_transition=on_transition).run()
         watcher.join(5)
-        assert r.outcome == TAKEN_OVER and "switched to LOITER" in r.reason, r.reason
+        assert r.outcome == Outcome.TAKEN_OVER and "switched to LOITER" in r.reason, r.reason
         # a poll after the heartbeat (the FTP download runs the watch every 0.2 s; the log
         # written after it is not timed)
         assert switched_at and seen_at and released_at and released_at[0] - seen_at[0] < 1.0
@@ -317,7 +308,7 @@ def test_abort_at_the_approval_holds_over_the_perch(singapore, tmp_path):
     session, home = flight(singapore)
     with session as s:
         r = procedure(s, singapore, home, tmp_path, approve=lambda _r: False).run()
-        assert r.outcome == ABORTED and "did not approve" in r.reason
+        assert r.outcome == Outcome.ABORTED and "did not approve" in r.reason
         assert "descending" not in states(r)
         wait_until(lambda: held(s.sim), 5, "the hold")
         roof = float(np.asarray(r.zone_centre_map_m)[2])

@@ -21,8 +21,8 @@ from gcs.cli import main
 from gcs.mock_links import FaultModel, UdpRelay
 from gcs.sim.lidar import Drift
 from gcs.vehicle import Vehicle
-from missions.procedures.perch_and_stare import ABORTED, FAILED, LINK_LOST, PERCHING, PerchAndStare
 from missions.procedures.procedure_file import load_procedure
+from missions.procedures.state import Outcome
 from planning.city.load import load_city
 from planning.geo import wrap_deg
 from tests.gcs.sim.conftest import wait_until
@@ -51,18 +51,7 @@ def _connect(url: str, rig) -> Vehicle:
 
 
 def _procedure(vehicle, city, tmp_path, approve=lambda _r: True, check=None, params=None, watch=None):
-    return PerchAndStare(
-        vehicle,
-        city,
-        SPEC.target(city),
-        SPEC.home_map_m(city),
-        tmp_path,
-        approve,
-        perch_params=SPEC.perch,
-        check_params=check or SPEC.check,
-        params=params or SPEC.procedure,
-        on_transition=watch,
-    )
+    return SPEC.build(vehicle, city, tmp_path, approve, check=check, params=params, on_transition=watch)
 
 
 def _states(result) -> list[str]:
@@ -79,7 +68,7 @@ def test_vantage_run_on_arducopter_lands_within_0_3_m_by_sitls_truth(rig, tmp_pa
     args = ["run", PROCEDURE, "--connect", rig.url, "--yes", "--json", "--out-dir", str(tmp_path)]
     code = main([*args, "--heartbeat-hz", f"{rig.config.speedup:g}"])
     r = json.loads(capsys.readouterr().out)
-    assert code == 0 and r["outcome"] == PERCHING, r["reason"]
+    assert code == 0 and r["outcome"] == Outcome.PERCHING, r["reason"]
     states = [t["state"] for t in r["log"]]
     for state in ("uploading", "arming", "takeoff", "approach", "scanning", "approval", "descending"):
         assert state in states
@@ -112,7 +101,7 @@ def test_a_rejected_match_never_descends_and_the_vehicle_is_left_holding(rig, si
     params = replace(SPEC.procedure, max_perches=1)
     with _connect(rig.url, rig) as v:
         r = _procedure(v, singapore, tmp_path, check=check, params=params).run()
-        assert r.outcome == FAILED and "r_pa" in r.reason, r.reason
+        assert r.outcome == Outcome.FAILED and "r_pa" in r.reason, r.reason
         states = _states(r)
         assert "turning" in states and "second_look" in states
         assert "approval" not in states and "descending" not in states and "landing" not in states
@@ -143,7 +132,7 @@ def test_link_loss_on_the_approach_ends_in_arducopters_own_failsafe(rig, singapo
 
         with _connect(f"udpout:127.0.0.1:{relay.front_port}", rig) as v:
             r = _procedure(v, singapore, tmp_path, watch=cut).run()
-    assert r.outcome == LINK_LOST, r.reason
+    assert r.outcome == Outcome.LINK_LOST, r.reason
     assert "RTL after 5 s without GCS heartbeats (FS_GCS_ENABLE 1)" in r.reason
     assert "scanning" not in _states(r) and "descending" not in _states(r)
     wait_until(lambda: _last_mode(rig) == ARDUCOPTER_RTL, 20, "ArduCopter's own RTL")
@@ -159,7 +148,7 @@ def test_an_abort_at_approval_holds_over_the_perch(rig, singapore, tmp_path):
     with _connect(rig.url, rig) as v:
         r = _procedure(v, singapore, tmp_path, approve=refuse).run()
         assert asked.is_set(), f"{r.outcome}: {r.reason}"
-        assert r.outcome == ABORTED and "did not approve" in r.reason, r.reason
+        assert r.outcome == Outcome.ABORTED and "did not approve" in r.reason, r.reason
         assert "descending" not in _states(r) and _states(r)[-2:] == ["hold", "done"]
         wait_until(lambda: _last_mode(rig) == ARDUCOPTER_BRAKE, 10, "BRAKE on the autopilot")
         held_at = rig.truth_now().true_map_m
