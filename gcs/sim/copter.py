@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcs.sim.kinematics import Goal, Kinematics, approach_speed, bearing_deg, turn_towards
+from gcs.sim.kinematics import Goal, GoalKind, Kinematics, approach_speed, bearing_deg, turn_towards
 
 
 @dataclass(frozen=True)
@@ -38,14 +38,16 @@ class CopterModel:
     def step(self, s: Kinematics, goal: Goal, dt: float, surface_m: float, face_deg: float | None) -> bool:
         """Advance ``s`` by ``dt``; True when the goal is reached (touched down, for land)."""
         p = self.params
-        if goal.kind == "idle" or (s.on_ground and goal.kind not in ("takeoff", "goto", "hover")):
+        if goal.kind == GoalKind.IDLE or (
+            s.on_ground and goal.kind not in (GoalKind.TAKEOFF, GoalKind.GOTO, GoalKind.HOVER)
+        ):
             s.velocity_m_s[:] = 0.0
-            return goal.kind in ("idle", "land")
+            return goal.kind in (GoalKind.IDLE, GoalKind.LAND)
         pos = s.position_m
         target = np.asarray(goal.target_m if goal.target_m is not None else pos, float)
-        if goal.kind == "land":
+        if goal.kind == GoalKind.LAND:
             target = np.array([target[0], target[1], surface_m - 1.0])
-        elif goal.kind == "takeoff":
+        elif goal.kind == GoalKind.TAKEOFF:
             target = np.array([pos[0], pos[1], target[2]])
         err = target - pos
         horiz = math.hypot(err[0], err[1])
@@ -54,7 +56,7 @@ class CopterModel:
         want = np.zeros(3)
         if horiz > 1e-6:
             want[:2] = err[:2] / horiz * v_h
-        if goal.kind == "land":
+        if goal.kind == GoalKind.LAND:
             height = pos[2] - surface_m
             want[2] = -(p.land_speed_m_s if height < p.land_slow_below_m else p.max_descent_m_s)
             if horiz > 0.5:  # centre over the spot before going down the last metres
@@ -77,9 +79,9 @@ class CopterModel:
             heading = bearing_deg(s.velocity_m_s[0], s.velocity_m_s[1])
         if heading is not None:
             s.heading_deg = turn_towards(s.heading_deg, heading, p.yaw_rate_deg_s * dt)
-        if goal.kind == "land":
+        if goal.kind == GoalKind.LAND:
             return False  # the world decides when it touches down
         radius = goal.radius_m or p.waypoint_radius_m
-        if goal.kind == "takeoff":
+        if goal.kind == GoalKind.TAKEOFF:
             return abs(err[2]) < 0.5
-        return float(np.linalg.norm(err)) < radius and goal.kind == "goto"
+        return float(np.linalg.norm(err)) < radius and goal.kind == GoalKind.GOTO

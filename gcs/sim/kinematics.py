@@ -1,14 +1,12 @@
 """The state both flight models move, and the goal the autopilot gives them.
 
 Positions are true, in the map frame (ENU metres); headings are compass degrees
-(0 north, clockwise), as MAVLink's yaw. ``Goal.kind`` is one of: ``idle`` (on the
-ground), ``goto`` (fly to ``target_m``), ``hover`` (hold ``target_m``; a plane circles
-it), ``loiter`` (circle ``target_m`` at ``radius_m``), ``land`` (descend onto the surface
-at ``target_m``'s x, y), ``takeoff`` (climb to ``target_m``'s z).
+(0 north, clockwise), as MAVLink's yaw. A goal is one of ``GoalKind``.
 """
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass, field
 
@@ -17,17 +15,27 @@ import numpy as np
 from planning.geo import wrap_deg
 
 
+class GoalKind(enum.StrEnum):
+    """What the autopilot asks of the flight model this step."""
+
+    IDLE = "idle"  # on the ground
+    GOTO = "goto"  # fly to target_m
+    HOVER = "hover"  # hold target_m (a plane circles it)
+    LOITER = "loiter"  # circle target_m at radius_m
+    LAND = "land"  # descend onto the surface at target_m's x, y
+    TAKEOFF = "takeoff"  # climb to target_m's z
+
+
 @dataclass(frozen=True)
 class Goal:
-    kind: str
+    kind: GoalKind
     target_m: tuple[float, float, float] | None = None
     speed_m_s: float | None = None
     radius_m: float = 0.0
     yaw_deg: float | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in ("idle", "goto", "hover", "loiter", "land", "takeoff"):
-            raise ValueError(f"unknown goal {self.kind!r}")
+        object.__setattr__(self, "kind", GoalKind(self.kind))  # an unknown kind raises
 
 
 @dataclass

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gcs.mavlink import mavlink
-from gcs.sim.kinematics import Goal, Kinematics
+from gcs.sim.kinematics import Goal, GoalKind, Kinematics
 from missions.items import MissionItem
 
 M = mavlink
@@ -77,8 +77,8 @@ class MissionRunner:
     def goal(self, kin: Kinematics, now_s: float) -> Goal:
         a = self.active
         if a is None:  # done: hold where it is, or stay down if it ended on the ground
-            return Goal("idle") if kin.on_ground else Goal("hover", tuple(kin.position_m))
-        if a.goal.kind == "loiter" and not self.is_plane and a.goal.radius_m > 0:
+            return Goal(GoalKind.IDLE) if kin.on_ground else Goal(GoalKind.HOVER, tuple(kin.position_m))
+        if a.goal.kind == GoalKind.LOITER and not self.is_plane and a.goal.radius_m > 0:
             return self._copter_circle(a, now_s)
         return a.goal
 
@@ -88,9 +88,9 @@ class MissionRunner:
         if a is None or self.finished:
             return None
         kind = a.goal.kind
-        if kind == "land":
+        if kind == GoalKind.LAND:
             done = kin.on_ground
-        elif kind == "loiter":
+        elif kind == GoalKind.LOITER:
             if a.arrived_at_s is None and self._near(kin, a.goal):
                 a.arrived_at_s = now_s
             done = (
@@ -117,9 +117,9 @@ class MissionRunner:
         """A target running round the circle (clockwise from north) once the copter is on it."""
         c, r = np.asarray(a.goal.target_m, float), a.goal.radius_m
         if a.arrived_at_s is None:
-            return Goal("goto", (c[0], c[1] + r, c[2]))
+            return Goal(GoalKind.GOTO, (c[0], c[1] + r, c[2]))
         angle = (now_s - a.arrived_at_s) * COPTER_CIRCLE_SPEED_M_S / r
-        return Goal("goto", (c[0] + r * math.sin(angle), c[1] + r * math.cos(angle), c[2]))
+        return Goal(GoalKind.GOTO, (c[0] + r * math.sin(angle), c[1] + r * math.cos(angle), c[2]))
 
     def _next_nav(self, kin: Kinematics, now_s: float) -> None:
         for _ in range(MAX_DO_ITEMS_PER_STEP):
@@ -158,12 +158,14 @@ class MissionRunner:
         if target is None:
             target = np.array([here[0], here[1], here[2]])
         if cmd == M.MAV_CMD_NAV_TAKEOFF:
-            return _Active(seq, Goal("takeoff", (here[0], here[1], float(target[2]))))
+            return _Active(seq, Goal(GoalKind.TAKEOFF, (here[0], here[1], float(target[2]))))
         if cmd == M.MAV_CMD_NAV_LAND:
-            return _Active(seq, Goal("land", tuple(target)))
+            return _Active(seq, Goal(GoalKind.LAND, tuple(target)))
         if cmd == M.MAV_CMD_NAV_WAYPOINT:
             return _Active(
-                seq, Goal("goto", tuple(target), radius_m=max(item.param2, 0.0)), hold_s=max(item.param1, 0.0)
+                seq,
+                Goal(GoalKind.GOTO, tuple(target), radius_m=max(item.param2, 0.0)),
+                hold_s=max(item.param1, 0.0),
             )
         radius = abs(item.param3) if cmd != M.MAV_CMD_NAV_LOITER_TO_ALT else abs(item.param2)
         if cmd == M.MAV_CMD_NAV_LOITER_UNLIM:
@@ -175,7 +177,7 @@ class MissionRunner:
             hold = max(item.param1, 0.0) * 2 * math.pi * r / self.circle_speed_m_s if r else 0.0
         else:  # LOITER_TO_ALT: done at the altitude
             hold = 0.0
-        kind = "loiter" if (self.is_plane or radius > 0) else "hover"
-        if kind == "hover":
-            return _Active(seq, Goal("goto", tuple(target)), hold_s=hold)
-        return _Active(seq, Goal("loiter", tuple(target), radius_m=radius), hold_s=hold)
+        kind = GoalKind.LOITER if (self.is_plane or radius > 0) else GoalKind.HOVER
+        if kind == GoalKind.HOVER:
+            return _Active(seq, Goal(GoalKind.GOTO, tuple(target)), hold_s=hold)
+        return _Active(seq, Goal(GoalKind.LOITER, tuple(target), radius_m=radius), hold_s=hold)

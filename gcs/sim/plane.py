@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gcs.sim.kinematics import Goal, Kinematics, bearing_deg, turn_towards
+from gcs.sim.kinematics import Goal, GoalKind, Kinematics, bearing_deg, turn_towards
 from planning.geo import wrap_deg
 
 
@@ -40,10 +40,10 @@ class PlaneModel:
         p = self.params
         pos = s.position_m
         speed = s.ground_speed_m_s
-        if goal.kind == "idle" or (s.on_ground and goal.kind != "takeoff"):
+        if goal.kind == GoalKind.IDLE or (s.on_ground and goal.kind != GoalKind.TAKEOFF):
             speed = max(0.0, speed - p.accel_m_s2 * dt)  # roll out
             self._move(s, s.heading_deg, speed, 0.0, dt)
-            return goal.kind == "idle"
+            return goal.kind == GoalKind.IDLE
         target = np.asarray(goal.target_m if goal.target_m is not None else pos, float)
         cruise = min(goal.speed_m_s or p.airspeed_m_s, p.airspeed_m_s * 1.5)
         speed = (
@@ -55,16 +55,16 @@ class PlaneModel:
         dx, dy = target[0] - pos[0], target[1] - pos[1]
         dist = math.hypot(dx, dy)
         climb = 0.0
-        if goal.kind == "takeoff":
+        if goal.kind == GoalKind.TAKEOFF:
             want = s.heading_deg
             climb = p.max_climb_m_s if speed > 0.7 * p.airspeed_m_s else 0.0
             done = pos[2] >= target[2] - 0.5
-        elif goal.kind in ("loiter", "hover"):
+        elif goal.kind in (GoalKind.LOITER, GoalKind.HOVER):
             r = max(goal.radius_m or p.loiter_radius_m, p.min_turn_radius_m)
             want = self._circle_heading(dx, dy, dist, r)
             climb = self._climb(target[2] - pos[2], dt)
             done = False
-        elif goal.kind == "land":
+        elif goal.kind == GoalKind.LAND:
             want = bearing_deg(dx, dy) if dist > 5 else s.heading_deg
             height = pos[2] - surface_m
             glide = height / max(dist / max(speed, 1.0), dt)  # sink so as to arrive at the spot

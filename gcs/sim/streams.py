@@ -9,6 +9,7 @@ GLOBAL_POSITION_INT only once it has an origin (then carrying its drift).
 from __future__ import annotations
 
 import math
+import time
 from typing import TYPE_CHECKING
 
 from gcs import flight_modes as fm
@@ -245,7 +246,7 @@ class Streams:
         k = v.kin
         if k.on_ground:
             landed = M.MAV_LANDED_STATE_ON_GROUND
-        elif v.mode.behaviour == fm.LAND or (v.mode.behaviour == fm.RTL and v.rtl_phase == "land"):
+        elif v.modes.landing:
             landed = M.MAV_LANDED_STATE_LANDING
         elif k.velocity_m_s[2] > 0.3 and k.position_m[2] - v.estimate.home_m[2] < 5:
             landed = M.MAV_LANDED_STATE_TAKEOFF
@@ -258,13 +259,13 @@ class Streams:
         v = self.v
         items = v.missions.missions[0]
         seq = (
-            v.runner.current_seq
-            if v.runner is not None
+            v.modes.runner.current_seq
+            if v.modes.runner is not None
             else (1 if v.autopilot == Autopilot.ARDUPILOT and items else 0)
         )
-        if v.runner is None:
+        if v.modes.runner is None:
             state = M.MISSION_STATE_NO_MISSION if not items else M.MISSION_STATE_NOT_STARTED
-        elif v.runner.finished:
+        elif v.modes.runner.finished:
             state = M.MISSION_STATE_COMPLETE
         elif v.mode.behaviour == fm.AUTO:
             state = M.MISSION_STATE_ACTIVE
@@ -344,6 +345,16 @@ class Streams:
         if msg is not None:
             v.send(msg, component)
         return msg is not None
+
+    def item_reached(self, seq: int) -> None:
+        """MISSION_ITEM_REACHED, and the vehicle's log of it (for tests)."""
+        self.v.reached_log.append(seq)
+        self.v.send(self.v.conn.mav.mission_item_reached_encode(seq))
+
+    def on_timesync(self, msg) -> None:
+        """Answer a GCS's TIMESYNC request (tc1 = 0) with the vehicle's clock in ns."""
+        if msg.tc1 == 0:
+            self.v.send(self.v.conn.mav.timesync_encode(time.monotonic_ns(), msg.ts1))
 
     def image_captured(self, component: int, index: int, url: str, ok: bool) -> None:
         v = self.v

@@ -20,7 +20,7 @@ def test_the_table_through_loss_and_each_value_honoured():
         params = client.fetch_all()
         assert set(params) >= {"SYSID_THISMAV", "RTL_ALT", "FS_GCS_ENABLE", "WPNAV_SPEED", "FENCE_TOTAL"}
         assert params["RTL_ALT"].value == 3000 and params["FS_GCS_ENABLE"].value == 0
-        assert client.set("RTL_ALT", 4500) == 4500 and s.sim.rtl_altitude_m == 45.0
+        assert client.set("RTL_ALT", 4500) == 4500 and s.sim.modes.rtl_altitude_m == 45.0
         assert client.set("WPNAV_SPEED", 350) == 350 and s.sim.model.params.max_speed_m_s == 3.5
         with pytest.raises(ParamError, match="the vehicle keeps 1"):
             client.set("SYSID_THISMAV", 7)
