@@ -37,7 +37,7 @@ moment-based matcher lacks; it removes the 180-degree twin and most false matche
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -183,6 +183,19 @@ def _surface_peaks(surface, valid, count, t0, res):
     rows, cols = np.nonzero((s == dil) & valid)
     order = np.argsort(-s[rows, cols])[:count]
     return [(float(s[rows[i], cols[i]]), t0 + np.array([cols[i] * res, -rows[i] * res])) for i in order]
+
+
+@dataclass(frozen=True)
+class Quality:
+    """How well one pose fits (``_Refiner.quality``)."""
+
+    inlier: float  # share of the outline's length within inlier_m of the map's
+    constraint: float  # weakest eigenvalue of the normalized fit
+    support_m: float = 0.0  # metres of matched wall holding the weakest horizontal direction
+    support_xy: np.ndarray = field(default_factory=lambda: np.zeros((2, 2)))
+    weak_dir: np.ndarray | None = None  # the horizontal direction the outline pins least
+    sigma_xy_m: float = np.inf  # predicted 1-sigma of the reference point
+    sigma_yaw_deg: float = np.inf
 
 
 class _Refiner:
@@ -336,9 +349,8 @@ class _Refiner:
         for half in (along < 0, along >= 0):
             sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.rigid_p, self.nearest)
             pose = sub.refine(yaw, centre, scale, gates=self.p.icp_gates_m[-3:])
-            sub.quality(*pose)
             poses.append(pose)
-            supports.append(sub.support_xy)
+            supports.append(sub.quality(*pose).support_xy)
         (ya, ca, sa), (yb, cb, sb) = poses
         shift = ca - cb
         for u in np.linalg.eigh(supports[0] + supports[1])[1].T:  # drop what a half cannot see
@@ -350,8 +362,7 @@ class _Refiner:
         """How well (as a share of ``score``) the best pose found by refitting from
         ``valley_step_m`` either way along the weakest direction fits, if it settles more
         than half that step away: a long straight outline fits as well slid along itself."""
-        self.quality(yaw, centre, scale)
-        weak = getattr(self, "weak_dir", None)
+        weak = self.quality(yaw, centre, scale).weak_dir
         if weak is None or score <= 0:
             return 1.0
         best = 0.0
@@ -359,7 +370,7 @@ class _Refiner:
         for y2, c2, s2 in self.refine_many(starts, gates=self.p.icp_gates_m[-4:]):
             if np.hypot(*(c2 - centre)) < self.p.valley_step_m / 2:
                 continue  # it came back: the pose is a single well
-            q2 = self.quality(y2, c2, s2)[0] * (1 - self.contradiction(y2, c2, s2, grid))
+            q2 = self.quality(y2, c2, s2).inlier * (1 - self.contradiction(y2, c2, s2, grid))
             best = max(best, q2 / score)
         return best
 
@@ -381,16 +392,15 @@ class _Refiner:
             step = (in_max - out_min > self.p.height_step_m) | (out_max - in_max > self.p.height_step_m)
         return float((seen & ~step).sum() / seen.sum())
 
-    def quality(self, yaw, centre, scale):
-        """(inlier share of the outline's length, weakest eigenvalue of the normalized fit of
-        x, y, yaw (and scale)); sets ``support_m``, ``weak_dir`` and ``last_sigma``."""
+    def quality(self, yaw, centre, scale) -> Quality:
+        """How well the pose fits: the inlier share of the outline's length, the weakest
+        eigenvalue of the normalized fit of x, y, yaw (and scale), the metres of wall that
+        hold each horizontal direction, and the predicted 1-sigma of the pose."""
         q, ok, j = self._pairs(yaw, scale, centre, self.p.inlier_m)
         w = self.scan.length_m
         inlier = float(w[ok].sum() / max(w.sum(), 1e-9))
-        self.last_sigma = (np.inf, np.inf)
-        self.support_m, self.support_xy = 0.0, np.zeros((2, 2))
         if ok.sum() < 3:
-            return inlier, 0.0
+            return Quality(inlier, 0.0)
         n = self.ref.normal[j[ok]]
         resid = np.einsum("ij,ij->i", n, q[ok] - self.ref.xy_m[j[ok]])
         arm = (q[ok] - centre) / self.p.lever_m
@@ -399,30 +409,67 @@ class _Refiner:
             cols.append(np.einsum("ij,ij->i", n, arm))
         jac = np.column_stack(cols)
         info = (jac * w[ok, None]).T @ jac / w[ok].sum()
+        support_m, support_xy = 0.0, np.zeros((2, 2))
         try:  # metres of outline holding each horizontal direction, heading (and scale) solved for
-            self.support_xy = w[ok].sum() * np.linalg.inv(np.linalg.inv(info)[:2, :2])
-            self.support_m = float(np.linalg.eigvalsh(self.support_xy)[0])  # the weakest
+            support_xy = w[ok].sum() * np.linalg.inv(np.linalg.inv(info)[:2, :2])
+            support_m = float(np.linalg.eigvalsh(support_xy)[0])  # the weakest
         except np.linalg.LinAlgError:
-            self.support_m, self.support_xy = 0.0, np.zeros((2, 2))
+            support_m, support_xy = 0.0, np.zeros((2, 2))
         _, vecs = np.linalg.eigh(info[:2, :2])
-        self.weak_dir = vecs[:, 0]  # the horizontal direction the outline pins least
         # predicted 1-sigma of the reference point and heading: residuals of one wall are
         # correlated, so the outline counts as one observation per correlation_m of length
         var_r = float(np.sum(w[ok] * resid**2) / w[ok].sum())
         n_eff = max(float(w[ok].sum()) / self.p.correlation_m, 1.0)
+        sigma = (np.inf, np.inf)
         try:
             cov = var_r * np.linalg.inv(info) / n_eff
             # (rounding can make a near-singular one's variances negative)
             var_xy, var_yaw = max(np.linalg.eigvalsh(cov[:2, :2])[-1], 0.0), max(cov[2, 2], 0.0)
-            self.last_sigma = (float(np.sqrt(var_xy)), float(np.degrees(np.sqrt(var_yaw) / self.p.lever_m)))
+            sigma = (float(np.sqrt(var_xy)), float(np.degrees(np.sqrt(var_yaw) / self.p.lever_m)))
         except np.linalg.LinAlgError:
             pass
-        return inlier, float(np.linalg.eigvalsh(info)[0])
+        constraint = float(np.linalg.eigvalsh(info)[0])
+        return Quality(inlier, constraint, support_m, support_xy, vecs[:, 0], *sigma)
 
 
 def _distinct(a_yaw, a_centre, b_yaw, b_centre, p: MatchParams) -> bool:
     dyaw = abs(wrap_deg(a_yaw - b_yaw))
     return dyaw > p.distinct_deg or float(np.hypot(*(a_centre - b_centre))) > p.distinct_m
+
+
+@dataclass(frozen=True)
+class Fit:
+    """One refined pose and how well it explains the scan's outline: ``score`` is the share
+    of the outline on the map's less where the raw heights contradict the map's edges."""
+
+    score: float
+    yaw_deg: float
+    centre_m: np.ndarray  # where the scan's reference point lands in the map
+    scale: float
+    hypothesis: _Hypothesis  # the correlation peak it was refined from
+    inlier: float = float("nan")
+    constraint: float = float("nan")
+    against: float = float("nan")  # the share of the map's edges seen that the heights contradict
+
+    @property
+    def pose(self) -> tuple[float, np.ndarray, float]:
+        return self.yaw_deg, self.centre_m, self.scale
+
+    def distinct_from(self, yaw_deg: float, centre_m: np.ndarray, p: MatchParams) -> bool:
+        return _distinct(self.yaw_deg, self.centre_m, yaw_deg, centre_m, p)
+
+
+@dataclass(frozen=True)
+class _Judged:
+    """The pose the verdict is on, and the fit it came from (similarity, or rigid where
+    the outline cannot fix scale)."""
+
+    fit: Fit
+    judge: _Refiner
+    quality: Quality
+    scale_observed: bool
+    scale_spread_m: float = 0.0  # how far apart the poses of equally good scales lie
+    scale_spread_deg: float = 0.0
 
 
 def match_fast(
@@ -439,13 +486,32 @@ def match_fast(
     ``reference_cloud_m`` is the point of the scan that should land within
     ``search_radius_m`` of ``prior_m`` (where the LiDAR was; the outline's centre if not
     given). ``ref`` must cover the prior's surroundings by the search radius plus the
-    scan's extent.
+    scan's extent. The stages are the module docstring's: ``_hypotheses`` (1, 2),
+    ``_refined`` and ``_judged`` (3), ``_verdict`` (4).
     """
     p = params
     if len(scan) < 10 or len(ref) < 10:
         return rejected("too little outline to match")
     prior = np.asarray(prior_m, float)[:2]
     p0 = np.asarray(reference_cloud_m, float)[:2] if reference_cloud_m is not None else scan.xy_m.mean(axis=0)
+    chosen, surfaces = _hypotheses(scan, ref, prior, p0, search_radius_m, p)
+    if not chosen:
+        return rejected("the scan does not fit in the search window")
+    fine = _Refiner(scan, ref, p0, p)
+    refined, finals = _refined(scan, ref, p0, p, fine, chosen, scan_heights)
+    judged = _judged(scan, ref, p0, p, fine, finals[0], scan_heights)
+    fit = judged.fit
+    rivals = [(r.score, r.yaw_deg, r.centre_m) for r in finals[1:]]
+    rivals += [(r.score, r.yaw_deg, r.centre_m) for r in refined[p.fine_refine_top :]]
+    second = max((q for q, y, c in rivals if _distinct(y, c, fit.yaw_deg, fit.centre_m, p)), default=0.0)
+    surf, valid = surfaces[finals[0].hypothesis.yaw_deg]
+    return _verdict(judged, finals[0].hypothesis.score, float(surf[valid].mean()), second, prior,
+                    search_radius_m, p0, scan.total_m, p, scan_heights)  # fmt: skip
+
+
+def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
+    """Stages 1 and 2: the best distinct (heading, position) peaks of the correlations of
+    the scan's outline with the map's, and each heading's surface (for r_pa)."""
     res = p.coarse_resolution_m
     extent = float(np.max(np.linalg.norm(scan.xy_m - p0, axis=1)))
     half = search_radius_m + extent + 3 * res
@@ -457,15 +523,9 @@ def match_fast(
     # edge (the one a LiDAR above always sees: it is the occluder); ICP pairs with both
     coarse_ref = ref.subset(~ref.below_step) if ref.below_step is not None else ref
     m_img = cv2.GaussianBlur(_complex_image(coarse_ref, mframe), (0, 0), sigma_px) / line_peak
-    m_img = (m_img / np.maximum(np.linalg.norm(m_img, axis=2), 1.0)[..., None]).astype(
-        np.float32
-    )  # overlaps once
-    total = scan.total_m
-
+    # overlaps once
+    m_img = (m_img / np.maximum(np.linalg.norm(m_img, axis=2), 1.0)[..., None]).astype(np.float32)
     yaws = sorted({round((c + d) % 360, 3) for c in yaw_candidates(scan, ref, p) for d in p.yaw_local_deg})
-    hyps: list[_Hypothesis] = []
-    surfaces = {}
-
     templates = []  # (yaw, template frame, template image), those that fit in the map's
     for yaw in yaws:
         rs = scan.transformed(yaw, -_rot(yaw) @ p0)  # reference point at the origin
@@ -474,10 +534,12 @@ def match_fast(
         t_img = _complex_image(rs, tframe)
         if t_img.shape[0] <= m_img.shape[0] and t_img.shape[1] <= m_img.shape[1]:
             templates.append((yaw, tframe, t_img))
+    hyps: list[_Hypothesis] = []
+    surfaces = {}
     for (yaw, tframe, _), surf in zip(
         templates, _correlations(m_img, [t[2] for t in templates]), strict=True
     ):
-        surf = (surf / total).astype(np.float32)
+        surf = (surf / scan.total_m).astype(np.float32)
         # result (row v, col u): the template's origin pixel lands on the map at t0 + (u, -v) res
         t0 = np.array([mframe.x_min_m - tframe.x_min_m, mframe.y_max_m - tframe.y_max_m])
         rows, cols = np.indices(surf.shape)
@@ -488,8 +550,6 @@ def match_fast(
         surfaces[yaw] = (surf, valid)
         for score, centre in _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res):
             hyps.append(_Hypothesis(score, yaw, centre))
-    if not hyps:
-        return rejected("the scan does not fit in the search window")
     hyps.sort(key=lambda h: -h.score)
     chosen: list[_Hypothesis] = []
     for h in hyps:
@@ -497,84 +557,154 @@ def match_fast(
             chosen.append(h)
         if len(chosen) == p.hypotheses:
             break
+    return chosen, surfaces
 
-    # every hypothesis is refined on a sparser outline; the two best again on the full one
+
+def _refined(scan, ref, p0, p: MatchParams, fine: _Refiner, chosen, scan_heights):
+    """Stage 3: every hypothesis refined on a sparser outline, best first; then the
+    ``fine_refine_top`` best again on the full one, with their quality (best first)."""
     sparse = scan.subset(np.arange(len(scan)) % p.icp_sparse_every == 0)
     sparse = OrientedEdges(sparse.xy_m, sparse.normal, sparse.length_m * p.icp_sparse_every)
-    fine = _Refiner(scan, ref, p0, p)
     coarse = _Refiner(sparse, ref, p0, p, fine.nearest)
 
-    def sparse_fits(starts):  # [(hypothesis, start scale)] -> [(inlier share, yaw, centre, scale, h)]
+    def sparse_fits(starts) -> list[Fit]:  # [(hypothesis, start scale)], scored by inlier share
         poses = coarse.refine_many(
             [(h.yaw_deg, h.centre_m, s0) for h, s0 in starts], gates=p.icp_gates_m[:-3]
         )
         shares = coarse.inlier_shares(poses)
-        return [(float(q), y, c, sc, h) for q, (y, c, sc), (h, _) in zip(shares, poses, starts, strict=True)]
+        return [
+            Fit(float(q), y, c, sc, h) for q, (y, c, sc), (h, _) in zip(shares, poses, starts, strict=True)
+        ]
 
-    refined = sorted(sparse_fits([(h, 1.0) for h in chosen]), key=lambda r: -r[0])
+    refined = sorted(sparse_fits([(h, 1.0) for h in chosen]), key=lambda r: -r.score)
     if p.estimate_scale:
         # ICP's shrinking gates lock onto the middle of the outline; an outline off in scale
         # by 8 % is off by 1.6 m at 20 m, so the best hypotheses start from other scales too
         top, k = refined[: p.fine_refine_top], len(p.scale_starts)
-        again = sparse_fits([(r[4], s0) for r in top for s0 in p.scale_starts])
+        again = sparse_fits([(r.hypothesis, s0) for r in top for s0 in p.scale_starts])
         for i, r in enumerate(top):
-            refined[i] = max([r, *again[i * k : (i + 1) * k]], key=lambda t: t[0])
-        refined.sort(key=lambda r: -r[0])
+            refined[i] = max([r, *again[i * k : (i + 1) * k]], key=lambda t: t.score)
+        refined.sort(key=lambda r: -r.score)
     # a hypothesis's score: its outline's share on the map's, less where the raw heights
     # contradict the map's edges
-    refined = [
-        (q * (1 - fine.contradiction(y, c, sc, scan_heights)), y, c, sc, h) for q, y, c, sc, h in refined
-    ]
-    refined.sort(key=lambda r: -r[0])
-    finals = []
+    refined = [replace(r, score=r.score * (1 - fine.contradiction(*r.pose, scan_heights))) for r in refined]
+    refined.sort(key=lambda r: -r.score)
     best = refined[: p.fine_refine_top]
-    poses = fine.refine_many([(y, c, sc) for _, y, c, sc, _ in best], gates=p.icp_gates_m[-3:])
-    for (yaw, centre, scale), (*_, h) in zip(poses, best, strict=True):
-        inlier, constraint = fine.quality(yaw, centre, scale)
+    finals = []
+    for (yaw, centre, scale), r in zip(
+        fine.refine_many([r.pose for r in best], gates=p.icp_gates_m[-3:]), best, strict=True
+    ):
+        q = fine.quality(yaw, centre, scale)
         against = fine.contradiction(yaw, centre, scale, scan_heights)
-        finals.append((inlier * (1 - against), inlier, constraint, against, yaw, centre, scale, h))
-    finals.sort(key=lambda r: -r[0])
-    score, inlier, constraint, against, yaw, centre, scale, h = finals[0]
-    fine.quality(yaw, centre, scale)  # the winner's support and sigma
-    scale_observed = p.estimate_scale and constraint >= p.scale_constraint_min
-    scale_spread_m, scale_spread_deg = 0.0, 0.0  # how far apart the poses of equally good scales lie
-    if p.estimate_scale and not scale_observed:
-        # the outline cannot fix scale and position together (one corner, say): fit it
-        # rigidly at scale 1; at the outline the pose stays right, away from it a scale
-        # error grows. The fits at the sweep's other scales that explain the outline
-        # nearly as well must put the pose close by, or an unseen scale error moves it.
-        # (The best-scoring scale is no estimate: a wrong scale often catches more map
-        # edges within the gate; on seeds 0-3199 picking it made two false acceptances.)
-        rigid = _Refiner(scan, ref, p0, fine.rigid_p, fine.nearest)
-        yaw, centre, scale = rigid.refine(yaw, centre, 1.0, gates=p.icp_gates_m[-4:])
-        base_score = rigid.quality(yaw, centre, scale)[0] * (
-            1 - rigid.contradiction(yaw, centre, scale, scan_heights)
+        finals.append(
+            Fit(q.inlier * (1 - against), yaw, centre, scale, r.hypothesis, q.inlier, q.constraint, against)
         )
-        u = p.scale_uncertainty
-        middle = np.average(scan.xy_m, axis=0, weights=scan.length_m) - p0
-        sweep = (1 - u, 1 - u / 2, 1 + u / 2, 1 + u)
-        # each starts with the outline's middle where the fit at scale 1 put it
-        starts = [(yaw, centre + (1 - s0) * _rot(yaw) @ middle, s0) for s0 in sweep]
-        swept = rigid.refine_many(starts, gates=p.icp_gates_m[-5:])
-        for (y_s, c_s, s_s), share in zip(swept, rigid.inlier_shares(swept), strict=True):
-            q_s = share * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
-            if q_s >= p.scale_sweep_ratio * base_score:
-                scale_spread_m = max(scale_spread_m, float(np.hypot(*(c_s - centre))))
-                scale_spread_deg = max(scale_spread_deg, abs(wrap_deg(y_s - yaw)))
-        inlier, constraint = rigid.quality(yaw, centre, scale)
-        against = rigid.contradiction(yaw, centre, scale, scan_heights)
-        score = inlier * (1 - against)
-    judge = fine if scale_observed or not p.estimate_scale else rigid  # the fit the pose came from
-    support_m, sigma = judge.support_m, judge.last_sigma  # (the dearer checks below move the judge)
-    rivals = [(r[0], r[4], r[5]) for r in finals[1:]] + [r[:3] for r in refined[p.fine_refine_top :]]
-    second = max((q for q, y, c in rivals if _distinct(y, c, yaw, centre, p)), default=0.0)
-    surf, valid = surfaces[h.yaw_deg]
-    peak = h.score
-    mean = float(surf[valid].mean())
-    r_pa = (peak - mean) / peak if peak > 0 else 0.0
+    finals.sort(key=lambda r: -r.score)
+    return refined, finals
+
+
+def _judged(scan, ref, p0, p: MatchParams, fine: _Refiner, best: Fit, scan_heights) -> _Judged:
+    """The winner as it will be judged. Where the outline cannot fix scale and position
+    together (one corner, say) it is fitted rigidly at scale 1: at the outline the pose
+    stays right, away from it a scale error grows. The fits at the sweep's other scales
+    that explain the outline nearly as well must put the pose close by, or an unseen scale
+    error moves it. (The best-scoring scale is no estimate: a wrong scale often catches
+    more map edges within the gate; on seeds 0-3199 picking it made two false acceptances.)"""
+    scale_observed = p.estimate_scale and best.constraint >= p.scale_constraint_min
+    if not p.estimate_scale or scale_observed:
+        return _Judged(best, fine, fine.quality(*best.pose), scale_observed)
+    rigid = _Refiner(scan, ref, p0, fine.rigid_p, fine.nearest)
+    yaw, centre, scale = rigid.refine(best.yaw_deg, best.centre_m, 1.0, gates=p.icp_gates_m[-4:])
+    quality = rigid.quality(yaw, centre, scale)
+    against = rigid.contradiction(yaw, centre, scale, scan_heights)
+    base_score = quality.inlier * (1 - against)
+    u = p.scale_uncertainty
+    middle = np.average(scan.xy_m, axis=0, weights=scan.length_m) - p0
+    sweep = (1 - u, 1 - u / 2, 1 + u / 2, 1 + u)
+    # each starts with the outline's middle where the fit at scale 1 put it
+    starts = [(yaw, centre + (1 - s0) * _rot(yaw) @ middle, s0) for s0 in sweep]
+    swept = rigid.refine_many(starts, gates=p.icp_gates_m[-5:])
+    spread_m, spread_deg = 0.0, 0.0
+    for (y_s, c_s, s_s), share in zip(swept, rigid.inlier_shares(swept), strict=True):
+        q_s = share * (1 - rigid.contradiction(y_s, c_s, s_s, scan_heights))
+        if q_s >= p.scale_sweep_ratio * base_score:
+            spread_m = max(spread_m, float(np.hypot(*(c_s - centre))))
+            spread_deg = max(spread_deg, abs(wrap_deg(y_s - yaw)))
+    fit = Fit(base_score, yaw, centre, scale, best.hypothesis, quality.inlier, quality.constraint, against)
+    return _Judged(fit, rigid, quality, False, spread_m, spread_deg)
+
+
+def _verdict(
+    judged: _Judged,
+    peak: float,
+    surface_mean: float,
+    second: float,
+    prior,
+    search_radius_m: float,
+    p0,
+    outline_m: float,
+    p: MatchParams,
+    scan_heights,
+) -> MatchResult:
+    """Stage 4: every acceptance test on the judged pose, the dearer ones (the halves'
+    agreement, the valley) only for a pose that passed the rest."""
+    fit, q = judged.fit, judged.quality
+    yaw, centre, scale, score, inlier, against = (
+        fit.yaw_deg, fit.centre_m, fit.scale, fit.score, fit.inlier, fit.against
+    )  # fmt: skip
+    support_m, spread_m, spread_deg = q.support_m, judged.scale_spread_m, judged.scale_spread_deg
+    r_pa = (peak - surface_mean) / peak if peak > 0 else 0.0
     r_fspd = (score - second) / score if score > 0 else 0.0
+    window_m = float(np.hypot(*(centre - prior)))
+    checks = _first_checks(fit, support_m, spread_m, spread_deg, r_pa, r_fspd, window_m, search_radius_m, p)
+    evidence = {
+        "r_pa": r_pa,
+        "r_fspd": r_fspd,
+        "outline_m": outline_m,
+        "inlier": inlier,
+        "score": score,
+        "constraint": fit.constraint,
+        "support_m": support_m,
+        "contradiction": against,
+        "scale": scale,
+        "window_m": window_m,
+        "scale_observed": float(judged.scale_observed),
+        "scale_spread_m": spread_m,
+        "scale_spread_deg": spread_deg,
+    }
+    if all(ok for ok, _ in checks):  # the dearer checks only for a pose that passed the rest
+        checks += _dearer_checks(judged, evidence, p, scan_heights)
+    failed = [why for ok, why in checks if not ok]
+    confidence = float(
+        np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, support_m / (2 * p.support_min_m)), 0, 1)
+    )
     t = centre - scale * _rot(yaw) @ p0
-    checks = [
+    return MatchResult(
+        float(t[0]),
+        float(t[1]),
+        float(yaw % 360),
+        float(r_pa),
+        float(r_fspd),
+        not failed,
+        float(peak),
+        confidence,
+        scale=float(scale),
+        inlier_fraction=inlier,
+        constraint=fit.constraint,
+        support_m=support_m,
+        contradiction=against,
+        scale_observed=bool(judged.scale_observed),
+        sigma_xy_m=q.sigma_xy_m,
+        sigma_yaw_deg=q.sigma_yaw_deg,
+        reason="; ".join(failed) if failed else "accepted",
+        evidence=evidence,
+    )
+
+
+def _first_checks(fit: Fit, support_m, spread_m, spread_deg, r_pa, r_fspd, window_m, search_radius_m, p):
+    """The acceptance tests on what the fit has measured: [(passed, why not)]."""
+    scale, score, inlier, against = fit.scale, fit.score, fit.inlier, fit.against
+    return [
         (r_pa >= p.r_pa_min, f"r_pa {r_pa:.0%} < {p.r_pa_min:.0%}"),
         (
             r_fspd >= p.r_fspd_min,
@@ -592,68 +722,30 @@ def match_fast(
         ),
         (abs(scale - 1) <= p.scale_max_error, f"scale {scale:.3f} is implausible"),
         (
-            scale_spread_m <= p.scale_spread_max_m and scale_spread_deg <= p.scale_spread_max_deg,
-            f"the outline cannot fix scale, and scales that fit as well move the pose {scale_spread_m:.1f} m"
-            f" and turn it {scale_spread_deg:.1f} deg",
+            spread_m <= p.scale_spread_max_m and spread_deg <= p.scale_spread_max_deg,
+            f"the outline cannot fix scale, and scales that fit as well move the pose {spread_m:.1f} m"
+            f" and turn it {spread_deg:.1f} deg",
+        ),
+        (window_m <= search_radius_m + p.window_slack_m, "the refined pose left the search window"),
+    ]
+
+
+def _dearer_checks(judged: _Judged, evidence: dict, p: MatchParams, scan_heights) -> list:
+    """The outline's two halves refitted apart must agree; no pose along the weakest
+    direction may fit nearly as well. Both refit, so they run last; each adds its evidence."""
+    fit, judge = judged.fit, judged.judge
+    yaw, centre, scale = fit.pose
+    d_m, d_deg, d_scale = judge.split_disagreement(yaw, centre, scale)
+    evidence.update(split_m=d_m, split_deg=d_deg, split_scale=d_scale)
+    rival = judge.valley_rival(yaw, centre, scale, fit.score, scan_heights)
+    evidence["valley_rival"] = rival
+    return [
+        (
+            d_m <= p.split_max_m and d_deg <= p.split_max_deg and d_scale <= p.split_max_scale,
+            f"the outline's two halves disagree by {d_m:.2f} m, {d_deg:.2f} deg, scale {d_scale:.3f}",
         ),
         (
-            np.hypot(*(centre - prior)) <= search_radius_m + p.window_slack_m,
-            "the refined pose left the search window",
+            rival < p.valley_ratio_max,
+            f"a pose {p.valley_step_m:g} m along the weakest direction fits {rival:.0%} as well",
         ),
     ]
-    evidence = {
-        "r_pa": r_pa,
-        "r_fspd": r_fspd,
-        "outline_m": total,
-        "inlier": inlier,
-        "score": score,
-        "constraint": constraint,
-        "support_m": support_m,
-        "contradiction": against,
-        "scale": scale,
-        "window_m": float(np.hypot(*(centre - prior))),
-        "scale_observed": float(scale_observed),
-        "scale_spread_m": scale_spread_m,
-        "scale_spread_deg": scale_spread_deg,
-    }
-    if all(ok for ok, _ in checks):  # the dearer checks only for a pose that passed the rest
-        d_m, d_deg, d_scale = judge.split_disagreement(yaw, centre, scale)
-        evidence.update(split_m=d_m, split_deg=d_deg, split_scale=d_scale)
-        checks.append(
-            (
-                d_m <= p.split_max_m and d_deg <= p.split_max_deg and d_scale <= p.split_max_scale,
-                f"the outline's two halves disagree by {d_m:.2f} m, {d_deg:.2f} deg, scale {d_scale:.3f}",
-            )
-        )
-        rival = judge.valley_rival(yaw, centre, scale, score, scan_heights)
-        evidence["valley_rival"] = rival
-        checks.append(
-            (
-                rival < p.valley_ratio_max,
-                f"a pose {p.valley_step_m:g} m along the weakest direction fits {rival:.0%} as well",
-            )
-        )
-    failed = [why for ok, why in checks if not ok]
-    confidence = float(
-        np.clip(inlier * min(1.0, r_fspd / 0.5) * min(1.0, support_m / (2 * p.support_min_m)), 0, 1)
-    )
-    return MatchResult(
-        float(t[0]),
-        float(t[1]),
-        float(yaw % 360),
-        float(r_pa),
-        float(r_fspd),
-        not failed,
-        float(peak),
-        confidence,
-        scale=float(scale),
-        inlier_fraction=inlier,
-        constraint=constraint,
-        support_m=support_m,
-        contradiction=against,
-        scale_observed=bool(scale_observed),
-        sigma_xy_m=sigma[0],
-        sigma_yaw_deg=sigma[1],
-        reason="; ".join(failed) if failed else "accepted",
-        evidence=evidence,
-    )
