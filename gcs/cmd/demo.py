@@ -23,7 +23,6 @@ from pathlib import Path
 import shapely
 
 from gcs.cmd.output import dumps, print_json
-from gcs.conventions import Autopilot
 from gcs.defaults import DATA_DIR
 from planning.atomic_file import writable_folder, write_text_atomic
 from planning.errors import ExitCode
@@ -84,8 +83,7 @@ def perch_and_stare(city, spec, out: Path, quiet: bool, sitl: bool = False) -> d
 
 def coverage(city, out: Path, quiet: bool) -> dict:
     from gcs.mock_links import FaultModel
-    from gcs.sim.config import SimConfig
-    from gcs.sim.in_process import start_simulated
+    from gcs.sim.plane_fleet import upload_to_simulated_planes
     from missions.builders import coverage_missions
     from planning.coverage.params import CoverageParams
     from planning.coverage.picture import draw_coverage_plan
@@ -97,28 +95,16 @@ def coverage(city, out: Path, quiet: bool) -> dict:
     plan = plan_coverage(city, area, 4.0, 2, params)
     planned_s = time.perf_counter() - started
     missions = coverage_missions(plan, city.frame, area, [], params.uav.turn_radius_min_m).per_uav
-    uploads = []
-    for i, m in enumerate(missions):
-        config = SimConfig(vehicle="plane", autopilot=Autopilot.PX4 if i else Autopilot.ARDUPILOT)
-        with start_simulated(city, config, FaultModel(drop=0.05, seed=i), system_id=2 + i) as s:
-            for kind in ("mission", "fence"):
-                r = s.vehicle.upload(m[kind])
-                uploads.append(
-                    {
-                        "uav": i + 1,
-                        "system_id": 2 + i,
-                        "autopilot": config.autopilot,
-                        "type": kind,
-                        "items": r.items,
-                        "verified": r.verified,
-                        "seconds": round(r.seconds, 2),
-                        "retries": r.retries,
-                    }
-                )
-        if not quiet:
+
+    def uploaded(u: dict) -> None:
+        if not quiet and u["type"] == "fence":
             print(
-                f"  uploaded UAV {i + 1}'s mission and fence to simulated plane {2 + i} ({config.autopilot})"
+                f"  uploaded UAV {u['uav']}'s mission and fence to simulated plane {u['system_id']}"
+                f" ({u['autopilot']})"
             )
+
+    faults = lambda i: FaultModel(drop=0.05, seed=i)  # noqa: E731
+    uploads = upload_to_simulated_planes(city, missions, faults, uploaded)
     draw_coverage_plan(city, plan, out / "coverage.png", [])
     write_text_atomic(out / "coverage.json", dumps(plan.as_dict()) + "\n")
     return {

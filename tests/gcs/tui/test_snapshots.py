@@ -9,6 +9,7 @@ import numpy as np
 from gcs.sim.lidar import Drift, LidarParams, simulate_scan
 from gcs.tui.app import VantageApp
 from gcs.tui.cloud_view import CloudView
+from gcs.tui.plan_pane import PlanPane
 from missions.procedures.landing_zone import zone_for_perch
 from missions.procedures.procedure_file import load_procedure
 from perception.pipeline import check_landing
@@ -24,7 +25,8 @@ def test_map_screen_with_perches(snap_compare, singapore, tmp_path):
 
     async def run_before(pilot):
         await pilot.pause(0.1)
-        app._show_perches(plan_perch(singapore, SPEC.target(singapore), SPEC.perch))
+        plan = plan_perch(singapore, SPEC.target(singapore), SPEC.perch)
+        app.query_one(PlanPane).post_message(PlanPane.PerchesPlanned(plan))
         target = np.asarray(app.scene.target_m)
         app.query_one("MapCanvas").centre_on(target[:2], m_per_dot=0.6)
         await pilot.pause(0.1)

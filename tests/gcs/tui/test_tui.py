@@ -14,8 +14,11 @@ from gcs.sim.copter import CopterParams
 from gcs.sim.estimate import DriftParams
 from gcs.sim.in_process import start_simulated
 from gcs.tui.app import VantageApp
+from gcs.tui.landing_pane import LandingPane
 from gcs.tui.map_canvas import MapCanvas
+from gcs.tui.mission_pane import MissionPane
 from gcs.tui.modals import ApprovalScreen
+from gcs.tui.plan_pane import PlanPane
 from missions.procedures.procedure_file import load_procedure
 from tests.conftest import DATA
 
@@ -29,6 +32,14 @@ async def until(pilot, predicate, timeout_s: float, what: str):
             return
         await pilot.pause(0.05)
     raise AssertionError(f"timed out after {timeout_s:g} s waiting for {what}")
+
+
+def plans(app) -> PlanPane:
+    return app.query_one(PlanPane)
+
+
+def landing(app) -> LandingPane:
+    return app.query_one(LandingPane)
 
 
 def canvas_text(app) -> str:
@@ -66,9 +77,9 @@ def test_perch_plan_from_the_target_fills_the_table_and_the_map(singapore, tmp_p
         app = VantageApp(singapore, SPEC, out_dir=tmp_path)
         async with app.run_test(size=SIZE) as pilot:
             await pilot.press("P")
-            await until(pilot, lambda: app.perch_plan is not None, 20, "the perch plan")
+            await until(pilot, lambda: plans(app).perch_plan is not None, 20, "the perch plan")
             table = app.query_one("#results")
-            assert table.row_count == len(app.perch_plan.perches) == 3
+            assert table.row_count == len(plans(app).perch_plan.perches) == 3
             assert len(app.scene.perches_m) == 3
             await pilot.press("e")  # the copter mission to perch 1, as files
             assert (tmp_path / "perch.plan").exists() and (tmp_path / "perch.waypoints").exists()
@@ -85,13 +96,13 @@ def test_coverage_of_the_view_is_planned_and_uploaded_to_two_simulated_planes(si
             centre = singapore.frame.to_local(1.2841, 103.8515)[:2]
             canvas.centre_on(centre, m_per_dot=120.0 / (canvas.size.width * 2))  # about 120 m across
             await pilot.press("C")
-            await until(pilot, lambda: app.coverage_plan is not None, 120, "the coverage plan")
-            plan = app.coverage_plan
+            await until(pilot, lambda: plans(app).coverage_plan is not None, 120, "the coverage plan")
+            plan = plans(app).coverage_plan
             assert len(plan.uavs) == 2 and plan.coverage_fraction > 0.8
             assert app.query_one("#results").row_count == 2 and len(app.scene.paths_m) == 2
             await pilot.press("u")
-            await until(pilot, lambda: len(app.uploads) == 4, 60, "the uploads")
-            assert all(u["verified"] for u in app.uploads)
+            await until(pilot, lambda: len(plans(app).uploads) == 4, 60, "the uploads")
+            assert all(u["verified"] for u in plans(app).uploads)
             await pilot.press("e")
             assert (tmp_path / "uav1.plan").exists() and (tmp_path / "uav2.kml").exists()
 
@@ -128,10 +139,10 @@ def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, 
                 assert "r_pa" in verdict and "roughness" in verdict and "LAND" in verdict
                 assert not session.sim.kin.on_ground  # nothing descends before the key
                 await pilot.press(key)
-                await until(pilot, lambda: app.result is not None, 90, "the procedure's end")
-                assert app.result.outcome == outcome, app.result.reason
+                await until(pilot, lambda: landing(app).result is not None, 90, "the procedure's end")
+                assert landing(app).result.outcome == outcome, landing(app).result.reason
                 if outcome == "perching":
-                    centre = np.asarray(app.result.zone_centre_map_m)
+                    centre = np.asarray(landing(app).result.zone_centre_map_m)
                     assert np.hypot(*(session.sim.true_position_m[:2] - centre[:2])) < 0.3
                 else:
                     assert session.sim.mode.name == "BRAKE" and not session.sim.kin.on_ground
@@ -149,7 +160,9 @@ def test_mission_tab_uploads_downloads_and_compares_with_the_plan(singapore, tmp
             async with app.run_test(size=SIZE) as pilot:
                 await pilot.pause(0.1)
                 await pilot.press("P")
-                await until(pilot, lambda: app.planned_mission is not None, 20, "the planned mission")
+                await until(
+                    pilot, lambda: app.query_one(MissionPane).planned is not None, 20, "the planned mission"
+                )
                 await pilot.press("i", "U")
                 await until(pilot, lambda: any("mission upload" in e for e in app.events), 20, "the upload")
                 assert any("verified" in e and "NOT" not in e for e in app.events if "mission upload" in e)
@@ -174,18 +187,20 @@ def test_a_bad_parameter_is_named_and_nothing_is_planned(singapore, tmp_path):
             app.query_one("#perch-params-camera_range_m").value = "-5"
             await pilot.press("P")
             await pilot.pause(0.2)
-            assert app.perch_plan is None
+            assert plans(app).perch_plan is None
             assert "camera_range_m" in str(app.query_one("#plan-status").render())
             app.query_one("#coverage-params-camera-aov_deg").value = "wide"
             await pilot.press("C")
             await pilot.pause(0.2)
-            assert app.coverage_plan is None and "aov_deg" in str(app.query_one("#plan-status").render())
+            assert plans(app).coverage_plan is None and "aov_deg" in str(
+                app.query_one("#plan-status").render()
+            )
             app.query_one("#coverage-params-camera-aov_deg").value = "45"
             app.query_one("#workers").value = "two"
             await pilot.press("C")
             await pilot.pause(0.2)
             status = str(app.query_one("#plan-status").render())
-            assert app.coverage_plan is None and "workers: 'two' is not a whole number" in status
+            assert plans(app).coverage_plan is None and "workers: 'two' is not a whole number" in status
 
     asyncio.run(go())
 
@@ -275,15 +290,39 @@ def test_parameters_tab_fetches_searches_and_sets_after_asking(singapore, tmp_pa
                 value.value = "4500"
                 await pilot.press("enter", "n")  # ... and decline: nothing is sent
                 await pilot.pause(0.5)
-                assert session.sim.rtl_altitude_m == 30.0
+                assert session.sim.modes.rtl_altitude_m == 30.0
                 table.focus()
                 await pilot.press("enter")
                 await pilot.pause(0.2)
                 app.screen.query_one("#value").value = "4500"
                 await pilot.press("enter", "y")
-                await until(pilot, lambda: session.sim.rtl_altitude_m == 45.0, 5, "the set")
+                await until(pilot, lambda: session.sim.modes.rtl_altitude_m == 45.0, 5, "the set")
                 await until(
                     pilot, lambda: any("RTL_ALT: 3000 -> 4500" in e for e in app.events), 3, "the log"
                 )
+
+    asyncio.run(go())
+
+
+def test_every_key_runs_an_action_the_app_has_and_help_and_palette_list_it(singapore, tmp_path):
+    from textual.actions import parse
+
+    from gcs.tui.actions import ACTIONS
+
+    async def go():
+        app = VantageApp(singapore, SPEC, out_dir=tmp_path)
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause(0.1)
+            for a in ACTIONS:  # a typo in the table would be a key that does nothing
+                _namespace, name, _args = parse(a.action)
+                assert callable(getattr(app, f"action_{name}", None)), a
+            await pilot.press("question_mark")
+            await pilot.pause(0.1)
+            shown = str(app.screen.query_one("#question").render())
+            for a in ACTIONS:
+                assert f"{a.key_label:<3} {a.help}" in shown, a
+            await pilot.press("escape")
+            titles = {c.title for c in app.get_system_commands(app.screen)}
+            assert {a.palette for a in ACTIONS if a.palette} <= titles
 
     asyncio.run(go())

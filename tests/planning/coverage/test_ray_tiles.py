@@ -163,6 +163,7 @@ def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapor
 
     from gcs.tui.app import VantageApp
     from gcs.tui.map_canvas import MapCanvas
+    from gcs.tui.plan_pane import PlanPane
     from tests.gcs.tui.test_tui import SIZE, SPEC
 
     async def go():
@@ -178,10 +179,10 @@ def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapor
             seen = set()
             for _ in range(2400):  # the status as the operator sees it, every 50 ms
                 seen.add(str(app.query_one("#plan-status").render()))
-                if app.coverage_plan is not None:
+                if app.query_one(PlanPane).coverage_plan is not None:
                     break
                 await pilot.pause(0.05)
-            plan = app.coverage_plan
+            plan = app.query_one(PlanPane).coverage_plan
             assert plan is not None, f"no plan; the status went {sorted(seen)}"
             assert plan.tiles and len(plan.uavs) == 2
             tiles = len(plan.tiles)
