@@ -10,18 +10,16 @@ from __future__ import annotations
 
 import math
 import time
-from typing import TYPE_CHECKING
+from collections.abc import Callable
 
-from gcs import flight_modes as fm
-from gcs.conventions import Autopilot
 from gcs.mavlink import mavlink
 from gcs.sim.captures import Captures
 from gcs.sim.components import CAMERA_COMPONENT, LIDAR_COMPONENT
+from gcs.sim.estimate import Estimate
 from gcs.sim.payload import euler_quaternion
+from gcs.sim.snapshot import VehicleSnapshot
+from missions.autopilot import Autopilot
 from planning.geo import wrap_deg
-
-if TYPE_CHECKING:
-    from gcs.sim.vehicle import SimVehicle
 
 M = mavlink
 BATTERY_FULL_V, BATTERY_EMPTY_V = 16.8, 13.2
@@ -41,8 +39,29 @@ DEFAULT_RATES_HZ = {
 
 
 class Streams:
-    def __init__(self, vehicle: SimVehicle) -> None:
-        self.v = vehicle
+    """``snapshot`` gives the vehicle's state for each message (``VehicleSnapshot``);
+    ``send(msg, component)`` puts a message on the link; ``mav`` encodes as the autopilot,
+    ``encoders`` as each payload component. The estimate is read, never changed."""
+
+    def __init__(
+        self,
+        snapshot: Callable[[], VehicleSnapshot],
+        send: Callable[..., None],
+        mav,
+        encoders: dict,
+        estimate: Estimate,
+        identity: tuple[int, Autopilot, int, bool],
+        reached_log: list[int],
+    ) -> None:
+        self.snapshot, self.send, self.mav, self.encoders, self.estimate = (
+            snapshot,
+            send,
+            mav,
+            encoders,
+            estimate,
+        )
+        self.sysid, self.autopilot, self.mav_type, self.is_plane = identity
+        self.reached_log = reached_log  # MISSION_ITEM_REACHED sent, in order (for tests)
         self.rates_hz = dict(DEFAULT_RATES_HZ)
         self._next: dict[int, float] = {}
         self._last_attitude = (0.0, 0.0)  # (sim time, yaw) of the last ATTITUDE sent
@@ -69,7 +88,7 @@ class Streams:
         """The vehicle's own clock, as an autopilot's time_boot_ms is: simulated time, which
         runs ``speedup`` times faster than the wall's (a GCS that waits in vehicle time
         waits as long for the simulator as for the real thing)."""
-        return int(self.v.sim_time_s * 1000) & 0xFFFFFFFF
+        return int(self.snapshot().sim_time_s * 1000) & 0xFFFFFFFF
 
     def tick(self, now: float) -> None:
         for msg_id, hz in self.rates_hz.items():
@@ -77,15 +96,17 @@ class Streams:
                 continue
             due = self._next.get(msg_id, 0.0)
             if now >= due:
-                self._builders[msg_id]()
+                self._build(msg_id)
                 self._next[msg_id] = max(due + 1.0 / hz, now - 0.5 / hz)
 
     def send_by_id(self, msg_id: int) -> bool:
-        builder = self._builders.get(msg_id)
-        if builder is None:
+        if msg_id not in self._builders:
             return False
-        builder()
+        self._build(msg_id)
         return True
+
+    def _build(self, msg_id: int) -> None:
+        self._builders[msg_id](self.snapshot())
 
     def set_interval(self, msg_id: int, interval_us: float) -> bool:
         if msg_id not in self._builders:
@@ -101,38 +122,37 @@ class Streams:
         self._next.pop(M.MAVLINK_MSG_ID_HOME_POSITION, None)
 
     # --- builders --------------------------------------------------------------------------
-    def _heartbeats(self) -> None:
-        v = self.v
-        base = v.mode.base_mode | (M.MAV_MODE_FLAG_SAFETY_ARMED if v.armed else 0)
-        if v.kin.crashed:
+    def _heartbeats(self, s: VehicleSnapshot) -> None:
+        base = s.mode.base_mode | (M.MAV_MODE_FLAG_SAFETY_ARMED if s.armed else 0)
+        if s.crashed:
             state = M.MAV_STATE_EMERGENCY
-        elif v.armed:
+        elif s.armed:
             state = M.MAV_STATE_ACTIVE
         else:
             state = M.MAV_STATE_STANDBY
-        autopilot = Autopilot(v.autopilot).heartbeat_id
-        v.send(v.conn.mav.heartbeat_encode(v.mav_type, autopilot, base, v.mode.custom_mode, state))
-        for component in v.encoders:
-            hb = v.encoders[component].heartbeat_encode(
+        autopilot = Autopilot(self.autopilot).heartbeat_id
+        self.send(self.mav.heartbeat_encode(self.mav_type, autopilot, base, s.mode.custom_mode, state))
+        for component in self.encoders:
+            hb = self.encoders[component].heartbeat_encode(
                 M.MAV_TYPE_CAMERA, M.MAV_AUTOPILOT_INVALID, 0, 0, M.MAV_STATE_ACTIVE
             )
-            v.send(hb, component)
+            self.send(hb, component)
 
-    def _sys_status(self) -> None:
-        v = self.v
-        left = max(0.0, 1.0 - v.battery_used)
+    def _sys_status(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        left = max(0.0, 1.0 - s.battery_used)
         volts = BATTERY_EMPTY_V + (BATTERY_FULL_V - BATTERY_EMPTY_V) * left
         sensors = M.MAV_SYS_STATUS_SENSOR_3D_GYRO | M.MAV_SYS_STATUS_SENSOR_3D_ACCEL
-        if not v.estimate.gps_denied:
+        if not e.gps_denied:
             sensors |= M.MAV_SYS_STATUS_SENSOR_GPS
-        v.send(
-            v.conn.mav.sys_status_encode(
+        self.send(
+            self.mav.sys_status_encode(
                 sensors,
                 sensors,
                 sensors,
                 300,
                 int(volts * 1000),
-                1500 if v.armed else 50,
+                1500 if s.armed else 50,
                 int(left * 100),
                 0,
                 0,
@@ -143,17 +163,17 @@ class Streams:
             )
         )
 
-    def _global_position(self) -> None:
-        v = self.v
-        g = v.estimate.global_from_map(v.kin.position_m)
+    def _global_position(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        g = e.global_from_map(s.position_m)
         if g is None:
             return  # GPS-denied and no origin: no global position to give
         lat, lon, alt = g
-        vel = v.estimate.local_vector(v.kin.velocity_m_s)
-        heading = v.estimate.local_heading_deg(v.kin.heading_deg)
-        rel = v.kin.position_m[2] - v.estimate.home_m[2]
-        v.send(
-            v.conn.mav.global_position_int_encode(
+        vel = e.local_vector(s.velocity_m_s)
+        heading = e.local_heading_deg(s.heading_deg)
+        rel = s.position_m[2] - e.home_m[2]
+        self.send(
+            self.mav.global_position_int_encode(
                 self.boot_ms,
                 round(lat * 1e7),
                 round(lon * 1e7),
@@ -166,68 +186,65 @@ class Streams:
             )
         )
 
-    def _local_position(self) -> None:
-        v = self.v
-        p = v.estimate.local_from_map(v.kin.position_m)
-        vel = v.estimate.local_vector(v.kin.velocity_m_s)
-        v.send(v.conn.mav.local_position_ned_encode(self.boot_ms, p[1], p[0], -p[2], vel[1], vel[0], -vel[2]))
+    def _local_position(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        p = e.local_from_map(s.position_m)
+        vel = e.local_vector(s.velocity_m_s)
+        self.send(
+            self.mav.local_position_ned_encode(self.boot_ms, p[1], p[0], -p[2], vel[1], vel[0], -vel[2])
+        )
 
-    def attitude_deg(self) -> tuple[float, float, float]:
+    def attitude_deg(self, s: VehicleSnapshot) -> tuple[float, float, float]:
         """(roll, pitch, yaw in the vehicle's frame): a copter leans into its speed, a plane
         banks into its turn."""
-        v = self.v
-        k = v.kin
-        yaw = v.estimate.local_heading_deg(k.heading_deg)
-        if v.model.is_plane:
-            if k.on_ground:
+        e = self.estimate
+        yaw = e.local_heading_deg(s.heading_deg)
+        if self.is_plane:
+            if s.on_ground:
                 return 0.0, 0.0, yaw
-            roll = math.degrees(math.atan(k.ground_speed_m_s * math.radians(k.turn_rate_deg_s) / 9.81))
-            pitch = math.degrees(math.atan2(k.velocity_m_s[2], max(k.ground_speed_m_s, 1.0)))
+            roll = math.degrees(math.atan(s.ground_speed_m_s * math.radians(s.turn_rate_deg_s) / 9.81))
+            pitch = math.degrees(math.atan2(s.velocity_m_s[2], max(s.ground_speed_m_s, 1.0)))
             return roll, pitch, yaw
-        h = math.radians(k.heading_deg)
-        forward = k.velocity_m_s[0] * math.sin(h) + k.velocity_m_s[1] * math.cos(h)
-        side = k.velocity_m_s[0] * math.cos(h) - k.velocity_m_s[1] * math.sin(h)
+        h = math.radians(s.heading_deg)
+        forward = s.velocity_m_s[0] * math.sin(h) + s.velocity_m_s[1] * math.cos(h)
+        side = s.velocity_m_s[0] * math.cos(h) - s.velocity_m_s[1] * math.sin(h)
         return math.degrees(math.atan(0.03 * side)), -math.degrees(math.atan(0.03 * forward)), yaw
 
-    def _attitude(self) -> None:
-        v = self.v
-        roll, pitch, yaw = self.attitude_deg()
+    def _attitude(self, s: VehicleSnapshot) -> None:
+        roll, pitch, yaw = self.attitude_deg(s)
         yaw_rad = math.radians(yaw if yaw <= 180 else yaw - 360)
         # the turn rate since the last ATTITUDE, in the vehicle's (simulated) time
         last_t, last_yaw = self._last_attitude
-        dt = v.sim_time_s - last_t
+        dt = s.sim_time_s - last_t
         rate = math.radians(wrap_deg(yaw - last_yaw) / dt) if dt > 1e-6 else 0.0
-        self._last_attitude = (v.sim_time_s, yaw)
-        v.send(
-            v.conn.mav.attitude_encode(
+        self._last_attitude = (s.sim_time_s, yaw)
+        self.send(
+            self.mav.attitude_encode(
                 self.boot_ms, math.radians(roll), math.radians(pitch), yaw_rad, 0, 0, rate
             )
         )
 
-    def _vfr_hud(self) -> None:
-        v = self.v
-        k = v.kin
-        rel = k.position_m[2] - v.estimate.home_m[2]
-        heading = round(v.estimate.local_heading_deg(k.heading_deg)) % 360
-        throttle = 50 if v.armed and not k.on_ground else 0
-        v.send(
-            v.conn.mav.vfr_hud_encode(
-                k.ground_speed_m_s, k.ground_speed_m_s, heading, throttle, rel, k.velocity_m_s[2]
+    def _vfr_hud(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        rel = s.position_m[2] - e.home_m[2]
+        heading = round(e.local_heading_deg(s.heading_deg)) % 360
+        throttle = 50 if s.armed and not s.on_ground else 0
+        self.send(
+            self.mav.vfr_hud_encode(
+                s.ground_speed_m_s, s.ground_speed_m_s, heading, throttle, rel, s.velocity_m_s[2]
             )
         )
 
-    def _gps_raw(self) -> None:
-        v = self.v
-        if v.estimate.gps_denied:
-            v.send(
-                v.conn.mav.gps_raw_int_encode(
-                    0, M.GPS_FIX_TYPE_NO_FIX, 0, 0, 0, 65535, 65535, 65535, 65535, 0
-                )
+    def _gps_raw(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        if e.gps_denied:
+            self.send(
+                self.mav.gps_raw_int_encode(0, M.GPS_FIX_TYPE_NO_FIX, 0, 0, 0, 65535, 65535, 65535, 65535, 0)
             )
             return
-        lat, lon, alt = v.estimate.global_from_map(v.kin.position_m)
-        v.send(
-            v.conn.mav.gps_raw_int_encode(
+        lat, lon, alt = e.global_from_map(s.position_m)
+        self.send(
+            self.mav.gps_raw_int_encode(
                 0,
                 M.GPS_FIX_TYPE_3D_FIX,
                 round(lat * 1e7),
@@ -235,66 +252,50 @@ class Streams:
                 round(alt * 1000),
                 80,
                 120,
-                round(v.kin.ground_speed_m_s * 100),
+                round(s.ground_speed_m_s * 100),
                 65535,
                 14,
             )
         )
 
-    def _extended_sys_state(self) -> None:
-        v = self.v
-        k = v.kin
-        if k.on_ground:
+    def _extended_sys_state(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        if s.on_ground:
             landed = M.MAV_LANDED_STATE_ON_GROUND
-        elif v.modes.landing:
+        elif s.landing:
             landed = M.MAV_LANDED_STATE_LANDING
-        elif k.velocity_m_s[2] > 0.3 and k.position_m[2] - v.estimate.home_m[2] < 5:
+        elif s.velocity_m_s[2] > 0.3 and s.position_m[2] - e.home_m[2] < 5:
             landed = M.MAV_LANDED_STATE_TAKEOFF
         else:
             landed = M.MAV_LANDED_STATE_IN_AIR
-        vtol = M.MAV_VTOL_STATE_FW if v.model.is_plane else M.MAV_VTOL_STATE_MC
-        v.send(v.conn.mav.extended_sys_state_encode(vtol, landed))
+        vtol = M.MAV_VTOL_STATE_FW if self.is_plane else M.MAV_VTOL_STATE_MC
+        self.send(self.mav.extended_sys_state_encode(vtol, landed))
 
-    def _mission_current(self) -> None:
-        v = self.v
-        items = v.missions.missions[0]
-        seq = (
-            v.modes.runner.current_seq
-            if v.modes.runner is not None
-            else (1 if v.autopilot == Autopilot.ARDUPILOT and items else 0)
+    def _mission_current(self, s: VehicleSnapshot) -> None:
+        self.send(
+            self.mav.mission_current_encode(s.mission_seq, s.mission_items, s.mission_state, int(s.in_auto))
         )
-        if v.modes.runner is None:
-            state = M.MISSION_STATE_NO_MISSION if not items else M.MISSION_STATE_NOT_STARTED
-        elif v.modes.runner.finished:
-            state = M.MISSION_STATE_COMPLETE
-        elif v.mode.behaviour == fm.AUTO:
-            state = M.MISSION_STATE_ACTIVE
-        else:
-            state = M.MISSION_STATE_PAUSED
-        v.send(v.conn.mav.mission_current_encode(seq, len(items), state, int(v.mode.behaviour == fm.AUTO)))
 
-    def _gimbal(self) -> None:
-        v = self.v
-        g = v.gimbal
-        yaw_local = v.estimate.local_heading_deg(g.earth_yaw_deg(v.kin.heading_deg))
-        q = euler_quaternion(0.0, g.pitch_deg, yaw_local)
+    def _gimbal(self, s: VehicleSnapshot) -> None:
+        yaw_local = self.estimate.local_heading_deg(s.gimbal_earth_yaw_deg)
+        q = euler_quaternion(0.0, s.gimbal_pitch_deg, yaw_local)
         flags = M.GIMBAL_DEVICE_FLAGS_YAW_IN_EARTH_FRAME
         nan = float("nan")
-        v.send(
-            v.conn.mav.gimbal_device_attitude_status_encode(
+        self.send(
+            self.mav.gimbal_device_attitude_status_encode(
                 0, 0, self.boot_ms, flags, q, nan, nan, nan, 0, nan, nan, 1
             )
         )
 
-    def _home(self) -> None:
-        v = self.v
-        g = v.estimate.global_from_map(v.estimate.home_m)
-        local = v.estimate.local_from_map(v.estimate.home_m)
+    def _home(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        g = e.global_from_map(e.home_m)
+        local = e.local_from_map(e.home_m)
         lat, lon, alt = g if g is not None else (0.0, 0.0, 0.0)
-        if g is None and v.estimate.gps_denied:
+        if g is None and e.gps_denied:
             return
-        v.send(
-            v.conn.mav.home_position_encode(
+        self.send(
+            self.mav.home_position_encode(
                 round(lat * 1e7),
                 round(lon * 1e7),
                 round(alt * 1000),
@@ -308,19 +309,18 @@ class Streams:
             )
         )
 
-    def _origin(self) -> None:
-        v = self.v
-        o = v.estimate.origin
+    def _origin(self, s: VehicleSnapshot) -> None:
+        e = self.estimate
+        o = e.origin
         if o is None:
             return
-        v.send(
-            v.conn.mav.gps_global_origin_encode(
+        self.send(
+            self.mav.gps_global_origin_encode(
                 round(o.origin_lat_deg * 1e7), round(o.origin_lon_deg * 1e7), round(o.origin_alt_m * 1000)
             )
         )
 
-    def _version(self) -> None:
-        v = self.v
+    def _version(self, s: VehicleSnapshot) -> None:
         caps = (
             M.MAV_PROTOCOL_CAPABILITY_MISSION_INT
             | M.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
@@ -330,44 +330,44 @@ class Streams:
             | M.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
             | M.MAV_PROTOCOL_CAPABILITY_MAVLINK2
         )
-        v.send(
-            v.conn.mav.autopilot_version_encode(caps, 0, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, v.sysid)
+        self.send(
+            self.mav.autopilot_version_encode(caps, 0, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, self.sysid)
         )
 
     def payload_message(self, component: int, msg_id: int, index: int) -> bool:
         """REQUEST_MESSAGE to the camera or the LiDAR: its capture status, or an image's
         CAMERA_IMAGE_CAPTURED again (the way a GCS recovers one lost on the link)."""
-        v = self.v
-        count = v.lidar.count if component == LIDAR_COMPONENT else v.photos.taken
+        s = self.snapshot()
+        count = s.scans_taken if component == LIDAR_COMPONENT else s.photos_taken
         msg = self.captures[component].answer_request(
-            v.encoders[component], self.boot_ms, count, msg_id, index
+            self.encoders[component], self.boot_ms, count, msg_id, index
         )
         if msg is not None:
-            v.send(msg, component)
+            self.send(msg, component)
         return msg is not None
 
     def item_reached(self, seq: int) -> None:
         """MISSION_ITEM_REACHED, and the vehicle's log of it (for tests)."""
-        self.v.reached_log.append(seq)
-        self.v.send(self.v.conn.mav.mission_item_reached_encode(seq))
+        self.reached_log.append(seq)
+        self.send(self.mav.mission_item_reached_encode(seq))
 
     def on_timesync(self, msg) -> None:
         """Answer a GCS's TIMESYNC request (tc1 = 0) with the vehicle's clock in ns."""
         if msg.tc1 == 0:
-            self.v.send(self.v.conn.mav.timesync_encode(time.monotonic_ns(), msg.ts1))
+            self.send(self.mav.timesync_encode(time.monotonic_ns(), msg.ts1))
 
     def image_captured(self, component: int, index: int, url: str, ok: bool) -> None:
-        v = self.v
-        g = v.estimate.global_from_map(v.kin.position_m)
-        rel = v.kin.position_m[2] - v.estimate.home_m[2]
+        s, e = self.snapshot(), self.estimate
+        g = e.global_from_map(s.position_m)
+        rel = s.position_m[2] - e.home_m[2]
         msg = self.captures[component].captured(
-            v.encoders[component],
+            self.encoders[component],
             self.boot_ms,
             index,
             url,
             ok,
             g if g is not None else (0.0, 0.0, 0.0),
             rel,
-            self.attitude_deg(),
+            self.attitude_deg(s),
         )
-        v.send(msg, component)
+        self.send(msg, component)

@@ -48,6 +48,7 @@ from gcs.sim.param_server import GCS_FAILSAFE_DEFAULT_S, ParamServer, sim_parame
 from gcs.sim.payload import Gimbal, Lidar, Photos
 from gcs.sim.plane import PlaneModel
 from gcs.sim.signing_gate import SigningGate
+from gcs.sim.snapshot import VehicleSnapshot
 from gcs.sim.streams import Streams
 from gcs.sim.target_frames import TargetFrames
 from gcs.sim.world import SimWorld
@@ -133,7 +134,16 @@ class SimVehicle:
         self.photos = Photos()
         self.lidar = Lidar(self.world, self.estimate, cfg.lidar, files_dir, cfg.lidar_clutter, cfg.seed)
         self.encoders = {c: _encoder(conn, self.sysid, c) for c in (CAMERA_COMPONENT, LIDAR_COMPONENT)}
-        self.streams = Streams(self)
+        self.reached_log: list[int] = []
+        self.streams = Streams(
+            lambda: VehicleSnapshot.of(self),
+            self.send,
+            conn.mav,
+            self.encoders,
+            self.estimate,
+            (self.sysid, cfg.autopilot, self.mav_type, self.model.is_plane),
+            self.reached_log,
+        )
         self.send_lock = threading.Lock()
         self.frames = TargetFrames(self.estimate, self.world, self.kin)
         self.commands = CommandServer(self)
@@ -158,7 +168,6 @@ class SimVehicle:
         self.last_gcs_heartbeat_s = time.monotonic()
         self.failsafe = False
         self.texts: list[tuple[int, str]] = []
-        self.reached_log: list[int] = []
         self.rejected_by_signing = 0
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None

@@ -91,7 +91,7 @@ def test_a_lost_announcement_is_asked_for_again(singapore, tmp_path):
         v, sim = s.vehicle, s.sim
         wait_until(lambda: all(math.isfinite(c) for c in v.state.local_ned_m), 5, "a local position")
         streams = sim.streams
-        real_send, dropped = sim.send, []
+        real_send, dropped = streams.send, []
 
         def lossy_send(msg, component=1):
             if msg.get_type() == "CAMERA_IMAGE_CAPTURED" and not dropped:
@@ -99,7 +99,7 @@ def test_a_lost_announcement_is_asked_for_again(singapore, tmp_path):
                 return
             real_send(msg, component)
 
-        sim.send = lossy_send
+        streams.send = lossy_send  # what the streams put on the link
         v.set_mode("GUIDED")
         v.arm()
         v.takeoff(25)
