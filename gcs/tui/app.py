@@ -114,7 +114,8 @@ class VantageApp(App):
     def log_event(self, text: str) -> None:
         stamp = time.strftime("%H:%M:%S")
         self.events.append(f"{stamp} {text}")
-        self.query_one("#events", RichLog).write(f"[dim]{stamp}[/] {text}")
+        for log in self.query("#events").results(RichLog):  # none while the app shuts down
+            log.write(f"[dim]{stamp}[/] {text}")
 
     def on_note(self, note: Note) -> None:
         self.log_event(note.text)
@@ -270,10 +271,10 @@ class VantageApp(App):
         frame estimate known: the procedure's match for the copter flying it)."""
         from missions.procedures.frame_estimate import FrameEstimate
 
-        tabs = self.query(MapTab)
-        if not tabs:  # the app is shutting down
+        tabs, landing = self.query(MapTab), self.query(LandingPane)
+        if not tabs or not landing:  # the app is shutting down
             return
-        procedure = self.query_one(LandingPane).procedure
+        procedure = landing.first().procedure
         for sess in self.sessions:
             st = sess.vehicle.state
             seen, texts = self._texts_seen.get(st.system_id, 0), st.status_texts

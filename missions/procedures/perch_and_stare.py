@@ -22,7 +22,6 @@ from __future__ import annotations
 import contextlib
 import math
 import threading
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -31,7 +30,16 @@ import numpy as np
 import shapely
 
 from missions.autopilot import Autopilot
+from missions.procedures.clock import SYSTEM_CLOCK, Clock
+from missions.procedures.flight_watch import (
+    Cancelled,
+    FlightWatch,
+    LinkLost,
+    StateTimeout,
+    TakenOver,
+)
 from missions.procedures.frame_estimate import FrameEstimate
+from missions.procedures.journal import Journal, Transition
 from missions.procedures.landing_zone import zone_for_perch
 from missions.procedures.params import AbortAction, ProcedureParams
 from missions.procedures.perch_mission import perch_leg
@@ -48,9 +56,6 @@ from planning.perch.params import PerchParams
 from planning.perch.planner import plan_perch
 from planning.perch.result import Perch
 
-# what the procedure flies in; PX4 also loiters on its own when a mission ends
-PROCEDURE_BEHAVIOURS = {"auto", "guided", "land", "takeoff"}
-PX4_OWN_MODES = {"LOITER"}
 ARRIVED_SPEED_M_S = 0.3
 SETTLED_SPEED_M_S = 0.1  # still, over the zone, before the landing command
 SETPOINT_RESEND_S = 0.2  # PX4 leaves OFFBOARD when setpoints come slower than 2 Hz
@@ -61,32 +66,8 @@ YAW_TOLERANCE_DEG = 3.0  # facing the asked heading, for a scan whose sweep turn
 YAW_SETTLED_DEG_S = 2.0
 
 
-class LinkLost(VantageError):
-    exit_code = ExitCode.NO_VEHICLE
-
-
-class Cancelled(VantageError):
-    exit_code = ExitCode.CANCELLED
-
-
-class StateTimeout(VantageError):
-    exit_code = ExitCode.TIMEOUT
-
-
-class TakenOver(VantageError):
-    """The vehicle left the procedure's modes: someone else flies it now; command nothing."""
-
-    exit_code = ExitCode.CANCELLED
-
-
 class PreflightFailed(VantageError):
     """A check before anything is sent failed; the vehicle was not touched."""
-
-    exit_code = ExitCode.NOT_FEASIBLE
-
-
-class VehicleDown(VantageError):
-    """The vehicle disarmed or declared an emergency in the air (a crash, a failsafe)."""
 
     exit_code = ExitCode.NOT_FEASIBLE
 
@@ -105,16 +86,6 @@ MULTICOPTER_TYPES = {
 
 class NextPerch(Exception):
     """This perch will not do (reason in args); try the next one."""
-
-
-@dataclass(frozen=True)
-class Transition:
-    t_s: float
-    state: State
-    reason: str
-
-    def as_dict(self) -> dict:
-        return {"t_s": round(self.t_s, 2), "state": self.state, "reason": self.reason}
 
 
 @dataclass(frozen=True)
@@ -146,6 +117,12 @@ class ProcedureResult:
     state_s: dict[str, float] = field(default_factory=dict)
     link_loss: str | None = None  # what the vehicle does by itself if the GCS goes silent
 
+    def with_failsafe(self, reason: str) -> str:
+        """``reason``, and what the vehicle's own GCS failsafe does (read before take-off)."""
+        if self.link_loss is None:
+            return reason
+        return f"{reason}; the vehicle's own GCS failsafe: {self.link_loss}"
+
     def as_dict(self) -> dict:
         return {
             "outcome": self.outcome,
@@ -176,6 +153,26 @@ def local_enu(state) -> np.ndarray:
     return np.array([e, n, -d], float)
 
 
+def believed_geodetic(
+    local_enu_m: np.ndarray, origin: LocalFrame | None, state, frame: FrameEstimate, city: City
+) -> tuple[float, float, float]:
+    """Where the vehicle would go for a point of its own frame, in its own lat/lon: the
+    ROI must be given in the (drifted) belief, not the map's truth. GPS-denied it is the
+    ``origin`` the procedure set; otherwise the vehicle's reported global position beside
+    its local one (the EKF's own tie between the two, drift and all); failing both, the
+    map's, through the procedure's ``frame`` estimate."""
+    if origin is not None:
+        lat, lon, alt = origin.to_geodetic(local_enu_m)
+        return float(lat), float(lon), float(alt)
+    st = state
+    if all(map(math.isfinite, (st.lat_deg, st.lon_deg, st.alt_amsl_m, *st.local_ned_m))):
+        here = LocalFrame(st.lat_deg, st.lon_deg, st.alt_amsl_m)
+        lat, lon, alt = here.to_geodetic(np.asarray(local_enu_m, float) - local_enu(st))
+        return float(lat), float(lon), float(alt)
+    lat, lon, alt = city.frame.to_geodetic(frame.to_map(np.asarray(local_enu_m, float)))
+    return float(lat), float(lon), float(alt)
+
+
 class PerchAndStare:
     def __init__(
         self,
@@ -190,6 +187,7 @@ class PerchAndStare:
         check_params: LandingCheckParams | None = None,
         params: ProcedureParams | None = None,
         on_transition: Callable[[Transition], None] | None = None,
+        clock: Clock = SYSTEM_CLOCK,
     ) -> None:
         self.vehicle, self.city, self.target = vehicle, city, target
         self.home_m = np.asarray(home_map_m, float)
@@ -198,23 +196,14 @@ class PerchAndStare:
         self.perch_params = perch_params or PerchParams()
         self.check_params = check_params or LandingCheckParams()
         self.params = params or ProcedureParams()
-        self.on_transition = on_transition
         self.frame = FrameEstimate.nominal(self.home_m)
         self.result = ProcedureResult()
-        self._cancel = threading.Event()
-        self._t0 = time.monotonic()
-        self._state: State | None = None
-        self._state_started = self._t0
+        self.clock = clock
+        self.journal = Journal(self.result.log, self.result.state_s, clock, on_transition)
+        self.watch = FlightWatch(vehicle, self.params.link_timeout_s, clock)
         self._origin: LocalFrame | None = None
         self._scans = 0
         self._last_scan: tuple[np.ndarray, ScanGeometry] | None = None  # (cloud, geometry)
-        self._airborne = False  # from the take-off on, a disarm is a crash or a failsafe
-        self._landing = False  # the landing ends disarmed on purpose
-        self._in_our_mode = False  # seen flying in a mode of the procedure's since take-off
-        self._hold_commanded = False  # the procedure holds the vehicle itself (asking again)
-        self._leaving_hold = False  # guided again, until a heartbeat shows it
-        self._seen_armed = False  # telemetry has shown the arming (a disarm before it is stale state)
-        self._texts_before_flight: frozenset[str] = frozenset()  # status texts older than the take-off
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
         self._target: tuple[float, float, float, float | None] | None = None  # last guided target, NED
         self._target_sent_at = 0.0
@@ -222,74 +211,7 @@ class PerchAndStare:
     # --- control ---------------------------------------------------------------------------
     def cancel(self) -> None:
         """Abort from another thread (the TUI's Abort): the run ends in a hold or RTL."""
-        self._cancel.set()
-
-    def _go(self, state: State, reason: str) -> None:
-        now = time.monotonic()
-        if self._state:
-            self.result.state_s[self._state] = (
-                self.result.state_s.get(self._state, 0.0) + now - self._state_started
-            )
-        self._state, self._state_started = state, now
-        t = Transition(now - self._t0, state, reason)
-        self.result.log.append(t)
-        if self.on_transition is not None:
-            self.on_transition(t)
-
-    def _wait(self, what: str, predicate, timeout_s: float, tick=None):
-        """Poll the vehicle's state until ``predicate``; every poll also watches for an
-        abort, a lost link, and, once airborne, a disarm or an emergency (a crash: the
-        simulator and ArduCopter both disarm), which end the wait at once."""
-        deadline = time.monotonic() + timeout_s
-        while True:
-            st = self._watch(what)
-            if predicate(st):
-                return st
-            if time.monotonic() > deadline:
-                raise StateTimeout(f"{what}: not done within {timeout_s:.0f} s")
-            if tick is not None:
-                tick()
-            time.sleep(0.05)
-
-    def _watch(self, what: str):
-        """The vehicle's state, unless the run must end: an abort, a lost link, a disarm in
-        the air (raises)."""
-        if self._cancel.is_set():
-            raise Cancelled(f"cancelled while {what}")
-        st = self.vehicle.state
-        if st.link.heartbeat_age_s > self.params.link_timeout_s:
-            raise LinkLost(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s while {what}")
-        self._seen_armed = self._seen_armed or (self._airborne and st.armed)
-        if self._seen_armed and not st.armed and not self._landing:
-            texts = "; ".join(st.status_texts[-3:])
-            raise VehicleDown(f"the vehicle disarmed while {what} (crash or failsafe?): {texts}")
-        if self._airborne and st.armed:
-            self._check_mode(st.mode, st.behaviour, what)
-        if self._airborne and not self._landing:
-            # the crash text comes at once; the disarm shows only in the next 1 Hz HEARTBEAT
-            crash = [
-                t for t in st.status_texts if "crash" in t.lower() and t not in self._texts_before_flight
-            ]
-            if crash:
-                raise VehicleDown(f"the vehicle reported a crash while {what}: {crash[-1]}")
-        return st
-
-    def _check_mode(self, mode: str, behaviour: str, what: str) -> None:
-        """A switch from one of the procedure's modes to another (an RC switch, the TUI of
-        another GCS, a failsafe's RTL) hands the vehicle to whoever made it. Only a change
-        away from a mode seen since take-off counts: the heartbeat can still show the
-        pre-arm mode for a second after the procedure's own switch. A hold is the
-        procedure's own while it asks again, and until a heartbeat shows it guided after."""
-        ours = behaviour in PROCEDURE_BEHAVIOURS or (
-            self.vehicle.autopilot == Autopilot.PX4 and mode in PX4_OWN_MODES
-        )
-        if ours:
-            self._leaving_hold = False
-        ours = ours or (behaviour == "hold" and (self._hold_commanded or self._leaving_hold))
-        if ours:
-            self._in_our_mode = True
-        elif behaviour and self._in_our_mode:
-            raise TakenOver(f"the vehicle was switched to {mode} while {what} (not by the procedure)")
+        self.watch.cancelled.set()
 
     # --- the run ---------------------------------------------------------------------------
     def run(self) -> ProcedureResult:
@@ -300,35 +222,34 @@ class PerchAndStare:
         try:
             self._run()
         except LinkLost as exc:
-            self._safe_stop(Outcome.LINK_LOST, self._with_failsafe(str(exc)))
+            self._safe_stop(Outcome.LINK_LOST, self.result.with_failsafe(str(exc)))
         except TakenOver as exc:
             # commanding a hold now would take the vehicle back from whoever has it
             self.result.outcome, self.result.reason = (
                 Outcome.TAKEN_OVER,
                 f"{exc}; the procedure commands nothing more",
             )
-            self._go(State.RELEASED, self.result.reason)
+            self.journal.go(State.RELEASED, self.result.reason)
         except Cancelled as exc:
             self._safe_stop(Outcome.ABORTED, str(exc))
         except KeyboardInterrupt:
-            self._safe_stop(Outcome.ABORTED, f"interrupted by the operator while {self._state or 'starting'}")
+            self._safe_stop(
+                Outcome.ABORTED, f"interrupted by the operator while {self.journal.state or 'starting'}"
+            )
         except (VantageError, OSError) as exc:
             # a command that found no answer because the link died is link loss, not a refusal
             lost = self.vehicle.state.link.heartbeat_age_s > self.params.link_timeout_s
             if lost:
-                self._safe_stop(Outcome.LINK_LOST, self._with_failsafe(str(exc)))
+                self._safe_stop(Outcome.LINK_LOST, self.result.with_failsafe(str(exc)))
             else:
                 self._safe_stop(Outcome.FAILED, str(exc))
         except Exception as exc:  # a bug must still leave the vehicle commanded
-            self._safe_stop(Outcome.FAILED, f"unexpected {type(exc).__name__} while {self._state}: {exc}")
+            self._safe_stop(
+                Outcome.FAILED, f"unexpected {type(exc).__name__} while {self.journal.state}: {exc}"
+            )
         finally:
-            self._go(State.DONE, self.result.reason)
+            self.journal.go(State.DONE, self.result.reason)
         return self.result
-
-    def _with_failsafe(self, reason: str) -> str:
-        if self.result.link_loss is None:
-            return reason
-        return f"{reason}; the vehicle's own GCS failsafe: {self.result.link_loss}"
 
     def _safe_stop(self, outcome: Outcome, reason: str) -> None:
         """Hold (or RTL); a refusal or a dead link is reported, never raised over the cause."""
@@ -339,19 +260,19 @@ class PerchAndStare:
             return
         try:
             self.vehicle.return_to_launch() if action == State.RTL else self.vehicle.hold()
-            self._go(action, f"{outcome}: {reason}")
+            self.journal.go(action, f"{outcome}: {reason}")
         except (VantageError, OSError) as exc:
-            self._go(action, f"{outcome}: {reason}; could not command {action}: {exc}")
+            self.journal.go(action, f"{outcome}: {reason}; could not command {action}: {exc}")
 
     def _run(self) -> None:
         p = self.params
-        self._go(State.PLANNING, f"{self.target.kind} target")
+        self.journal.go(State.PLANNING, f"{self.target.kind} target")
         plan = plan_perch(self.city, self.target, self.perch_params)
         perches = plan.perches[: 3 * p.max_perches]  # ~50 ms a prediction
         perches = (self._ranked_by_localization(perches) if p.rank_by_localization else perches)[
             : p.max_perches
         ]
-        self._go(State.PLANNING, f"{len(plan.perches)} perches, trying up to {len(perches)}")
+        self.journal.go(State.PLANNING, f"{len(plan.perches)} perches, trying up to {len(perches)}")
         self._preflight()
         self._set_origin_if_needed()
         reasons = []
@@ -361,7 +282,7 @@ class PerchAndStare:
                 return
             except NextPerch as exc:
                 reasons.append(f"perch {rank}: {exc}")
-                self._go(State.NEXT_PERCH, str(exc))
+                self.journal.go(State.NEXT_PERCH, str(exc))
         raise _NoPerch("; ".join(reasons) or "no perch")
 
     def _ranked_by_localization(self, perches: list[Perch]) -> list[Perch]:
@@ -378,7 +299,7 @@ class PerchAndStare:
             )
             (good if m.accepted else poor).append(perch)
             if not m.accepted:
-                self._go(
+                self.journal.go(
                     State.PLANNING, f"perch {rank} is predicted not to localize ({m.reason}): tried last"
                 )
         return good + poor
@@ -415,31 +336,33 @@ class PerchAndStare:
                 )
         if failed:
             raise PreflightFailed("pre-flight: " + "; ".join(failed))
-        self._go(
+        self.journal.go(
             State.PLANNING, "pre-flight checks passed (multicopter, disarmed, link, mode, battery, home)"
         )
         # on a lost link nothing the GCS sends arrives: the vehicle's own failsafe is what happens
         failsafe = self.vehicle.gcs_failsafe()
         self.result.link_loss = failsafe.describe()
-        self._go(State.PLANNING, f"on link loss the vehicle does: {self.result.link_loss}")
+        self.journal.go(State.PLANNING, f"on link loss the vehicle does: {self.result.link_loss}")
 
     def _set_origin_if_needed(self) -> None:
         if not all(map(math.isfinite, self.vehicle.state.local_ned_m)):
-            self._go(State.PLANNING, "waiting for the vehicle's first local position")
-        st = self._wait("waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10)
+            self.journal.go(State.PLANNING, "waiting for the vehicle's first local position")
+        st = self.watch.wait(
+            "waiting for a local position", lambda s: all(map(math.isfinite, s.local_ned_m)), 10
+        )
         lat, lon, alt = (float(v) for v in self.city.frame.to_geodetic(self.home_m))
         if not math.isfinite(st.lat_deg):
-            self._go(State.ORIGIN, "no global position (GPS-denied): setting the EKF origin at home")
+            self.journal.go(State.ORIGIN, "no global position (GPS-denied): setting the EKF origin at home")
             self.vehicle.set_origin(lat, lon, alt)
             self._origin = LocalFrame(lat, lon, alt)
-            sent = [time.monotonic()]
+            sent = [self.clock.monotonic()]
 
             def resend() -> None:  # SET_GPS_GLOBAL_ORIGIN has no answer: a lost one is sent again
-                if time.monotonic() - sent[0] > ORIGIN_RESEND_S:
+                if self.clock.monotonic() - sent[0] > ORIGIN_RESEND_S:
                     self.vehicle.set_origin(lat, lon, alt)
-                    sent[0] = time.monotonic()
+                    sent[0] = self.clock.monotonic()
 
-            self._wait("waiting for the origin", lambda s: math.isfinite(s.lat_deg), 10, resend)
+            self.watch.wait("waiting for the origin", lambda s: math.isfinite(s.lat_deg), 10, resend)
 
     def _try_perch(self, rank: int, perch: Perch) -> None:
         p = self.params
@@ -463,7 +386,7 @@ class PerchAndStare:
             report, centre_local = self._second_look(perch, zone, roof_z, report)
         if not report.land:
             raise NextPerch(report.reason)
-        self._go(State.APPROVAL, f"zone {report.reason}; waiting for the operator")
+        self.journal.go(State.APPROVAL, f"zone {report.reason}; waiting for the operator")
         if not self._ask(ApprovalRequest(rank, perch, report, tuple(centre_local))):
             raise Cancelled("the operator did not approve the descent")
         self._descend(rank, perch, zone, roof_z, centre_local, report)
@@ -475,19 +398,18 @@ class PerchAndStare:
     # --- flying ----------------------------------------------------------------------------
     def _fly_mission(self, leg) -> None:
         p = self.params
-        self._go(State.UPLOADING, f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
+        self.journal.go(State.UPLOADING, f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
         self.vehicle.upload(leg.mission)  # a failed transfer raises, the vehicle's mission kept
-        self._go(State.ARMING, "mission verified on the vehicle")
+        self.journal.go(State.ARMING, "mission verified on the vehicle")
         if self.vehicle.autopilot == Autopilot.ARDUPILOT:
             self.vehicle.set_behaviour("guided")  # ArduCopter does not arm in AUTO
         self.vehicle.arm()
         self.vehicle.mission_start()
-        self._go(State.TAKEOFF, "armed, mission started")
-        self._texts_before_flight = frozenset(self.vehicle.state.status_texts)
-        self._airborne = True
-        self._wait("taking off", lambda s: s.armed and -s.local_ned_m[2] > 1.0, p.takeoff_timeout_s)
+        self.journal.go(State.TAKEOFF, "armed, mission started")
+        self.watch.took_off()
+        self.watch.wait("taking off", lambda s: s.armed and -s.local_ned_m[2] > 1.0, p.takeoff_timeout_s)
         target = self.frame.to_local(leg.scan_point_m)
-        self._go(State.APPROACH, f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
+        self.journal.go(State.APPROACH, f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
         self._wait_at(target, "approaching the scan point", p.approach_timeout_s)
 
     def _fly_guided(self, leg) -> None:
@@ -497,7 +419,7 @@ class PerchAndStare:
         self._enter_guided(here)
         scan_local = self.frame.to_local(leg.scan_point_m)
         transit_z = leg.transit_z_m - self.frame.home_z_m
-        self._go(State.APPROACH, f"guided to the next perch via {transit_z:.0f} m")
+        self.journal.go(State.APPROACH, f"guided to the next perch via {transit_z:.0f} m")
         for point in (
             np.array([here[0], here[1], transit_z]),
             np.array([scan_local[0], scan_local[1], transit_z]),
@@ -510,13 +432,13 @@ class PerchAndStare:
         already flowing (ArduPilot ignores setpoints outside GUIDED, so it costs nothing)."""
         for _ in range(3):
             self.vehicle.goto_local(hold_local[1], hold_local[0], -hold_local[2])
-            time.sleep(SETPOINT_RESEND_S / 2)
+            self.clock.sleep(SETPOINT_RESEND_S / 2)
         self.vehicle.set_behaviour("guided")
-        self._leaving_hold, self._hold_commanded = self._hold_commanded, False
+        self.watch.leaving_hold, self.watch.hold_commanded = self.watch.hold_commanded, False
 
     def _hold_here(self) -> None:
         """The procedure's own hold while it asks the operator again (not a takeover)."""
-        self._hold_commanded = True
+        self.watch.hold_commanded = True
         self.vehicle.hold()
 
     def _goto(
@@ -535,11 +457,11 @@ class PerchAndStare:
     def _hold_target(self) -> None:
         """Send the last guided target again (a setpoint may be lost; PX4's OFFBOARD also
         wants a stream); nothing after a mission flight, which holds by itself."""
-        if self._target is None or time.monotonic() - self._target_sent_at <= SETPOINT_RESEND_S:
+        if self._target is None or self.clock.monotonic() - self._target_sent_at <= SETPOINT_RESEND_S:
             return
         n, e, d, yaw_deg = self._target
         self.vehicle.goto_local(n, e, d, yaw_deg=yaw_deg)
-        self._target_sent_at = time.monotonic()
+        self._target_sent_at = self.clock.monotonic()
 
     def _wait_at(
         self,
@@ -565,7 +487,7 @@ class PerchAndStare:
             facing = yaw_deg is None or (abs(wrap_deg(s.yaw_deg - yaw_deg)) < YAW_TOLERANCE_DEG and settled)
             return float(np.linalg.norm(local_enu(s) - target_local)) < tol and speed < slow and facing
 
-        self._wait(what, there, timeout_s, tick)
+        self.watch.wait(what, there, timeout_s, tick)
 
     # --- sensing ---------------------------------------------------------------------------
     def _second_look(self, perch: Perch, zone: np.ndarray, roof_z: float, first: LandingReport):
@@ -573,7 +495,7 @@ class PerchAndStare:
         p = self.params
         st = self.vehicle.state
         yaw = (st.yaw_deg + p.second_look_deg) % 360
-        self._go(
+        self.journal.go(
             State.TURNING,
             f"the scan did not localize ({first.reason}); turning to {yaw:.0f} deg to look again",
         )
@@ -582,7 +504,7 @@ class PerchAndStare:
         try:
             self._goto(here, "turning for the second look", p.turn_timeout_s, yaw_deg=yaw)
         except StateTimeout as exc:  # a vehicle that does not fly a target's yaw: one look only
-            self._go(State.TURNING, f"no second look: {exc}")
+            self.journal.go(State.TURNING, f"no second look: {exc}")
             return first, None
         return self._scan_and_check(perch, zone, roof_z, State.SECOND_LOOK, merge_with=self._last_scan)
 
@@ -593,26 +515,26 @@ class PerchAndStare:
         if settle_ms <= 0:
             return
         start = self.vehicle.state.boot_ms
-        wall_start = time.monotonic()
+        wall_start = self.clock.monotonic()
 
         def settled(s) -> bool:
             if start >= 0 and s.boot_ms >= 0:
                 return s.boot_ms - start >= settle_ms or s.boot_ms < start  # (a reboot: go on)
-            return (time.monotonic() - wall_start) * 1000.0 >= settle_ms
+            return (self.clock.monotonic() - wall_start) * 1000.0 >= settle_ms
 
         # a slow or stalled vehicle clock still ends the wait: the wall's time, ten-fold
-        self._wait(what, settled, max(10 * self.params.scan_settle_s, 1.0), resend)
+        self.watch.wait(what, settled, max(10 * self.params.scan_settle_s, 1.0), resend)
 
     def _scan_and_check(self, perch: Perch, zone: np.ndarray, roof_z: float, state: State, merge_with=None):
         self._settle(f"{state}: settling before the scan", self._hold_target)
-        self._go(state, "LiDAR scan requested")
+        self.journal.go(state, "LiDAR scan requested")
         self._scans += 1
         files = self.vehicle.capture_scan(
             self.work_dir / f"scan_{self._scans:02d}",
             self.params.scan_timeout_s,
             watch=lambda: self._scan_watch(state),
         )
-        self._watch(state)
+        self.watch.state(state)
         cloud = read_cloud(files.cloud)
         meta = files.meta
         sensor = ScanGeometry(
@@ -621,16 +543,16 @@ class PerchAndStare:
             float(meta.get("tilt_max_deg", 40.0)),
             float(meta.get("range_max_m", 30.0)),
         )
-        self._go(State.CHECKING, f"{len(cloud)} points downloaded ({files.cloud.name})")
+        self.journal.go(State.CHECKING, f"{len(cloud)} points downloaded ({files.cloud.name})")
         xyz, merged = cloud.xyz, False
         self._last_scan = (xyz, sensor)
         if merge_with is not None:
             try:
                 sensor = ScanGeometry.merged([merge_with[1], sensor])
                 xyz, merged = np.vstack([merge_with[0], xyz]), True
-                self._go(State.CHECKING, f"checking the two scans as one ({len(xyz)} points)")
+                self.journal.go(State.CHECKING, f"checking the two scans as one ({len(xyz)} points)")
             except InputError as exc:  # the vehicle moved between them: the new scan alone
-                self._go(State.CHECKING, f"not merged with the first scan: {exc}")
+                self.journal.go(State.CHECKING, f"not merged with the first scan: {exc}")
         roof_local = roof_z - self.frame.home_z_m
         low, top = roof_band_m(roof_local, sensor.sensor_xyz[2])
         filters = replace(self.check_params.filters, altitude_min_m=low, altitude_max_m=top)
@@ -664,14 +586,16 @@ class PerchAndStare:
     def _scan_watch(self, state: State) -> None:
         """While a scan is taken and downloaded: the crash and link watch, and the guided
         target kept flowing (PX4 leaves OFFBOARD when setpoints stop for half a second)."""
-        self._watch(f"{state}: waiting for the scan")
+        self.watch.state(f"{state}: waiting for the scan")
         self._hold_target()
 
     def _ask(self, request: ApprovalRequest) -> bool:
         box: list[bool] = []
         worker = threading.Thread(target=lambda: box.append(bool(self.approve(request))), daemon=True)
         worker.start()
-        self._wait("waiting for approval", lambda s: not worker.is_alive(), self.params.approval_timeout_s)
+        self.watch.wait(
+            "waiting for approval", lambda s: not worker.is_alive(), self.params.approval_timeout_s
+        )
         return bool(box and box[0])
 
     # --- down ------------------------------------------------------------------------------
@@ -681,12 +605,12 @@ class PerchAndStare:
         p = self.params
         self._enter_guided(local_enu(self.vehicle.state))
         for h in p.recheck_heights_m:
-            self._go(State.DESCENDING, f"to {h:.0f} m over the zone for a re-check")
+            self.journal.go(State.DESCENDING, f"to {h:.0f} m over the zone for a re-check")
             self._goto(centre + np.array([0, 0, h]), "descending to the re-check height", p.descent_timeout_s)
             report, again = self._scan_and_check(perch, zone, roof_z, State.RECHECKING)
             if again is None:  # lower down the scan may not pin the pose: no new verdict
                 self._hold_here()
-                self._go(
+                self.journal.go(
                     State.HOLD,
                     f"the re-check at {h:.0f} m could not localize ({report.reason}); asking again",
                 )
@@ -696,23 +620,23 @@ class PerchAndStare:
                 continue
             if not report.land:
                 self._hold_here()
-                self._go(State.HOLD, f"the verdict flipped on the re-check: {report.reason}")
+                self.journal.go(State.HOLD, f"the verdict flipped on the re-check: {report.reason}")
                 raise NextPerch(f"re-check at {h:.0f} m: {report.reason}")
             moved = float(np.hypot(*(again[:2] - centre[:2])))
             if moved > p.zone_tolerance_m:
                 self._hold_here()
-                self._go(State.HOLD, f"the zone moved {moved:.2f} m on the re-check; asking again")
+                self.journal.go(State.HOLD, f"the zone moved {moved:.2f} m on the re-check; asking again")
                 if not self._ask(ApprovalRequest(rank, perch, report, tuple(again), True, moved)):
                     raise Cancelled(f"the operator did not approve after the zone moved {moved:.2f} m")
                 self._enter_guided(local_enu(self.vehicle.state))
             centre = again
-        self._go(State.LANDING, "final approach, then landing on the zone")
+        self.journal.go(State.LANDING, "final approach, then landing on the zone")
         final = centre + np.array([0, 0, p.final_height_m])
         self._goto(final, "descending to the final height", p.descent_timeout_s)
         self._goto(final, "settling over the zone", p.descent_timeout_s, tolerance_m=p.land_tolerance_m)
-        self._landing = True
+        self.watch.landing = True
         self.vehicle.land_local(centre[1], centre[0])
-        st = self._wait(
+        st = self.watch.wait(
             "landing", lambda s: s.landed_state == "ON_GROUND" and not s.armed, p.descent_timeout_s
         )
         landed = local_enu(st)
@@ -721,30 +645,16 @@ class PerchAndStare:
         self._point_camera()
         self.result.outcome = Outcome.PERCHING
         self.result.reason = f"perched on perch {rank} ({perch.building_id})"
-        self._go(State.PERCHING, self.result.reason)
+        self.journal.go(State.PERCHING, self.result.reason)
 
     def _point_camera(self) -> None:
         target_local = self.frame.to_local(np.asarray(self.target.centre_m, float))
-        lat, lon, alt = self._believed_geodetic(target_local)
-        self._go(State.POINTING, "camera to the target (ROI)")
+        lat, lon, alt = believed_geodetic(
+            target_local, self._origin, self.vehicle.state, self.frame, self.city
+        )
+        self.journal.go(State.POINTING, "camera to the target (ROI)")
         with contextlib.suppress(VantageError):
             self.vehicle.set_roi(float(lat), float(lon), float(alt))
-
-    def _believed_geodetic(self, local_enu_m: np.ndarray) -> tuple[float, float, float]:
-        """Where the vehicle would go for a point of its own frame, in its own lat/lon: the
-        ROI must be given in the (drifted) belief, not the map's truth. GPS-denied it is the
-        origin the procedure set; otherwise the vehicle's reported global position beside
-        its local one (the EKF's own tie between the two, drift and all)."""
-        if self._origin is not None:
-            lat, lon, alt = self._origin.to_geodetic(local_enu_m)
-            return float(lat), float(lon), float(alt)
-        st = self.vehicle.state
-        if all(map(math.isfinite, (st.lat_deg, st.lon_deg, st.alt_amsl_m, *st.local_ned_m))):
-            here = LocalFrame(st.lat_deg, st.lon_deg, st.alt_amsl_m)
-            lat, lon, alt = here.to_geodetic(np.asarray(local_enu_m, float) - local_enu(st))
-            return float(lat), float(lon), float(alt)
-        lat, lon, alt = self.city.frame.to_geodetic(self.frame.to_map(np.asarray(local_enu_m, float)))
-        return float(lat), float(lon), float(alt)
 
 
 class _NoPerch(VantageError):

@@ -23,8 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
+from missions.procedures.clock import SYSTEM_CLOCK, Clock
+from missions.procedures.journal import Transition
 from missions.procedures.params import ProcedureParams
-from missions.procedures.perch_and_stare import ApprovalRequest, PerchAndStare, Transition
+from missions.procedures.perch_and_stare import ApprovalRequest, PerchAndStare
 from missions.procedures.vehicle_protocol import VehicleLike
 from perception.params_file import CHECK_TABLES, FORMER_NAMES, check_params_from
 from perception.pipeline import LandingCheckParams
@@ -93,10 +95,12 @@ class ProcedureSpec:
         params: ProcedureParams | None = None,
         check: LandingCheckParams | None = None,
         on_transition: Callable[[Transition], None] | None = None,
+        clock: Clock = SYSTEM_CLOCK,
     ) -> PerchAndStare:
         """The procedure this file describes, flown by ``vehicle``: one place that turns a
         file into a run, for the CLI, the demo, the TUI and the tests. ``target`` and
-        ``home_map_m`` default to the file's; ``params`` and ``check`` replace its tables."""
+        ``home_map_m`` default to the file's; ``params`` and ``check`` replace its tables;
+        ``clock`` times every wait (a test's may run minutes in milliseconds)."""
         return PerchAndStare(
             vehicle,
             city,
@@ -108,6 +112,7 @@ class ProcedureSpec:
             check_params=check or self.check,
             params=params or self.procedure,
             on_transition=on_transition,
+            clock=clock,
         )
 
     def home_map_m(self, city: City, default_xy=None) -> np.ndarray:

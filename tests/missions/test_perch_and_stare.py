@@ -145,7 +145,7 @@ def test_an_infeasible_zone_falls_over_to_the_next_perch(singapore, tmp_path):
                 plan_zone = proc.result.zone_map
                 s.sim.lidar.obstacles.append(zone_box(singapore, plan_zone))
 
-        proc.on_transition = on_transition
+        proc.journal.on_transition = on_transition
         r = proc.run()
         assert r.outcome == Outcome.PERCHING, r.reason
         assert r.perch_rank == 2

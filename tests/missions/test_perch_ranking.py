@@ -29,7 +29,7 @@ def test_a_perch_predicted_not_to_localize_goes_last(singapore, monkeypatch, tmp
     monkeypatch.setattr(procedure_module, "predict_localization", predict)
     proc = PerchAndStare(None, singapore, SPEC.target(singapore), SPEC.home_map_m(singapore), tmp_path, bool)
     log = []
-    proc.on_transition = log.append
+    proc.journal.on_transition = log.append
     assert proc._ranked_by_localization(perches) == [perches[1], perches[2], perches[0]]
     assert any("perch 1 is predicted not to localize" in t.reason for t in log)
     # each prediction hovers where the procedure will scan from, above the perch's roof
