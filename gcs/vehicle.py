@@ -4,48 +4,32 @@ link, with its telemetry, commands, mission transfer and file transfer.
 The facade owns nothing it cannot close: ``Vehicle.connect`` opens the link (signed when
 a key is given), waits for the vehicle's heartbeat, and ``close`` stops the telemetry and
 the link. The protocol clients stay reachable (``vehicle.commands``, ``vehicle.missions``,
-``vehicle.ftp``) for what the shortcuts here do not cover.
+``vehicle.ftp``, ``vehicle.scans``) for what the shortcuts here do not cover.
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import threading
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 from gcs import flight_modes
 from gcs.commands import CommandAck, CommandClient, CommandError
 from gcs.conventions import Autopilot
-from gcs.ftp import FtpClient, parse_mftp_url
+from gcs.ftp import FtpClient
 from gcs.gcs_failsafe import GcsFailsafe, read_gcs_failsafe
 from gcs.link import Link, VehicleInfo
 from gcs.mavlink import LIDAR_COMPONENT, mavlink
 from gcs.mission_transfer import MissionClient
+from gcs.scan_capture import ScanCapture, ScanFiles
 from gcs.telemetry import Telemetry, VehicleState
 from missions.items import Mission
-from planning.errors import ExitCode, VantageError
 
 STREAM_REQUEST_TRIES = 8
 STREAM_REQUEST_WAIT_S = 1.5
 LAND_OVER_TOLERANCE_M = 0.1  # ArduCopter's LAND holds where it starts: 0.3 m had landed 0.3 m off
-
-
-class CaptureTimeout(VantageError):
-    exit_code = ExitCode.TIMEOUT
-
-
-@dataclass(frozen=True)
-class ScanFiles:
-    """A downloaded LiDAR scan: the cloud, and the sidecar saying where the sensor was."""
-
-    cloud: Path
-    meta: dict
-    url: str
-    index: int
 
 
 class Vehicle:
@@ -57,6 +41,7 @@ class Vehicle:
         self.missions = MissionClient(link, info, autopilot)
         self.commands = CommandClient(link, info.system_id, info.component_id, conventions=self.missions.conv)
         self.ftp = FtpClient(link, info.system_id, info.component_id)
+        self.scans = ScanCapture(link, info.system_id, self.commands, self.ftp)
 
     @classmethod
     def connect(
@@ -106,27 +91,14 @@ class Vehicle:
         self.link.send(request)
         # REQUEST_DATA_STREAM has no answer but the streams: a lost one is sent again until
         # they flow (a lossy radio at connect had left the GCS with heartbeats only)
-        threading.Thread(target=self._until_streams_flow, args=(request,), daemon=True).start()
+        resend = (self.link, self.info.system_id, request)
+        threading.Thread(target=_resend_until_streams_flow, args=resend, daemon=True).start()
         with contextlib.suppress(CommandError):
             self.commands.long(
                 mavlink.MAV_CMD_SET_MESSAGE_INTERVAL,
                 float(mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE),
                 1e6 / rate_hz,
             )
-
-    def _until_streams_flow(self, request, tries: int = STREAM_REQUEST_TRIES) -> None:
-        sub = self.link.subscribe({"ATTITUDE", "SYS_STATUS", "GLOBAL_POSITION_INT", "LOCAL_POSITION_NED"})
-        try:
-            for _ in range(tries):
-                msg = sub.get(STREAM_REQUEST_WAIT_S)
-                while msg is not None and msg.get_srcSystem() != self.info.system_id:
-                    msg = sub.get(STREAM_REQUEST_WAIT_S)
-                if msg is not None:
-                    return
-                with contextlib.suppress(OSError):
-                    self.link.send(request)
-        finally:
-            self.link.unsubscribe(sub)
 
     def close(self) -> None:
         self.telemetry.close()
@@ -257,93 +229,30 @@ class Vehicle:
         rerequest_s: float = 3.0,
         watch=None,
     ) -> ScanFiles:
-        """Trigger a LiDAR scan, wait for its CAMERA_IMAGE_CAPTURED, download it and its sidecar.
-
-        The scan's index is learnt first (CAMERA_CAPTURE_STATUS.image_count); if the
-        announcement does not come, it is asked for again by that index every
-        ``rerequest_s`` (REQUEST_MESSAGE), as the camera protocol allows, so one lost
-        message costs seconds, not the scan. ``watch``, if given, is called at least every
-        0.2 s while waiting and with each part of the download, and may raise to end it (a
-        procedure's crash watch).
-        """
-        sub = self.link.subscribe({"CAMERA_IMAGE_CAPTURED", "CAMERA_CAPTURE_STATUS"})
-        try:
-            index = self._capture_count(sub, component)
-            self.commands.image_start_capture(component)
-            started = time.monotonic()
-            deadline, next_ask, asks = started + timeout_s, started + rerequest_s, 0
-            while True:
-                now = time.monotonic()
-                if now >= deadline:
-                    asked = (
-                        f"image {index}, asked again {asks} times" if index is not None else "index unknown"
-                    )
-                    raise CaptureTimeout(
-                        f"no scan announced by component {component} within {timeout_s:g} s ({asked})"
-                    )
-                if index is not None and now >= next_ask:
-                    next_ask = now + rerequest_s
-                    asks += 1
-                    with contextlib.suppress(CommandError):
-                        self.commands.long(
-                            mavlink.MAV_CMD_REQUEST_MESSAGE,
-                            float(mavlink.MAVLINK_MSG_ID_CAMERA_IMAGE_CAPTURED),
-                            float(index),
-                            component=component,
-                        )
-                if watch is not None:
-                    watch()
-                msg = sub.get(min(deadline, next_ask, time.monotonic() + 0.2) - time.monotonic())
-                if msg is None or msg.get_type() != "CAMERA_IMAGE_CAPTURED":
-                    continue
-                if msg.get_srcSystem() != self.info.system_id or msg.get_srcComponent() != component:
-                    continue
-                if index is not None and msg.image_index != index:
-                    continue
-                if msg.capture_result != 1:
-                    raise CommandError(f"component {component} reports the scan failed")
-                url = msg.file_url.rstrip("\0") if isinstance(msg.file_url, str) else msg.file_url.decode()
-                break
-        finally:
-            self.link.unsubscribe(sub)
-        comp, remote = parse_mftp_url(url)
-        ftp = self.ftp if comp in (None, self.ftp.compid) else FtpClient(self.link, self.info.system_id, comp)
-
-        def watched_progress(done: int, total: int) -> None:  # the download is watched too
-            if watch is not None:
-                watch()
-            if progress is not None:
-                progress(done, total)
-
-        cloud = ftp.download(remote, local_dir, progress=watched_progress)
-        meta_path = ftp.download(remote.rsplit(".", 1)[0] + ".json", local_dir, progress=watched_progress)
-        return ScanFiles(cloud, json.loads(meta_path.read_text()), url, int(msg.image_index))
-
-    def _capture_count(self, sub, component: int) -> int | None:
-        """The index the next capture will have, or None if the component does not say."""
-        for _ in range(3):
-            try:
-                self.commands.long(
-                    mavlink.MAV_CMD_REQUEST_MESSAGE,
-                    float(mavlink.MAVLINK_MSG_ID_CAMERA_CAPTURE_STATUS),
-                    component=component,
-                )
-            except CommandError:
-                return None
-            deadline = time.monotonic() + 1.0
-            while (left := deadline - time.monotonic()) > 0:
-                msg = sub.get(left)
-                if (
-                    msg is not None
-                    and msg.get_type() == "CAMERA_CAPTURE_STATUS"
-                    and msg.get_srcSystem() == self.info.system_id
-                    and msg.get_srcComponent() == component
-                ):
-                    return int(msg.image_count)
-        return None
+        """A LiDAR scan triggered, announced and downloaded (``gcs.scan_capture``)."""
+        return self.scans.capture(local_dir, timeout_s, component, progress, rerequest_s, watch)
 
     def upload(self, mission: Mission, progress=None):
         return self.missions.upload(mission, progress=progress)
 
     def download_file(self, remote: str, local_dir: str | Path, progress=None) -> Path:
         return self.ftp.download(remote, local_dir, progress=progress)
+
+
+def _resend_until_streams_flow(
+    link: Link, system_id: int, request, tries: int = STREAM_REQUEST_TRIES
+) -> None:
+    """Send ``request`` again every STREAM_REQUEST_WAIT_S until a stream from ``system_id``
+    arrives, at most ``tries`` times."""
+    sub = link.subscribe({"ATTITUDE", "SYS_STATUS", "GLOBAL_POSITION_INT", "LOCAL_POSITION_NED"})
+    try:
+        for _ in range(tries):
+            msg = sub.get(STREAM_REQUEST_WAIT_S)
+            while msg is not None and msg.get_srcSystem() != system_id:
+                msg = sub.get(STREAM_REQUEST_WAIT_S)
+            if msg is not None:
+                return
+            with contextlib.suppress(OSError):
+                link.send(request)
+    finally:
+        link.unsubscribe(sub)

@@ -55,41 +55,7 @@ def coverage_params(path, selector: str | None) -> CoverageParams:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.tile_m and not (args.workers or args.ray_address):
-        raise InputError(
-            "--tile-m cuts a plan into tiles for Ray: give --workers N or --ray-address ADDR too"
-        )
-    for path in (args.output, args.png):
-        if path:
-            check_writable(path)  # before planning, not after minutes of it
-    if args.missions:
-        writable_folder(args.missions)
-    if args.scenario and (args.map or args.area):
-        raise InputError(
-            "give --scenario FILE, or --map FILE with --area; not both (a scenario holds its own city)"
-        )
-    if args.scenario:
-        sc = load_scenario(args.scenario)
-        city, area, interval = sc.city, sc.area, sc.interval_m
-    else:
-        if not args.map or not args.area:
-            raise InputError('give --scenario FILE, or --map FILE with --area "LAT,LON;LAT,LON;..."')
-        city = load_map(args.map, args)
-        corners = points(args.area, None, 2, "--area")
-        local = np.array([city.frame.to_local(lat, lon)[:2] for lat, lon in corners])
-        area = shapely.Polygon(local)
-        if not area.is_valid or area.area <= 0:
-            raise InputError("--area must be a simple polygon of at least 3 corners")
-        if len(city):
-            extent = shapely.box(*city.bounds_m)
-            if not area.intersects(extent):
-                raise InputError(
-                    f"--area lies {area.distance(extent) / 1000:.1f} km from the map's buildings "
-                    f"({args.map}): it would plan empty ground"
-                )
-        interval = args.interval_m
-    if args.hazard:
-        city = replace(city, hazards=tuple(Hazard(tuple(floats(h, 3, "--hazard"))) for h in args.hazard))
+    city, area, interval = _inputs(args)
     params = coverage_params(args.params, args.selector)
     city.build_indexes()
     bar = ProgressPrinter(enabled=not args.json)
@@ -107,41 +73,7 @@ def run(args: argparse.Namespace) -> int:
     out = plan.as_dict()
     hazards = [h.position_m for h in city.hazards]
     if args.missions:
-        from missions.builders import coverage_missions
-        from missions.formats.files import write_mission_file
-
-        folder = writable_folder(args.missions)
-        written = []
-        built = coverage_missions(
-            plan,
-            city.frame,
-            area,
-            hazards,
-            params.uav.turn_radius_min_m,
-            args.gimbal,
-            keep_out_m=params.hazard_keep_out_m,
-            camera=args.camera,
-        )
-        for note in built.fence_notes:
-            print(f"note: fence: {note}", file=sys.stderr)
-        out["fence_notes"] = built.fence_notes
-        for i, m in enumerate(built.per_uav):
-            written.append(
-                str(
-                    write_mission_file(
-                        folder / f"uav{i + 1}.{args.mission_format}", m, Autopilot.PX4, "plane"
-                    )
-                )
-            )
-            if args.mission_format == "waypoints" and len(m["fence"]):
-                # a .waypoints file holds a flight plan only: the fence goes beside it, said aloud
-                fence_file = write_mission_file(folder / f"uav{i + 1}_fence.plan", {"fence": m["fence"]})
-                written.append(str(fence_file))
-                print(
-                    f"note: .waypoints holds no geofence; its {len(m['fence'])} items are in {fence_file}",
-                    file=sys.stderr,
-                )
-        out["missions"] = written
+        out.update(_write_missions(args, plan, city, area, hazards, params))
     if args.output:
         write_text_atomic(args.output, dumps(out) + "\n")
     if args.png:
@@ -150,15 +82,81 @@ def run(args: argparse.Namespace) -> int:
         draw_coverage_plan(city, plan, args.png, hazards)
     if args.json:
         print_json(out)
-        return ExitCode.OK if plan.feasible else ExitCode.NOT_FEASIBLE
+    else:
+        _print_plan(plan, hazards, args)
+    return ExitCode.OK if plan.feasible else ExitCode.NOT_FEASIBLE
+
+
+def _inputs(args: argparse.Namespace):
+    """(city, area polygon in the map frame, sampling interval m), every option checked
+    before any planning: a bad one is refused in a line, not after minutes of work."""
+    if args.tile_m and not (args.workers or args.ray_address):
+        raise InputError(
+            "--tile-m cuts a plan into tiles for Ray: give --workers N or --ray-address ADDR too"
+        )
+    for path in (args.output, args.png):
+        if path:
+            check_writable(path)
+    if args.missions:
+        writable_folder(args.missions)
+    if args.scenario and (args.map or args.area):
+        raise InputError(
+            "give --scenario FILE, or --map FILE with --area; not both (a scenario holds its own city)"
+        )
+    if args.scenario:
+        sc = load_scenario(args.scenario)
+        city, area, interval = sc.city, sc.area, sc.interval_m
+    else:
+        if not args.map or not args.area:
+            raise InputError('give --scenario FILE, or --map FILE with --area "LAT,LON;LAT,LON;..."')
+        city = load_map(args.map, args)
+        corners = points(args.area, None, 2, "--area")
+        area = shapely.Polygon(np.array([city.frame.to_local(lat, lon)[:2] for lat, lon in corners]))
+        if not area.is_valid or area.area <= 0:
+            raise InputError("--area must be a simple polygon of at least 3 corners")
+        if len(city) and not area.intersects(extent := shapely.box(*city.bounds_m)):
+            raise InputError(
+                f"--area lies {area.distance(extent) / 1000:.1f} km from the map's buildings "
+                f"({args.map}): it would plan empty ground"
+            )
+        interval = args.interval_m
+    if args.hazard:
+        city = replace(city, hazards=tuple(Hazard(tuple(floats(h, 3, "--hazard"))) for h in args.hazard))
+    return city, area, interval
+
+
+def _write_missions(args, plan, city, area, hazards, params) -> dict:
+    """One mission file per UAV (and, beside a .waypoints file, its fence), said aloud."""
+    from missions.builders import coverage_missions
+    from missions.formats.files import write_mission_file
+
+    folder = writable_folder(args.missions)
+    written = []
+    turn_m, keep_out_m = params.uav.turn_radius_min_m, params.hazard_keep_out_m
+    built = coverage_missions(plan, city.frame, area, hazards, turn_m, args.gimbal, keep_out_m=keep_out_m,
+                              camera=args.camera)  # fmt: skip
+    for note in built.fence_notes:
+        print(f"note: fence: {note}", file=sys.stderr)
+    for i, m in enumerate(built.per_uav):
+        path = folder / f"uav{i + 1}.{args.mission_format}"
+        written.append(str(write_mission_file(path, m, Autopilot.PX4, "plane")))
+        if args.mission_format == "waypoints" and len(m["fence"]):
+            # a .waypoints file holds a flight plan only: the fence goes beside it, said aloud
+            fence_file = write_mission_file(folder / f"uav{i + 1}_fence.plan", {"fence": m["fence"]})
+            written.append(str(fence_file))
+            print(f"note: .waypoints holds no geofence; its {len(m['fence'])} items are in {fence_file}",
+                  file=sys.stderr)  # fmt: skip
+    return {"fence_notes": built.fence_notes, "missions": written}
+
+
+def _print_plan(plan, hazards, args) -> None:
     print(
         f"coverage {plan.coverage_fraction:.2%} of {int(plan.reachable.sum())} reachable surface points "
         f"({plan.unreachable_points} unreachable), {len(plan.uavs)} UAV(s)"
     )
     for i, u in enumerate(plan.uavs):
-        state = (
-            "within limits" if u.loop.check.ok else "LIMITS NOT MET: " + "; ".join(u.loop.check.violations)
-        )
+        check = u.loop.check
+        state = "within limits" if check.ok else "LIMITS NOT MET: " + "; ".join(check.violations)
         print(f"  UAV {i + 1}: {len(u.vantage_points)} photos, loop {u.length_m:.0f} m, {state}")
     if len(hazards):
         print(
@@ -171,7 +169,6 @@ def run(args: argparse.Namespace) -> int:
     for label, p in (("plan", args.output), ("picture", args.png)):
         if p:
             print(f"  {label}: {p}")
-    return ExitCode.OK if plan.feasible else ExitCode.NOT_FEASIBLE
 
 
 def add_parser(sub) -> None:

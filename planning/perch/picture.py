@@ -79,6 +79,27 @@ def draw_perch_plan(
     else:
         ring = np.vstack([pts, pts[:1]])
         ax.plot(ring[:, 0], ring[:, 1], color="red", lw=2.5, label=f"target ({target.kind.upper()})")
+    _draw_perches(ax, plan)
+    ax.set_xlim(centre[0] - radius, centre[0] + radius)
+    ax.set_ylim(centre[1] - radius, centre[1] + radius)
+    ax.set_aspect("equal")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_title(
+        f"Perch plan: {len(plan.perches)} best of {plan.counts.get('candidate_edges', 0)} "
+        f"candidate edges, {plan.timing_s['total'] * 1000:.1f} ms"
+    )
+    ax.legend(loc="lower left", fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp)
+    plt.close(fig)
+    return path
+
+
+def _draw_perches(ax, plan: PerchPlan) -> None:
+    """Each perch, numbered by rank, and the ranked list in the corner."""
     lines = []
     for rank, p in enumerate(plan.perches, 1):
         ax.plot(p.position_m[0], p.position_m[1], marker="s", ms=9, mfc="none", mec="red", mew=2)
@@ -103,19 +124,3 @@ def draw_perch_plan(
         fontsize=8,
         bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "red"},
     )
-    ax.set_xlim(centre[0] - radius, centre[0] + radius)
-    ax.set_ylim(centre[1] - radius, centre[1] + radius)
-    ax.set_aspect("equal")
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    ax.set_title(
-        f"Perch plan: {len(plan.perches)} best of {plan.counts.get('candidate_edges', 0)} "
-        f"candidate edges, {plan.timing_s['total'] * 1000:.1f} ms"
-    )
-    ax.legend(loc="lower left", fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp)
-    plt.close(fig)
-    return path
