@@ -21,9 +21,9 @@ from gcs.conventions import Autopilot
 from gcs.ftp import FtpClient
 from gcs.gcs_failsafe import GcsFailsafe, read_gcs_failsafe
 from gcs.link import Link, VehicleInfo
-from gcs.mavlink import LIDAR_COMPONENT, mavlink
+from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient
-from gcs.scan_capture import ScanCapture, ScanFiles
+from gcs.scan_capture import ScanCapture
 from gcs.telemetry import Telemetry, VehicleState
 from missions.items import Mission
 
@@ -42,6 +42,7 @@ class Vehicle:
         self.commands = CommandClient(link, info.system_id, info.component_id, conventions=self.missions.conv)
         self.ftp = FtpClient(link, info.system_id, info.component_id)
         self.scans = ScanCapture(link, info.system_id, self.commands, self.ftp)
+        self.capture_scan = self.scans.capture  # a LiDAR scan triggered, announced, downloaded
 
     @classmethod
     def connect(
@@ -219,18 +220,6 @@ class Vehicle:
                 self.info.system_id, round(lat_deg * 1e7), round(lon_deg * 1e7), round(alt_amsl_m * 1000)
             )
         )
-
-    def capture_scan(
-        self,
-        local_dir: str | Path,
-        timeout_s: float = 60.0,
-        component: int = LIDAR_COMPONENT,
-        progress=None,
-        rerequest_s: float = 3.0,
-        watch=None,
-    ) -> ScanFiles:
-        """A LiDAR scan triggered, announced and downloaded (``gcs.scan_capture``)."""
-        return self.scans.capture(local_dir, timeout_s, component, progress, rerequest_s, watch)
 
     def upload(self, mission: Mission, progress=None):
         return self.missions.upload(mission, progress=progress)
