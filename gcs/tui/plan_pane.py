@@ -150,7 +150,6 @@ class PlanPane(Horizontal):
 
                 with RayTiles(workers) as engine:
                     plan = plan_coverage(self.city, area, interval, uavs, params, progress, engine)
-                self.post_message(Note(f"coverage in tiles: {plan.notes['tiles']}"))
             else:
                 plan = plan_coverage(self.city, area, interval, uavs, params, progress=progress)
         except Exception as exc:
@@ -169,6 +168,8 @@ class PlanPane(Horizontal):
         self.status(f"coverage: {stage.label} ({stage.number}/{stages}{tiles})")
 
     def _show_coverage(self, plan) -> None:
+        if "tiles" in plan.notes:
+            self.post_message(Note(f"coverage in tiles: {plan.notes['tiles']}"))
         self.coverage_plan = plan
         table = self.query_one("#results", DataTable)
         table.clear()

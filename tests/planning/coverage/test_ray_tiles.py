@@ -164,7 +164,7 @@ def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapor
     from gcs.tui.app import VantageApp
     from gcs.tui.map_canvas import MapCanvas
     from gcs.tui.plan_pane import PlanPane
-    from tests.gcs.tui.test_tui import SIZE, SPEC
+    from tests.gcs.tui.test_tui import SIZE, SPEC, until
 
     async def go():
         app = VantageApp(singapore, SPEC, out_dir=tmp_path)
@@ -187,7 +187,9 @@ def test_the_tui_plans_in_tiles_and_shows_each_tile_as_it_ends(runtime, singapor
             assert plan.tiles and len(plan.uavs) == 2
             tiles = len(plan.tiles)
             assert any(f"/{tiles} tiles)" in s and "visibility" in s for s in seen), sorted(seen)
-            assert any("tiles on 2 workers" in e for e in app.events)
+            await until(
+                pilot, lambda: any("tiles on 2 workers" in e for e in app.events), 5, "the tiles' log line"
+            )
 
     asyncio.run(go())
 
