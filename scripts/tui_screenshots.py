@@ -26,7 +26,6 @@ from gcs.tui.app import VantageApp
 from gcs.tui.landing_pane import LandingPane
 from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.modals import ApprovalScreen
-from gcs.tui.plan_pane import PlanPane
 from missions.procedures.procedure_file import load_procedure
 from planning.city.load import load_city
 
@@ -48,7 +47,7 @@ async def shoot(app, out: Path) -> list[Path]:
     async with app.run_test(size=(160, 48)) as pilot:
         await pilot.pause(0.2)
         await pilot.press("P")
-        await wait_for(pilot, lambda: app.query_one(PlanPane).perch_plan is not None, 30)
+        await wait_for(pilot, lambda: len(app.scene.perches_m) > 0, 30)
         app.query_one(MapCanvas).centre_on(np.asarray(app.scene.target_m)[:2], m_per_dot=0.5)
         await pilot.pause(0.3)
         save("map")
@@ -56,7 +55,7 @@ async def shoot(app, out: Path) -> list[Path]:
         centre = app.city.frame.to_local(1.2841, 103.8515)[:2]
         canvas.centre_on(centre, m_per_dot=120.0 / (canvas.size.width * 2))
         await pilot.press("C")
-        await wait_for(pilot, lambda: app.query_one(PlanPane).coverage_plan is not None, 120)
+        await wait_for(pilot, lambda: len(app.scene.paths_m) > 0, 120)
         await pilot.press("p")
         await pilot.pause(0.2)
         save("plan")

@@ -77,7 +77,8 @@ def test_perch_plan_from_the_target_fills_the_table_and_the_map(singapore, tmp_p
         app = VantageApp(singapore, SPEC, out_dir=tmp_path)
         async with app.run_test(size=SIZE) as pilot:
             await pilot.press("P")
-            await until(pilot, lambda: plans(app).perch_plan is not None, 20, "the perch plan")
+            # the pane has the plan, then the app draws it (its message is handled a moment later)
+            await until(pilot, lambda: len(app.scene.perches_m) > 0, 20, "the perch plan on the map")
             table = app.query_one("#results")
             assert table.row_count == len(plans(app).perch_plan.perches) == 3
             assert len(app.scene.perches_m) == 3
@@ -96,7 +97,7 @@ def test_coverage_of_the_view_is_planned_and_uploaded_to_two_simulated_planes(si
             centre = singapore.frame.to_local(1.2841, 103.8515)[:2]
             canvas.centre_on(centre, m_per_dot=120.0 / (canvas.size.width * 2))  # about 120 m across
             await pilot.press("C")
-            await until(pilot, lambda: plans(app).coverage_plan is not None, 120, "the coverage plan")
+            await until(pilot, lambda: len(app.scene.paths_m) > 0, 120, "the coverage plan on the map")
             plan = plans(app).coverage_plan
             assert len(plan.uavs) == 2 and plan.coverage_fraction > 0.8
             assert app.query_one("#results").row_count == 2 and len(app.scene.paths_m) == 2
