@@ -216,6 +216,19 @@ class Sitl:
         """SERIAL1 (``--uartB``), a TCP server SITL opens beside SERIAL0 (a second GCS or a payload)."""
         return f"tcp:127.0.0.1:{5762 + 10 * self.instance}"
 
+    def wait_serial1(self, timeout_s: float = 30.0) -> None:
+        """Until SERIAL1's TCP server listens. SITL opens it after SERIAL0 (its log says
+        "Serial port N on TCP port P"); a payload that connects sooner is refused, and
+        pymavlink gives up after three tries (a loaded CI machine saw the rig fail so)."""
+        port = self.serial1_url.rsplit(":", 1)[1]
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self.check_alive()
+            if f"on TCP port {port}" in self.log_tail(1 << 16):
+                return
+            time.sleep(0.05)
+        raise SitlError(f"SITL {self.vehicle}: SERIAL1 (TCP {port}) was not open after {timeout_s:g} s")
+
     def wait_ready(self, timeout_s: float = 90.0) -> float:
         """Wait until the autopilot has a home (its GPS and EKF are up); seconds it took.
 

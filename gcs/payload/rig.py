@@ -101,6 +101,11 @@ class SitlRig:
         )
         parm.unlink()
         parm_dir.rmdir()
+        try:
+            sitl.wait_serial1()
+        except BaseException:
+            sitl.stop()
+            raise
         record = sitl.workdir / "payload.jsonl"
         args = [sys.executable, "-m", "gcs.payload", "--connect", sitl.serial1_url]
         args += ["--procedure", str(Path(procedure).resolve()), "--files-dir", str(sitl.workdir / "payload")]
