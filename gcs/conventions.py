@@ -62,6 +62,11 @@ class Conventions:
             lands_at_local_point=not ardupilot,
         )
 
+    @property
+    def first_item(self) -> int:
+        """The seq of the first item flown (ArduPilot's home holds seq 0)."""
+        return 1 if self.home_at_seq0 else 0
+
     def drops_z(self, command: int) -> bool:
         """Whether the vehicle keeps no param 7 for ``command``: ArduPilot stores only the
         angles of DO_MOUNT_CONTROL and returns 0 for its mount mode (4.0.7 SITL)."""

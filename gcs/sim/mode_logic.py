@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from gcs import flight_modes as fm
+from gcs.conventions import Conventions
 from gcs.mavlink import mavlink
 from gcs.sim.config import SimConfig
 from gcs.sim.estimate import Estimate
@@ -76,8 +77,7 @@ class ModeLogic:
 
     @property
     def first_item(self) -> int:
-        """The first mission item flown: ArduPilot keeps home at seq 0."""
-        return 1 if self.autopilot == Autopilot.ARDUPILOT else 0
+        return Conventions.of(self.autopilot).first_item
 
     def standard(self, behaviour: str) -> str:
         """This autopilot's name for a standard behaviour (RTL, HOLD, AUTO, ...)."""

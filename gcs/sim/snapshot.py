@@ -10,7 +10,6 @@ import numpy as np
 
 from gcs import flight_modes as fm
 from gcs.mavlink import mavlink
-from missions.autopilot import Autopilot
 
 M = mavlink
 
@@ -37,6 +36,13 @@ class VehicleSnapshot:
     scans_taken: int
 
     @property
+    def boot_ms(self) -> int:
+        """The vehicle's own clock, as an autopilot's time_boot_ms is: simulated time, which
+        runs ``speedup`` times faster than the wall's (a GCS that waits in vehicle time
+        waits as long for the simulator as for the real thing)."""
+        return int(self.sim_time_s * 1000) & 0xFFFFFFFF
+
+    @property
     def ground_speed_m_s(self) -> float:
         return float(np.hypot(self.velocity_m_s[0], self.velocity_m_s[1]))
 
@@ -49,10 +55,7 @@ class VehicleSnapshot:
         """The state of ``v`` (a ``SimVehicle``) now."""
         k, modes, runner = v.kin, v.modes, v.modes.runner
         items = len(v.missions.missions[0])
-        if runner is not None:
-            seq = runner.current_seq
-        else:
-            seq = 1 if v.autopilot == Autopilot.ARDUPILOT and items else 0
+        seq = runner.current_seq if runner is not None else (modes.first_item if items else 0)
         if runner is None:
             state = M.MISSION_STATE_NO_MISSION if not items else M.MISSION_STATE_NOT_STARTED
         elif runner.finished:

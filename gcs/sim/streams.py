@@ -83,30 +83,22 @@ class Streams:
             M.MAVLINK_MSG_ID_AUTOPILOT_VERSION: self._version,
         }
 
-    @property
-    def boot_ms(self) -> int:
-        """The vehicle's own clock, as an autopilot's time_boot_ms is: simulated time, which
-        runs ``speedup`` times faster than the wall's (a GCS that waits in vehicle time
-        waits as long for the simulator as for the real thing)."""
-        return int(self.snapshot().sim_time_s * 1000) & 0xFFFFFFFF
-
     def tick(self, now: float) -> None:
+        s = None  # one snapshot for every message due this tick
         for msg_id, hz in self.rates_hz.items():
             if hz <= 0:
                 continue
             due = self._next.get(msg_id, 0.0)
             if now >= due:
-                self._build(msg_id)
+                s = s or self.snapshot()
+                self._builders[msg_id](s)
                 self._next[msg_id] = max(due + 1.0 / hz, now - 0.5 / hz)
 
     def send_by_id(self, msg_id: int) -> bool:
         if msg_id not in self._builders:
             return False
-        self._build(msg_id)
-        return True
-
-    def _build(self, msg_id: int) -> None:
         self._builders[msg_id](self.snapshot())
+        return True
 
     def set_interval(self, msg_id: int, interval_us: float) -> bool:
         if msg_id not in self._builders:
@@ -174,7 +166,7 @@ class Streams:
         rel = s.position_m[2] - e.home_m[2]
         self.send(
             self.mav.global_position_int_encode(
-                self.boot_ms,
+                s.boot_ms,
                 round(lat * 1e7),
                 round(lon * 1e7),
                 round(alt * 1000),
@@ -190,9 +182,7 @@ class Streams:
         e = self.estimate
         p = e.local_from_map(s.position_m)
         vel = e.local_vector(s.velocity_m_s)
-        self.send(
-            self.mav.local_position_ned_encode(self.boot_ms, p[1], p[0], -p[2], vel[1], vel[0], -vel[2])
-        )
+        self.send(self.mav.local_position_ned_encode(s.boot_ms, p[1], p[0], -p[2], vel[1], vel[0], -vel[2]))
 
     def attitude_deg(self, s: VehicleSnapshot) -> tuple[float, float, float]:
         """(roll, pitch, yaw in the vehicle's frame): a copter leans into its speed, a plane
@@ -219,9 +209,7 @@ class Streams:
         rate = math.radians(wrap_deg(yaw - last_yaw) / dt) if dt > 1e-6 else 0.0
         self._last_attitude = (s.sim_time_s, yaw)
         self.send(
-            self.mav.attitude_encode(
-                self.boot_ms, math.radians(roll), math.radians(pitch), yaw_rad, 0, 0, rate
-            )
+            self.mav.attitude_encode(s.boot_ms, math.radians(roll), math.radians(pitch), yaw_rad, 0, 0, rate)
         )
 
     def _vfr_hud(self, s: VehicleSnapshot) -> None:
@@ -283,7 +271,7 @@ class Streams:
         nan = float("nan")
         self.send(
             self.mav.gimbal_device_attitude_status_encode(
-                0, 0, self.boot_ms, flags, q, nan, nan, nan, 0, nan, nan, 1
+                0, 0, s.boot_ms, flags, q, nan, nan, nan, 0, nan, nan, 1
             )
         )
 
@@ -340,7 +328,7 @@ class Streams:
         s = self.snapshot()
         count = s.scans_taken if component == LIDAR_COMPONENT else s.photos_taken
         msg = self.captures[component].answer_request(
-            self.encoders[component], self.boot_ms, count, msg_id, index
+            self.encoders[component], s.boot_ms, count, msg_id, index
         )
         if msg is not None:
             self.send(msg, component)
@@ -362,7 +350,7 @@ class Streams:
         rel = s.position_m[2] - e.home_m[2]
         msg = self.captures[component].captured(
             self.encoders[component],
-            self.boot_ms,
+            s.boot_ms,
             index,
             url,
             ok,

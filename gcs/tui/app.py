@@ -171,6 +171,8 @@ class VantageApp(App):
 
     def action_vehicle(self, verb: str) -> None:
         tab, verb = self.query_one(VehicleTab), VehicleVerb(verb)
+        if verb not in (VehicleVerb.CONNECT, VehicleVerb.SIMULATOR) and self._no_vehicle():
+            return
         if verb == VehicleVerb.MODE:
             tab.pick_mode()
         elif verb == VehicleVerb.CONNECT:

@@ -121,18 +121,13 @@ class VehicleTab(Horizontal):
 
     # --- commands --------------------------------------------------------------------------
     def ask(self, command: Command) -> None:
-        if self.vehicle is None:
-            self.app.notify("no vehicle connected", severity="warning")
-            return
+        """Ask first, then send ``command`` to the first vehicle (the app checks there is one)."""
         self.app.push_screen(ConfirmScreen(command.question), lambda yes: yes and self._command(command))
 
     def pick_mode(self) -> None:
         """Choose a mode from the autopilot's own list; confirm; set it."""
         from gcs import flight_modes
 
-        if self.vehicle is None:
-            self.app.notify("no vehicle connected", severity="warning")
-            return
         names = sorted(flight_modes.modes(self.vehicle.autopilot, self.vehicle.info.mav_type))
 
         def picked(name: str | None) -> None:

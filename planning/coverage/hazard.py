@@ -84,3 +84,8 @@ def pushed_out(samples_m: np.ndarray, hazards_m, radius_m: float) -> np.ndarray:
             )
             out[inside, :2] = h[:2] + direction * radius_m
     return out
+
+
+def hazard_positions(city) -> np.ndarray:
+    """The city's hazards as an (n, 3) array in the map frame (n may be 0)."""
+    return np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)

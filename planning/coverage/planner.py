@@ -28,7 +28,7 @@ import shapely
 
 from planning.city.model import City
 from planning.coverage.camera import reachable
-from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure
+from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure, hazard_positions
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
 from planning.coverage.path import Loop, check_loop
@@ -135,10 +135,6 @@ def plan_coverage(
     return replace(plan, candidates=found.candidates, tiles=tiles)
 
 
-def hazard_positions(city: City) -> np.ndarray:
-    return np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)
-
-
 def fly_vantage_set(
     city: City,
     surface: SurfacePoints,
@@ -166,7 +162,8 @@ def fly_vantage_set(
             raise NoSolutionError("no visiting order respects the climb/dive limit")
     notes["sequencing"] = how
     with run.stage(Stage.PATHS):
-        clearance = Clearance(scene_mesh(city), city.terrain)
+        # the engine's workers fly the tours with their own; here only to raise a loop
+        clearance = Clearance(scene_mesh(city), city.terrain) if fly is None else None
         if fly is None:
             flown = [
                 fly_tour(t, vantage, surface, reach, params, sight, clearance, keep_out, hazards)
@@ -181,6 +178,7 @@ def fly_vantage_set(
             floor = float(loops[i - 1].samples_m[:, 2].max()) + params.uav.separation_m
             dz = max(floor - float(loops[i].samples_m[:, 2].min()), 0.0)
             if dz > 0:  # a raised loop takes its photos afresh
+                clearance = clearance or Clearance(scene_mesh(city), city.terrain)
                 loops[i] = _raised(loops[i], dz, params.uav, clearance, keep_out)
                 photos[i] = None
     if len(loops) > 1:

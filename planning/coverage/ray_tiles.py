@@ -23,7 +23,7 @@ import numpy as np
 
 from planning.city.mesh import TriangleMesh
 from planning.city.model import City, Terrain
-from planning.coverage.hazard import KeepOut
+from planning.coverage.hazard import KeepOut, hazard_positions
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
 from planning.coverage.photos import Clearance, fly_tour
@@ -162,7 +162,7 @@ class RayTiles:
     ) -> TiledVantage:
         """Skies per tile, then views and selection per tile, then the merge."""
         ray = self._ray
-        hazards = np.array([h.position_m for h in city.hazards], float).reshape(-1, 3)
+        hazards = hazard_positions(city)
         ground = float(surface.xyz_m[:, 2].min())
         grid = split_area(area, surface, self.tile_m, overlap_m(cruise_m, ground, params.camera))
         jobs = tile_jobs(grid, surface, cruise_m, params, hazards, keep_out)
@@ -294,8 +294,8 @@ def _report(
         r.found.candidates,
         len(r.found.views),
         {Stage.VISIBILITY.value: sky_s, **{k: v for k, v in r.timing_s.items() if k != "total"}},
-        bytes_in=surface_bytes(surface.subset(job.window[: job.own]))
-        + surface_bytes(surface.subset(job.window))
+        bytes_in=surface_bytes(surface, job.own)
+        + surface_bytes(surface, len(job.window))
         + sky_point_bytes * borrowed,
         bytes_out=sky_point_bytes * job.own + answer,
     )

@@ -243,5 +243,8 @@ class TiledVantage:
         )
 
 
-def surface_bytes(s: SurfacePoints) -> int:
-    return int(s.xyz_m.nbytes + s.normal.nbytes + s.kind.nbytes + s.building.nbytes)
+def surface_bytes(s: SurfacePoints, points: int | None = None) -> int:
+    """Bytes ``points`` of ``s``'s points take (all of them by default), without copying."""
+    arrays = (s.xyz_m, s.normal, s.kind, s.building)
+    per_point = sum(a.itemsize * int(np.prod(a.shape[1:])) for a in arrays)
+    return per_point * (len(s.xyz_m) if points is None else points)

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 import shapely
 
+from planning.coverage.hazard import hazard_positions
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CameraParams, CoverageParams
-from planning.coverage.planner import cruise_altitude, hazard_positions
+from planning.coverage.planner import cruise_altitude
 from planning.coverage.scenario import load_scenario
 from planning.coverage.stage import StageRun
 from planning.coverage.surface import sample_surface
