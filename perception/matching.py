@@ -147,26 +147,28 @@ def _complex_image(edges: OrientedEdges, frame: RasterFrame) -> np.ndarray:
     return np.stack([re, im], axis=1).reshape(rows, cols, 2).astype(np.float32)
 
 
-def _correlations(m_img: np.ndarray, templates: list[np.ndarray]) -> list[np.ndarray]:
-    """``cv2.matchTemplate(m_img, t, TM_CCORR)`` for every template, the map transformed
+class _MapSpectrum:
+    """``cv2.matchTemplate(m_img, t, TM_CCORR)`` for any template, the map transformed
     once. The two channels are a complex image, and Re(M conj T) summed over a template
     is the channels' correlations summed, what OpenCV's matchTemplate returns; it
     transforms the map again for every template (and scipy's FFT took 2.4 times as long
     as OpenCV's here). A circular correlation at the map's size equals the linear one at
-    every offset where the template lies wholly inside the map, the only ones kept."""
-    rows, cols = m_img.shape[:2]
-    size = (cv2.getOptimalDFTSize(rows), cv2.getOptimalDFTSize(cols))
-    padded = np.zeros((*size, 2), np.float32)
-    padded[:rows, :cols] = m_img
-    m = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT)
-    out = []
-    for t in templates:
-        padded[:] = 0.0
+    every offset where the template lies wholly inside the map, the only ones kept.
+    """
+
+    def __init__(self, m_img: np.ndarray):
+        self.rows, self.cols = m_img.shape[:2]
+        self.size = (cv2.getOptimalDFTSize(self.rows), cv2.getOptimalDFTSize(self.cols))
+        padded = np.zeros((*self.size, 2), np.float32)
+        padded[: self.rows, : self.cols] = m_img
+        self.spectrum = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT)
+
+    def correlate(self, t: np.ndarray) -> np.ndarray:
+        padded = np.zeros((*self.size, 2), np.float32)
         padded[: t.shape[0], : t.shape[1]] = t
         spectrum = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
-        corr = cv2.idft(cv2.mulSpectrums(m, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
-        out.append(corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0].copy())
-    return out
+        corr = cv2.idft(cv2.mulSpectrums(self.spectrum, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
+        return corr[: self.rows - t.shape[0] + 1, : self.cols - t.shape[1] + 1, 0].copy()
 
 
 @dataclass(frozen=True)
@@ -198,17 +200,35 @@ class Quality:
     sigma_yaw_deg: float = np.inf
 
 
+def map_lookup(ref: OrientedEdges, p: MatchParams) -> NearestSample:
+    """The nearest-sample table of the map's outline for ICP (its samples sit one raster
+    cell apart); ``match_fast`` takes it ready-made when it was built beside the scan's work."""
+    return NearestSample(ref.xy_m, float(np.median(ref.length_m)), max(p.icp_gates_m) + 0.5)
+
+
 class _Refiner:
     """Point-to-line ICP of the scan's samples onto the map's, similarity or rigid."""
 
-    def __init__(self, scan: OrientedEdges, ref: OrientedEdges, p0: np.ndarray, p: MatchParams, nearest=None):
+    def __init__(
+        self,
+        scan: OrientedEdges,
+        ref: OrientedEdges,
+        p0: np.ndarray,
+        p: MatchParams,
+        like: _Refiner | None = None,
+        lookup: NearestSample | None = None,
+    ):
+        """``like``: a refiner on the same map whose lookup table and sparse map samples
+        this one shares (they are the map's, built once a match); ``lookup``: the map's
+        table (``map_lookup``), when it was built already."""
         self.scan, self.ref, self.p0, self.p = scan, ref, p0, p
-        if nearest is None:  # the map's samples sit one raster cell apart
-            nearest = NearestSample(ref.xy_m, float(np.median(ref.length_m)), max(p.icp_gates_m) + 0.5)
-        self.nearest = nearest
+        if like is None:
+            self.nearest = lookup if lookup is not None else map_lookup(ref, p)
+            self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
+        else:
+            self.nearest, self.ref_sparse = like.nearest, like.ref_sparse
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
-        self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
         self.rigid_p = replace(p, estimate_scale=False)
 
     def _pairs(self, yaw, scale, centre, gate):
@@ -228,10 +248,8 @@ class _Refiner:
         a, b = a[:, None], b[:, None]
         lx, ly = self.local[:, 0], self.local[:, 1]
         q = np.stack([a * lx - b * ly + centre[:, :1], b * lx + a * ly + centre[:, 1:]], axis=-1)
-        d, j = self.nearest.query(q.reshape(-1, 2), distance_upper_bound=gate)
-        d, j = d.reshape(q.shape[:2]), j.reshape(q.shape[:2])
-        ok = np.isfinite(d)
-        jj = np.where(ok, j, 0)
+        ok, jj = self.nearest.within(q.reshape(-1, 2), gate)
+        ok, jj = ok.reshape(q.shape[:2]), jj.reshape(q.shape[:2])
         # the scan's normals turned by the heading, against the paired samples' normals
         nx, ny, r = self.scan.normal[:, 0], self.scan.normal[:, 1], self.ref.normal[jj]
         ok &= ((a * nx - b * ny) * r[..., 0] + (b * nx + a * ny) * r[..., 1]) > self.cos_agree * np.hypot(
@@ -347,7 +365,7 @@ class _Refiner:
         along = (q - q[ok].mean(axis=0)) @ axis
         poses, supports = [], []
         for half in (along < 0, along >= 0):
-            sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.rigid_p, self.nearest)
+            sub = _Refiner(self.scan.subset(half), self.ref, self.p0, self.rigid_p, self)
             pose = sub.refine(yaw, centre, scale, gates=self.p.icp_gates_m[-3:])
             poses.append(pose)
             supports.append(sub.quality(*pose).support_xy)
@@ -480,14 +498,16 @@ def match_fast(
     reference_cloud_m=None,
     params: MatchParams = MatchParams(),
     scan_heights: HeightGrid | None = None,
+    lookup: NearestSample | None = None,
 ) -> MatchResult:
     """Best similarity (x, y, yaw, scale) placing the scan's outline on the map's.
 
     ``reference_cloud_m`` is the point of the scan that should land within
-    ``search_radius_m`` of ``prior_m`` (where the LiDAR was; the outline's centre if not
-    given). ``ref`` must cover the prior's surroundings by the search radius plus the
-    scan's extent. The stages are the module docstring's: ``_hypotheses`` (1, 2),
-    ``_refined`` and ``_judged`` (3), ``_verdict`` (4).
+    ``search_radius_m`` of ``prior_m`` (``localize`` gives where the LiDAR was, or the
+    middle of the scan; the outline's centre if not given). ``ref`` must cover the
+    prior's surroundings by the search radius plus the scan's extent; ``lookup`` is
+    ``map_lookup(ref, params)`` if it was built beforehand. The stages are the module
+    docstring's: ``_hypotheses`` (1, 2), ``_refined`` and ``_judged`` (3), ``_verdict`` (4).
     """
     p = params
     if len(scan) < 10 or len(ref) < 10:
@@ -497,7 +517,7 @@ def match_fast(
     chosen, surfaces = _hypotheses(scan, ref, prior, p0, search_radius_m, p)
     if not chosen:
         return rejected("the scan does not fit in the search window")
-    fine = _Refiner(scan, ref, p0, p)
+    fine = _Refiner(scan, ref, p0, p, lookup=lookup)
     refined, finals = _refined(scan, ref, p0, p, fine, chosen, scan_heights)
     judged = _judged(scan, ref, p0, p, fine, finals[0], scan_heights)
     fit = judged.fit
@@ -526,30 +546,34 @@ def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
     # overlaps once
     m_img = (m_img / np.maximum(np.linalg.norm(m_img, axis=2), 1.0)[..., None]).astype(np.float32)
     yaws = sorted({round((c + d) % 360, 3) for c in yaw_candidates(scan, ref, p) for d in p.yaw_local_deg})
-    templates = []  # (yaw, template frame, template image), those that fit in the map's
-    for yaw in yaws:
+    spectrum = _MapSpectrum(m_img)
+
+    def surface(yaw):
+        """(surface, valid, peaks) of the scan turned by ``yaw`` (None: it does not fit)."""
         rs = scan.transformed(yaw, -_rot(yaw) @ p0)  # reference point at the origin
         lo, hi = rs.xy_m.min(axis=0), rs.xy_m.max(axis=0)
         tframe = RasterFrame.covering((*lo, *hi), res, margin_px=1)
         t_img = _complex_image(rs, tframe)
-        if t_img.shape[0] <= m_img.shape[0] and t_img.shape[1] <= m_img.shape[1]:
-            templates.append((yaw, tframe, t_img))
-    hyps: list[_Hypothesis] = []
-    surfaces = {}
-    for (yaw, tframe, _), surf in zip(
-        templates, _correlations(m_img, [t[2] for t in templates]), strict=True
-    ):
-        surf = (surf / scan.total_m).astype(np.float32)
+        if t_img.shape[0] > m_img.shape[0] or t_img.shape[1] > m_img.shape[1]:
+            return None
+        surf = (spectrum.correlate(t_img) / scan.total_m).astype(np.float32)
         # result (row v, col u): the template's origin pixel lands on the map at t0 + (u, -v) res
         t0 = np.array([mframe.x_min_m - tframe.x_min_m, mframe.y_max_m - tframe.y_max_m])
-        rows, cols = np.indices(surf.shape)
-        cx, cy = t0[0] + cols * res, t0[1] - rows * res
-        valid = np.hypot(cx - prior[0], cy - prior[1]) <= search_radius_m
+        dx = t0[0] + np.arange(surf.shape[1]) * res - prior[0]
+        dy = t0[1] - np.arange(surf.shape[0]) * res - prior[1]
+        valid = np.hypot(dx[None, :], dy[:, None]) <= search_radius_m
         if not valid.any():
-            continue
-        surfaces[yaw] = (surf, valid)
-        for score, centre in _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res):
-            hyps.append(_Hypothesis(score, yaw, centre))
+            return None
+        return surf, valid, _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res)
+
+    hyps: list[_Hypothesis] = []
+    surfaces = {}
+    # (two threads for the headings were slower: their numpy steps hold the GIL)
+    for yaw, done in zip(yaws, map(surface, yaws), strict=True):
+        if done is not None:
+            surf, valid, peaks = done
+            surfaces[yaw] = (surf, valid)
+            hyps += [_Hypothesis(score, yaw, centre) for score, centre in peaks]
     hyps.sort(key=lambda h: -h.score)
     chosen: list[_Hypothesis] = []
     for h in hyps:
@@ -565,7 +589,7 @@ def _refined(scan, ref, p0, p: MatchParams, fine: _Refiner, chosen, scan_heights
     ``fine_refine_top`` best again on the full one, with their quality (best first)."""
     sparse = scan.subset(np.arange(len(scan)) % p.icp_sparse_every == 0)
     sparse = OrientedEdges(sparse.xy_m, sparse.normal, sparse.length_m * p.icp_sparse_every)
-    coarse = _Refiner(sparse, ref, p0, p, fine.nearest)
+    coarse = _Refiner(sparse, ref, p0, p, fine)
 
     def sparse_fits(starts) -> list[Fit]:  # [(hypothesis, start scale)], scored by inlier share
         poses = coarse.refine_many(
@@ -613,7 +637,7 @@ def _judged(scan, ref, p0, p: MatchParams, fine: _Refiner, best: Fit, scan_heigh
     scale_observed = p.estimate_scale and best.constraint >= p.scale_constraint_min
     if not p.estimate_scale or scale_observed:
         return _Judged(best, fine, fine.quality(*best.pose), scale_observed)
-    rigid = _Refiner(scan, ref, p0, fine.rigid_p, fine.nearest)
+    rigid = _Refiner(scan, ref, p0, fine.rigid_p, fine)
     yaw, centre, scale = rigid.refine(best.yaw_deg, best.centre_m, 1.0, gates=p.icp_gates_m[-4:])
     quality = rigid.quality(yaw, centre, scale)
     against = rigid.contradiction(yaw, centre, scale, scan_heights)

@@ -37,12 +37,25 @@ class NearestSample:
         # OpenCV numbers the zero cells 1, 2, ... in row-major order, the order of ``cells``
         self.sample_at = first[labels.ravel() - 1]
 
-    def query(self, points: np.ndarray, distance_upper_bound: float = np.inf):
-        q = np.asarray(points, float)
+    def _nearest(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(inside the table, the sample found) for (N, 2) points."""
         c = np.floor((q - self.lo) / self.cell_m).astype(np.int64)
         rows, cols = self.shape
         inside = (c[:, 0] >= 0) & (c[:, 0] < cols) & (c[:, 1] >= 0) & (c[:, 1] < rows)
-        j = self.sample_at[np.where(inside, c[:, 1] * cols + c[:, 0], 0)]
+        return inside, self.sample_at[np.where(inside, c[:, 1] * cols + c[:, 0], 0)]
+
+    def query(self, points: np.ndarray, distance_upper_bound: float = np.inf):
+        q = np.asarray(points, float)
+        inside, j = self._nearest(q)
         d = np.hypot(*(q - self.xy_m[j]).T)
         far = ~inside | (d > distance_upper_bound)
         return np.where(far, np.inf, d), np.where(far, len(self.xy_m), j)
+
+    def within(self, points: np.ndarray, distance_m: float) -> tuple[np.ndarray, np.ndarray]:
+        """(found within ``distance_m``, the sample, 0 where none): ``query`` for a caller
+        that needs only the gate, which ICP asks 30 times a match (no square roots)."""
+        q = np.asarray(points, float)
+        inside, j = self._nearest(q)
+        dx, dy = (q - self.xy_m[j]).T
+        ok = inside & (dx * dx + dy * dy <= distance_m * distance_m)
+        return ok, np.where(ok, j, 0)

@@ -21,10 +21,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from perception.contour import rasterize_edges, roof_boundaries
-from perception.edges import from_map, from_segments
-from perception.filters import filter_roofs
+from perception.edges import from_segments
+from perception.filters import altitude_mask, filter_roofs
 from perception.height_grid import HeightGrid
 from perception.landing import LandingParams, ZoneVerdict, check_zone, rank_zones, vet_zone
+from perception.map_outline import MapOutlineJob, needed_half_m
 from perception.match_result import MatchResult
 from perception.matching import MatchParams, match_fast
 from perception.matching_thesis import ThesisMatchParams, match_thesis
@@ -108,21 +109,32 @@ def localize(
     ``sensor`` is a ``ScanGeometry`` (or just the LiDAR's x, y, z) in the cloud's frame.
     """
     timer = timer or StageTimer()
+    geometry = ScanGeometry.of(sensor)
+    prior = np.asarray(prior_map_xy, float)[:2]
+    band = (params.filters.altitude_min_m, params.filters.altitude_max_m)
+    overhang = params.contour.map_overhang_m
+    # the point of the scan that should land near the prior: where the LiDAR was, or the
+    # middle of the scan
+    reference = geometry.xy if geometry is not None else np.asarray(xyz, float)[:, :2].mean(axis=0)
+    job = None
     with timer.stage("filtering"):
+        in_band = altitude_mask(xyz, params.filters)
+        if params.matcher == "fast" and in_band.any():  # the map's side, beside the scan's
+            # the roofs, hence their outline, are among the points in the altitude band
+            half = needed_half_m(params.search_radius_m, xyz[in_band, :2], reference)
+            job = MapOutlineJob.start(city, prior, half, band, overhang, params.match)
         f = filter_roofs(xyz, params.filters)
     counts = dict(f.counts)
-    geometry = ScanGeometry.of(sensor)
     with timer.stage("contour_extraction"):
         heights = HeightGrid(xyz, params.contour.probe_cell_m)
         edges = roof_boundaries(xyz[f.keep], f.cluster[f.keep], params.contour, geometry, grid=heights)
     counts["boundary_edges"] = len(edges)
     if len(edges) < MIN_OUTLINE_EDGES:
+        if job is not None:
+            job.cancel()
         return Localization(None, edges, counts, "no roof outline in the scan to match against the map")
-    prior = np.asarray(prior_map_xy, float)[:2]
     res = params.contour.resolution_m
-    outline = edges.reshape(-1, 2)
-    reference = geometry.xy if geometry is not None else outline.mean(axis=0)
-    r = params.search_radius_m + float(np.max(np.linalg.norm(outline - reference, axis=1))) + 2.0
+    r = needed_half_m(params.search_radius_m, edges.reshape(-1, 2), reference)
     window = (prior[0] - r, prior[1] - r, prior[0] + r, prior[1] + r)
     if params.matcher == "thesis":
         with timer.stage("rasterization"):
@@ -137,15 +149,14 @@ def localize(
             counts["point_spacing_mm"] = round(spacing * 1000)
             gap = max(params.contour.thin_cell_m, spacing)
             scan_edges = scan_edges.pushed_out(params.contour.edge_offset_spacing_fraction * gap)
-            band = (params.filters.altitude_min_m, params.filters.altitude_max_m)
-            map_edges = from_map(city, window, params.match.map_sample_m, band).pushed_out(
-                params.contour.map_overhang_m
-            )
-        counts["map_edge_samples"] = len(map_edges)
+            ready = job.result()
+        timer.concurrent("map_outline", ready.seconds)
+        counts["map_edge_samples"] = len(ready.edges)
         with timer.stage("matching"):
             match = match_fast(
-                scan_edges, map_edges, prior, params.search_radius_m, reference, params.match, heights
-            )
+                scan_edges, ready.edges, prior, params.search_radius_m, reference, params.match, heights,
+                ready.lookup,
+            )  # fmt: skip
     else:
         raise InputError(f"unknown matcher {params.matcher!r} (fast or thesis)")
     return Localization(match, edges, counts, match.reason)

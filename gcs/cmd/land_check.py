@@ -88,7 +88,11 @@ def run(args: argparse.Namespace) -> int:
                 f"roughness {z.roughness_mm:.0f} mm -> {'feasible' if z.feasible else 'not feasible'} "
                 f"({z.reason})"
             )
-        print("  stages (ms): " + ", ".join(f"{k} {v * 1000:.1f}" for k, v in report.timing_s.items()))
+        stages = list(report.timing_s.items())
+        turn = [k for k, _ in stages].index("total") + 1  # after the total: what ran beside (its thread)
+        line = ", ".join(f"{k} {v * 1000:.1f}" for k, v in stages[:turn])
+        beside = ", ".join(f"{k} {v * 1000:.1f}" for k, v in stages[turn:])
+        print(f"  stages (ms): {line}" + (f"; beside them, on the second core: {beside}" if beside else ""))
     return ExitCode.OK if report.land else ExitCode.NOT_FEASIBLE
 
 
@@ -131,7 +135,11 @@ def add_parser(sub) -> None:
         metavar="X,Y;X,Y;X,Y;X,Y",
         help="a preselected landing zone (repeat for several), map coordinates",
     )
-    p.add_argument("--prior", metavar="X,Y", help="roughly where the scan was taken, map coordinates")
+    p.add_argument(
+        "--prior",
+        metavar="X,Y",
+        help="roughly where the scan was taken, map coordinates (where --sensor was, else mid-cloud)",
+    )
     p.add_argument(
         "--sensor",
         action="append",
