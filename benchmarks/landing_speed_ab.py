@@ -26,7 +26,9 @@ CHECKS = 11  # 9 patches, then the 2 simulated sizes
 
 
 def worker(root: str) -> None:
-    """Load the checks from the tree at ``root``, then time the one named on each stdin line."""
+    """Load the checks from the tree at ``root``, then time the one named on each stdin line.
+    They are built here, from what every tree since the airborne patches has, rather than
+    by a helper of ``landing_speed.py``, so that older trees can be measured too."""
     sys.path.insert(0, root)
     from benchmarks.airborne_patches import DELFT_OVERHANG_M, AirborneScene, draw_patch
     from benchmarks.landing_speed import scan_of_size

@@ -97,9 +97,12 @@ def grid_clusters(xyz: np.ndarray, cell_m: float) -> np.ndarray:
     return labels[tuple(cells.T)] - 1
 
 
-def filter_roofs(xyz: np.ndarray, p: FilterParams = FilterParams()) -> FilterResult:
+def filter_roofs(
+    xyz: np.ndarray, p: FilterParams = FilterParams(), in_band: np.ndarray | None = None
+) -> FilterResult:
+    """``in_band``: ``altitude_mask(xyz, p)``, when the caller has it already."""
     n = len(xyz)
-    alt = altitude_mask(xyz, p)
+    alt = altitude_mask(xyz, p) if in_band is None else in_band
     idx = np.flatnonzero(alt)
     cluster = np.full(n, -1)
     counts = {"input": n, "after_altitude": len(idx)}

@@ -7,7 +7,7 @@ point, and the points in the altitude band bound that before any filtering: the 
 and so their outline, are among them. So the check starts the map's side on a worker
 thread first and filters and outlines the scan meanwhile. OpenCV's rasterizing and
 distance transform and scipy's Delaunay triangulation release the GIL, so the two
-overlap on two cores (``benchmarks/landing_speed.py`` measures both). A thread, not a
+overlap on two cores (``benchmarks/landing_speed_ab.py`` measures the gain). A thread, not a
 process: the city and the outline are shared, not copied, and the work is 20-50 ms.
 """
 
@@ -26,9 +26,7 @@ from planning.city.model import City
 
 WINDOW_MARGIN_M = 2.0  # beyond the outline's reach, as the window always had
 
-# one thread, started on first use: a check pays no start-up. (Two threads for the
-# matcher's heading correlations were tried too and were slower: their numpy steps hold
-# the GIL more than OpenCV's transforms release it.)
+# one thread, started on first use: a check pays no start-up
 _worker: ThreadPoolExecutor | None = None
 
 

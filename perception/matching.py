@@ -147,28 +147,28 @@ def _complex_image(edges: OrientedEdges, frame: RasterFrame) -> np.ndarray:
     return np.stack([re, im], axis=1).reshape(rows, cols, 2).astype(np.float32)
 
 
-class _MapSpectrum:
-    """``cv2.matchTemplate(m_img, t, TM_CCORR)`` for any template, the map transformed
+def _correlations(m_img: np.ndarray, templates: list[np.ndarray]) -> list[np.ndarray]:
+    """``cv2.matchTemplate(m_img, t, TM_CCORR)`` for every template, the map transformed
     once. The two channels are a complex image, and Re(M conj T) summed over a template
     is the channels' correlations summed, what OpenCV's matchTemplate returns; it
     transforms the map again for every template (and scipy's FFT took 2.4 times as long
     as OpenCV's here). A circular correlation at the map's size equals the linear one at
-    every offset where the template lies wholly inside the map, the only ones kept.
-    """
-
-    def __init__(self, m_img: np.ndarray):
-        self.rows, self.cols = m_img.shape[:2]
-        self.size = (cv2.getOptimalDFTSize(self.rows), cv2.getOptimalDFTSize(self.cols))
-        padded = np.zeros((*self.size, 2), np.float32)
-        padded[: self.rows, : self.cols] = m_img
-        self.spectrum = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT)
-
-    def correlate(self, t: np.ndarray) -> np.ndarray:
-        padded = np.zeros((*self.size, 2), np.float32)
+    every offset where the template lies wholly inside the map, the only ones kept. (Two
+    threads for the templates were slower: the numpy steps around the transforms hold
+    the GIL.)"""
+    rows, cols = m_img.shape[:2]
+    size = (cv2.getOptimalDFTSize(rows), cv2.getOptimalDFTSize(cols))
+    padded = np.zeros((*size, 2), np.float32)
+    padded[:rows, :cols] = m_img
+    m = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT)
+    out = []
+    for t in templates:
+        padded[:] = 0.0
         padded[: t.shape[0], : t.shape[1]] = t
         spectrum = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
-        corr = cv2.idft(cv2.mulSpectrums(self.spectrum, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
-        return corr[: self.rows - t.shape[0] + 1, : self.cols - t.shape[1] + 1, 0].copy()
+        corr = cv2.idft(cv2.mulSpectrums(m, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
+        out.append(corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0].copy())
+    return out
 
 
 @dataclass(frozen=True)
@@ -546,34 +546,30 @@ def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
     # overlaps once
     m_img = (m_img / np.maximum(np.linalg.norm(m_img, axis=2), 1.0)[..., None]).astype(np.float32)
     yaws = sorted({round((c + d) % 360, 3) for c in yaw_candidates(scan, ref, p) for d in p.yaw_local_deg})
-    spectrum = _MapSpectrum(m_img)
-
-    def surface(yaw):
-        """(surface, valid, peaks) of the scan turned by ``yaw`` (None: it does not fit)."""
+    templates = []  # (yaw, template frame, template image), those that fit in the map's
+    for yaw in yaws:
         rs = scan.transformed(yaw, -_rot(yaw) @ p0)  # reference point at the origin
         lo, hi = rs.xy_m.min(axis=0), rs.xy_m.max(axis=0)
         tframe = RasterFrame.covering((*lo, *hi), res, margin_px=1)
         t_img = _complex_image(rs, tframe)
-        if t_img.shape[0] > m_img.shape[0] or t_img.shape[1] > m_img.shape[1]:
-            return None
-        surf = (spectrum.correlate(t_img) / scan.total_m).astype(np.float32)
+        if t_img.shape[0] <= m_img.shape[0] and t_img.shape[1] <= m_img.shape[1]:
+            templates.append((yaw, tframe, t_img))
+    hyps: list[_Hypothesis] = []
+    surfaces = {}
+    for (yaw, tframe, _), surf in zip(
+        templates, _correlations(m_img, [t[2] for t in templates]), strict=True
+    ):
+        surf = (surf / scan.total_m).astype(np.float32)
         # result (row v, col u): the template's origin pixel lands on the map at t0 + (u, -v) res
         t0 = np.array([mframe.x_min_m - tframe.x_min_m, mframe.y_max_m - tframe.y_max_m])
         dx = t0[0] + np.arange(surf.shape[1]) * res - prior[0]
         dy = t0[1] - np.arange(surf.shape[0]) * res - prior[1]
         valid = np.hypot(dx[None, :], dy[:, None]) <= search_radius_m
         if not valid.any():
-            return None
-        return surf, valid, _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res)
-
-    hyps: list[_Hypothesis] = []
-    surfaces = {}
-    # (two threads for the headings were slower: their numpy steps hold the GIL)
-    for yaw, done in zip(yaws, map(surface, yaws), strict=True):
-        if done is not None:
-            surf, valid, peaks = done
-            surfaces[yaw] = (surf, valid)
-            hyps += [_Hypothesis(score, yaw, centre) for score, centre in peaks]
+            continue
+        surfaces[yaw] = (surf, valid)
+        for score, centre in _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res):
+            hyps.append(_Hypothesis(score, yaw, centre))
     hyps.sort(key=lambda h: -h.score)
     chosen: list[_Hypothesis] = []
     for h in hyps:

@@ -123,7 +123,7 @@ def localize(
             # the roofs, hence their outline, are among the points in the altitude band
             half = needed_half_m(params.search_radius_m, xyz[in_band, :2], reference)
             job = MapOutlineJob.start(city, prior, half, band, overhang, params.match)
-        f = filter_roofs(xyz, params.filters)
+        f = filter_roofs(xyz, params.filters, in_band)
     counts = dict(f.counts)
     with timer.stage("contour_extraction"):
         heights = HeightGrid(xyz, params.contour.probe_cell_m)
@@ -134,9 +134,9 @@ def localize(
             job.cancel()
         return Localization(None, edges, counts, "no roof outline in the scan to match against the map")
     res = params.contour.resolution_m
-    r = needed_half_m(params.search_radius_m, edges.reshape(-1, 2), reference)
-    window = (prior[0] - r, prior[1] - r, prior[0] + r, prior[1] + r)
     if params.matcher == "thesis":
+        r = needed_half_m(params.search_radius_m, edges.reshape(-1, 2), reference)
+        window = (prior[0] - r, prior[1] - r, prior[0] + r, prior[1] + r)
         with timer.stage("rasterization"):
             img, frame = rasterize_edges(edges, res)
             map_img, map_frame = map_contours(city, window, res)

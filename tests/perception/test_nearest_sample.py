@@ -31,3 +31,18 @@ def test_points_off_the_table_find_nothing():
     d, j = NearestSample(xy, 0.1, 1.0).query(np.array([[50.0, 50.0], [0.5, 0.05]]))
     assert np.isinf(d[0]) and j[0] == 2
     assert d[1] < 0.6 and j[1] in (0, 1)
+
+
+def test_the_gate_alone_answers_as_the_query_does():
+    """``within`` (ICP's question) finds what ``query`` finds within the gate, the same sample."""
+    rng = np.random.default_rng(5)
+    t = np.arange(0, 15, 0.1)
+    xy = np.concatenate([np.column_stack([t, np.zeros_like(t)]), np.column_stack([np.full_like(t, 15), t])])
+    lookup = NearestSample(xy, 0.1, 2.5)
+    q = rng.uniform(-4, 19, (5000, 2))
+    for gate in (0.3, 1.0, 2.0):
+        d, j = lookup.query(q, gate)
+        ok, jj = lookup.within(q, gate)
+        assert np.array_equal(ok, np.isfinite(d))
+        assert np.array_equal(jj[ok], j[ok]) and np.all(jj[~ok] == 0)
+        assert 0 < ok.sum() < len(q)
