@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 from scipy.spatial import Delaunay, QhullError
 
+from perception.columns import column_max, column_min, row_norm
 from perception.height_grid import HeightGrid
 from perception.params import ContourParams
 from perception.scan_geometry import ScanGeometry
@@ -24,10 +25,14 @@ from planning.city.raster import RasterFrame
 def thin_to_grid(xy: np.ndarray, cell_m: float) -> np.ndarray:
     """One point (the first) per ``cell_m`` square."""
     cells = np.floor(xy / cell_m).astype(np.int64)
-    cells -= cells.min(axis=0)
+    cells -= column_min(cells)
     key = cells[:, 0] * (cells[:, 1].max() + 1) + cells[:, 1]
     _, first = np.unique(key, return_index=True)
     return xy[np.sort(first)]
+
+
+def _length(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    return np.sqrt(dx * dx + dy * dy)  # np.linalg.norm's arithmetic, so the same alpha shape
 
 
 def alpha_boundary(xy: np.ndarray, alpha_m: float) -> np.ndarray:
@@ -40,9 +45,10 @@ def alpha_boundary(xy: np.ndarray, alpha_m: float) -> np.ndarray:
     except QhullError:
         return np.zeros((0, 2, 2))
     s = tri.simplices
-    a, b, c = xy[s[:, 0]], xy[s[:, 1]], xy[s[:, 2]]
-    la, lb, lc = np.linalg.norm(b - c, axis=1), np.linalg.norm(a - c, axis=1), np.linalg.norm(a - b, axis=1)
-    cross = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+    x, y = xy[:, 0].copy(), xy[:, 1].copy()  # numpy gathers single columns faster than pairs
+    ax, ay, bx, by, cx, cy = x[s[:, 0]], y[s[:, 0]], x[s[:, 1]], y[s[:, 1]], x[s[:, 2]], y[s[:, 2]]
+    la, lb, lc = _length(bx - cx, by - cy), _length(ax - cx, ay - cy), _length(ax - bx, ay - by)
+    cross = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
     with np.errstate(divide="ignore", invalid="ignore"):
         circumradius = la * lb * lc / (2 * np.abs(cross))
     keep = circumradius < alpha_m
@@ -83,7 +89,7 @@ def real_edges(
         return np.ones(len(edges), bool)
     mid = edges.mean(axis=1)
     d = edges[:, 1] - edges[:, 0]
-    normal = np.column_stack([d[:, 1], -d[:, 0]]) / np.maximum(np.linalg.norm(d, axis=1), 1e-9)[:, None]
+    normal = np.column_stack([d[:, 1], -d[:, 0]]) / np.maximum(row_norm(d), 1e-9)[:, None]
     reach = np.full(len(edges), p.probe_m)
     if geometry is not None:
         above = max(float(geometry.sensor_xyz[2]) - roof_z_m, 1.0)
@@ -160,7 +166,7 @@ def rasterize_edges(edges: np.ndarray, resolution_m: float, margin_px: int = 4):
     if not len(edges):
         raise ValueError("no roof boundary to rasterize")
     pts = edges.reshape(-1, 2)
-    frame = RasterFrame.covering((*pts.min(axis=0), *pts.max(axis=0)), resolution_m, margin_px)
+    frame = RasterFrame.covering((*column_min(pts), *column_max(pts)), resolution_m, margin_px)
     img = np.zeros(frame.shape, np.uint8)
     pix = np.round(frame.to_pixel(pts) * 16).astype(np.int32).reshape(-1, 2, 2)
     cv2.polylines(img, list(pix), False, 1, lineType=cv2.LINE_8, shift=4)

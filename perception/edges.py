@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
+from perception.columns import column_max, column_min, row_norm
 from planning.city.model import City
 from planning.city.raster import RasterFrame, footprint_labels
 
@@ -65,7 +66,7 @@ def from_segments(segments: np.ndarray, spacing_m: float) -> OrientedEdges:
         return OrientedEdges(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
     a, b = segments[:, 0], segments[:, 1]
     d = b - a
-    length = np.linalg.norm(d, axis=1)
+    length = row_norm(d)
     ok = length > 1e-9
     a, d, length = a[ok], d[ok], length[ok]
     n_per = np.maximum(1, np.ceil(length / spacing_m).astype(int))
@@ -90,12 +91,18 @@ def from_map(
     frame = RasterFrame.covering(bounds_m, resolution_m)
     labels, tops = footprint_labels(city, frame, opening_px)
     lo, hi = top_band_m
-    height = tops[labels]  # labels index tops; 0 is open ground at -inf
-    roof = (height > lo) & (height < hi)
-    # only pixels on a label boundary can start an edge (dilation and erosion differ there)
-    f = labels.astype(np.uint16 if labels.max() < 65536 else np.float32)  # OpenCV morphology on 16 bits
-    cand = cv2.dilate(f, np.ones((3, 3), np.uint8)) != cv2.erode(f, np.ones((3, 3), np.uint8))
-    rows, cols = np.nonzero(cand & roof)
+    roof_label = (tops > lo) & (tops < hi)  # labels index tops; 0 is open ground at -inf
+    # only pixels on a label boundary can start an edge (dilation and erosion differ there);
+    # the raster's passes are OpenCV's, which run beside the scan's work (no GIL), and the
+    # heights are read only at those pixels
+    f = labels.astype(np.uint16 if len(tops) <= 65536 else np.float32)  # OpenCV morphology on 16 bits
+    kernel = np.ones((3, 3), np.uint8)
+    cand = cv2.compare(cv2.dilate(f, kernel), cv2.erode(f, kernel), cv2.CMP_NE)
+    found = cv2.findNonZero(cand)  # x, y in row-major order, as np.nonzero's
+    found = np.zeros((0, 2), np.int32) if found is None else found.reshape(-1, 2)
+    rows, cols = found[:, 1].astype(np.intp), found[:, 0].astype(np.intp)
+    on_roof = roof_label[labels[rows, cols]]
+    rows, cols = rows[on_roof], cols[on_roof]
     n_rows, n_cols = labels.shape
     pts, normals, sides, below = [], [], [], []
     for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
@@ -103,7 +110,7 @@ def from_map(
         inside = (qr >= 0) & (qr < n_rows) & (qc >= 0) & (qc < n_cols)
         r, c, qr, qc = rows[inside], cols[inside], qr[inside], qc[inside]
         lp, lq = labels[r, c], labels[qr, qc]
-        hp, hq, q_roof = height[r, c], height[qr, qc], roof[qr, qc]
+        hp, hq, q_roof = tops[lp], tops[lq], roof_label[lq]
         edge = (lp != lq) & (~q_roof | (np.abs(hp - hq) > step_m))
         pts.append(frame.to_metric(np.column_stack([c[edge] + dc / 2, r[edge] + dr / 2])))  # between p and q
         normals.append(np.tile([dc, -dr], (int(edge.sum()), 1)).astype(float))  # rows grow southward
@@ -141,9 +148,9 @@ def _smoothed_normals(
 
 def _smoothed(xy: np.ndarray, raw: np.ndarray, resolution_m: float, sigma_m: float) -> np.ndarray:
     cell = max(sigma_m, resolution_m)
-    origin = xy.min(axis=0) - 3 * cell
+    origin = column_min(xy) - 3 * cell
     cr = np.floor((xy - origin) / cell).astype(int)
-    cols, rows = cr.max(axis=0) + 4
+    cols, rows = column_max(cr) + 4
     flat = cr[:, 1] * cols + cr[:, 0]
     field = np.empty((rows * cols, 2), np.float32)
     for k in range(2):
@@ -152,7 +159,7 @@ def _smoothed(xy: np.ndarray, raw: np.ndarray, resolution_m: float, sigma_m: flo
     size = 2 * int(np.ceil(2 * sigma_px)) + 1  # +-2 sigma: the tails change no direction
     field = cv2.GaussianBlur(field.reshape(rows, cols, 2), (size, size), sigma_px)
     n = field[cr[:, 1], cr[:, 0]].astype(float)
-    norm = np.linalg.norm(n, axis=1)
+    norm = row_norm(n)
     bad = norm < 1e-6
     n[bad] = raw[bad]
     norm[bad] = 1.0

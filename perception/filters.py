@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from perception.columns import column_max, column_min
 from perception.params import FilterParams
 
 
@@ -49,9 +50,9 @@ def altitude_mask(xyz: np.ndarray, p: FilterParams) -> np.ndarray:
 def voxel_index(xyz: np.ndarray, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
     """(voxel of each point (N,), integer cell coordinates of each voxel (V, 3))."""
     cells = np.floor(xyz / cell_m).astype(np.int64)
-    lo = cells.min(axis=0)
+    lo = column_min(cells)
     c = cells - lo
-    dims = c.max(axis=0) + 1
+    dims = column_max(c) + 1
     key = (c[:, 0] * dims[1] + c[:, 1]) * dims[2] + c[:, 2]
     uniq, inverse = np.unique(key, return_inverse=True)
     coords = np.column_stack([uniq // (dims[1] * dims[2]), (uniq // dims[2]) % dims[1], uniq % dims[2]])
@@ -90,8 +91,8 @@ def grid_clusters(xyz: np.ndarray, cell_m: float) -> np.ndarray:
     if not len(xyz):
         return np.zeros(0, int)
     cells = np.floor(xyz / cell_m).astype(np.int64)
-    cells -= cells.min(axis=0)
-    grid = np.zeros(tuple(cells.max(axis=0) + 1), bool)
+    cells -= column_min(cells)
+    grid = np.zeros(tuple(int(v) + 1 for v in column_max(cells)), bool)
     grid[tuple(cells.T)] = True
     labels, _ = ndimage.label(grid, structure=np.ones((3, 3, 3), bool))
     return labels[tuple(cells.T)] - 1

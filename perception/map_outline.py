@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.columns import row_norm
 from perception.edges import OrientedEdges, from_map
 from perception.matching import MatchParams, map_lookup
 from perception.nearest_sample import NearestSample
@@ -47,7 +48,7 @@ class MapOutline:
 def needed_half_m(search_radius_m: float, points_xy: np.ndarray, reference_xy) -> float:
     """The half-side of the square around the prior that the map must cover for a scan
     whose outline lies among ``points_xy``, placed by ``reference_xy``."""
-    reach = float(np.max(np.linalg.norm(points_xy - np.asarray(reference_xy, float), axis=1)))
+    reach = float(np.max(row_norm(points_xy - np.asarray(reference_xy, float))))
     return search_radius_m + reach + WINDOW_MARGIN_M
 
 

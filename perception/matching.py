@@ -38,10 +38,13 @@ moment-based matcher lacks; it removes the 180-degree twin and most false matche
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import NamedTuple
 
 import cv2
 import numpy as np
 
+from perception.columns import column_max, column_min, row_norm
 from perception.edges import OrientedEdges
 from perception.height_grid import HeightGrid
 from perception.match_result import MatchResult, rejected
@@ -137,14 +140,21 @@ def yaw_candidates(scan: OrientedEdges, ref: OrientedEdges, p: MatchParams) -> l
 
 def _complex_image(edges: OrientedEdges, frame: RasterFrame) -> np.ndarray:
     """(rows, cols, 2) float32: length-weighted (cos, sin) of the normals, per pixel."""
-    cr = np.rint(frame.to_pixel(edges.xy_m)).astype(int)
+    return _complex_raster(edges.xy_m, edges.normal, edges.length_m, frame)
+
+
+def _complex_raster(xy: np.ndarray, normal: np.ndarray, length: np.ndarray, frame: RasterFrame) -> np.ndarray:
+    """``_complex_image`` of samples given as arrays: both channels summed by one
+    ``bincount`` over interleaved bins (the same sums, in the same order, as two)."""
     rows, cols = frame.shape
-    ok = (cr[:, 0] >= 0) & (cr[:, 0] < cols) & (cr[:, 1] >= 0) & (cr[:, 1] < rows)
-    flat = cr[ok, 1] * cols + cr[ok, 0]
-    w = edges.length_m[ok]
-    re = np.bincount(flat, w * edges.normal[ok, 0], rows * cols)
-    im = np.bincount(flat, w * edges.normal[ok, 1], rows * cols)
-    return np.stack([re, im], axis=1).reshape(rows, cols, 2).astype(np.float32)
+    c = np.rint((xy[:, 0] - frame.x_min_m) / frame.resolution_m - 0.5).astype(int)
+    r = np.rint((frame.y_max_m - xy[:, 1]) / frame.resolution_m - 0.5).astype(int)
+    ok = (c >= 0) & (c < cols) & (r >= 0) & (r < rows)
+    flat = 2 * (r[ok] * cols + c[ok])
+    w = length[ok]
+    weights = np.concatenate([w * normal[ok, 0], w * normal[ok, 1]])
+    both = np.bincount(np.concatenate([flat, flat + 1]), weights, 2 * rows * cols)
+    return both.reshape(rows, cols, 2).astype(np.float32)
 
 
 def _correlations(m_img: np.ndarray, templates: list[np.ndarray]) -> list[np.ndarray]:
@@ -167,7 +177,7 @@ def _correlations(m_img: np.ndarray, templates: list[np.ndarray]) -> list[np.nda
         padded[: t.shape[0], : t.shape[1]] = t
         spectrum = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
         corr = cv2.idft(cv2.mulSpectrums(m, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
-        out.append(corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0].copy())
+        out.append(corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0])  # a view: callers crop it
     return out
 
 
@@ -178,13 +188,18 @@ class _Hypothesis:
     centre_m: np.ndarray  # where the scan's reference point lands in the map
 
 
-def _surface_peaks(surface, valid, count, t0, res):
-    """Up to ``count`` local maxima (score, translation) of a correlation surface."""
+def _surface_peaks(surface, valid, count, t0, res, offset_px=(0, 0)):
+    """Up to ``count`` local maxima (score, translation) of a correlation surface, cropped
+    ``offset_px`` (columns, rows) from the full one's corner."""
     s = np.where(valid, surface, -np.inf).astype(np.float32)
     dil = cv2.dilate(s, np.ones((5, 5), np.uint8))
     rows, cols = np.nonzero((s == dil) & valid)
     order = np.argsort(-s[rows, cols])[:count]
-    return [(float(s[rows[i], cols[i]]), t0 + np.array([cols[i] * res, -rows[i] * res])) for i in order]
+    c0, r0 = offset_px
+    return [
+        (float(s[rows[i], cols[i]]), t0 + np.array([(c0 + cols[i]) * res, -(r0 + rows[i]) * res]))
+        for i in order
+    ]
 
 
 @dataclass(frozen=True)
@@ -206,6 +221,18 @@ def map_lookup(ref: OrientedEdges, p: MatchParams) -> NearestSample:
     return NearestSample(ref.xy_m, float(np.median(ref.length_m)), max(p.icp_gates_m) + 0.5)
 
 
+class _Pairs(NamedTuple):
+    """The scan's samples under K poses, (K, N) each: where they land, which have a map
+    sample within the gate facing the same way, which sample, and its normal."""
+
+    x: np.ndarray
+    y: np.ndarray
+    ok: np.ndarray
+    j: np.ndarray
+    nx: np.ndarray
+    ny: np.ndarray
+
+
 class _Refiner:
     """Point-to-line ICP of the scan's samples onto the map's, similarity or rigid."""
 
@@ -225,37 +252,45 @@ class _Refiner:
         if like is None:
             self.nearest = lookup if lookup is not None else map_lookup(ref, p)
             self.ref_sparse = ref.subset(np.arange(len(ref)) % p.icp_sparse_every == 0)
+            n, m = ref.normal, ref.xy_m
+            self.ref_offset = n[:, 0] * m[:, 0] + n[:, 1] * m[:, 1]  # each map sample's line: n . x = this
+            self.ref_nx, self.ref_ny = n[:, 0].copy(), n[:, 1].copy()
         else:
-            self.nearest, self.ref_sparse = like.nearest, like.ref_sparse
+            self.nearest, self.ref_sparse, self.ref_offset = like.nearest, like.ref_sparse, like.ref_offset
+            self.ref_nx, self.ref_ny = like.ref_nx, like.ref_ny
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
-        self.rigid_p = replace(p, estimate_scale=False)
+
+    @cached_property
+    def rigid_p(self) -> MatchParams:
+        """The parameters of a rigid fit (only the judged winner needs them)."""
+        return replace(self.p, estimate_scale=False)
 
     def _pairs(self, yaw, scale, centre, gate):
         """(q, ok, j): the scan's samples placed by the pose, which have a map sample within
         ``gate`` facing the same way (``normal_agree_deg``), and which sample."""
         r = np.radians(yaw)
         a, b = np.array([scale * np.cos(r)]), np.array([scale * np.sin(r)])
-        q, ok, j = self._pairs_many(a, b, np.asarray(centre, float)[None, :2], gate)
-        return q[0], ok[0], j[0]
+        pairs = self._pairs_many(a, b, np.asarray(centre, float)[None, :2], gate)
+        return np.column_stack([pairs.x[0], pairs.y[0]]), pairs.ok[0], pairs.j[0]
 
     def refine(self, yaw, centre, scale=1.0, gates=()):
         return self.refine_many([(yaw, centre, scale)], gates)[0]
 
-    def _pairs_many(self, a, b, centre, gate):
+    def _pairs_many(self, a, b, centre, gate) -> _Pairs:
         """``_pairs`` for K poses, each the similarity (a, b) = scale (cos, sin) yaw and a
-        centre: (q (K, N, 2), ok (K, N), j (K, N))."""
+        centre. By coordinate, not as (K, N, 2): numpy gathers and strides rows of two
+        several times slower than columns."""
         a, b = a[:, None], b[:, None]
         lx, ly = self.local[:, 0], self.local[:, 1]
-        q = np.stack([a * lx - b * ly + centre[:, :1], b * lx + a * ly + centre[:, 1:]], axis=-1)
-        ok, jj = self.nearest.within(q.reshape(-1, 2), gate)
-        ok, jj = ok.reshape(q.shape[:2]), jj.reshape(q.shape[:2])
+        x, y = a * lx - b * ly + centre[:, :1], b * lx + a * ly + centre[:, 1:]
+        ok, jj = self.nearest.within_xy(x.ravel(), y.ravel(), gate)
+        ok, jj = ok.reshape(x.shape), jj.reshape(x.shape)
         # the scan's normals turned by the heading, against the paired samples' normals
-        nx, ny, r = self.scan.normal[:, 0], self.scan.normal[:, 1], self.ref.normal[jj]
-        ok &= ((a * nx - b * ny) * r[..., 0] + (b * nx + a * ny) * r[..., 1]) > self.cos_agree * np.hypot(
-            a, b
-        )
-        return q, ok, jj
+        nx, ny = self.scan.normal[:, 0], self.scan.normal[:, 1]
+        rx, ry = self.ref_nx[jj], self.ref_ny[jj]
+        ok &= ((a * nx - b * ny) * rx + (b * nx + a * ny) * ry) > self.cos_agree * np.hypot(a, b)
+        return _Pairs(x, y, ok, jj, rx, ry)
 
     def refine_many(self, starts, gates=()) -> list[tuple[float, np.ndarray, float]]:
         """Point-to-line ICP from each (yaw, centre, scale) of ``starts`` through the shrinking
@@ -282,26 +317,30 @@ class _Refiner:
             if not go.any():
                 continue
             a, b, cx, cy = pose[go].T
-            _, ok, j = self._pairs_many(a, b, pose[go, 2:], gate)
+            pairs = self._pairs_many(a, b, pose[go, 2:], gate)
+            ok, j, nx, ny = pairs.ok, pairs.j, pairs.nx, pairs.ny
             few = ok.sum(axis=1) < 10
             idx = np.flatnonzero(go)
             active[idx[few]] = False
             keep = ~few
             if not keep.any():
                 continue
-            idx, ok, j, a, b, cx, cy = idx[keep], ok[keep], j[keep], a[keep], b[keep], cx[keep], cy[keep]
-            n, m, loc = self.ref.normal[j], self.ref.xy_m[j], self.local
+            if not keep.all():
+                idx, ok, j, nx, ny, a, b, cx, cy = (
+                    idx[keep], ok[keep], j[keep], nx[keep], ny[keep], a[keep], b[keep], cx[keep], cy[keep]
+                )  # fmt: skip
+            loc = self.local
             w = np.where(ok, w_all, 0.0)  # (K, N): pairs outside the gate weigh nothing
             rows = np.stack(
                 [
-                    n[..., 0] * loc[:, 0] + n[..., 1] * loc[:, 1],
-                    -n[..., 0] * loc[:, 1] + n[..., 1] * loc[:, 0],
-                    n[..., 0],
-                    n[..., 1],
+                    nx * loc[:, 0] + ny * loc[:, 1],
+                    -nx * loc[:, 1] + ny * loc[:, 0],
+                    nx,
+                    ny,
                 ],
                 axis=-1,
             )
-            rhs = n[..., 0] * m[..., 0] + n[..., 1] * m[..., 1]
+            rhs = self.ref_offset[j]
             # priors: stay near the current pose when a direction is unconstrained; scale near 1
             damp = 1e-3 * w.sum(axis=1)
             if not p.estimate_scale:
@@ -342,7 +381,7 @@ class _Refiner:
         yaw = np.radians([float(t[0]) for t in poses])
         scale = np.array([float(t[2]) for t in poses])
         centre = np.array([np.asarray(t[1], float) for t in poses])
-        _, ok, _ = self._pairs_many(scale * np.cos(yaw), scale * np.sin(yaw), centre, self.p.inlier_m)
+        ok = self._pairs_many(scale * np.cos(yaw), scale * np.sin(yaw), centre, self.p.inlier_m).ok
         w = self.scan.length_m
         return (ok * w).sum(axis=1) / max(float(w.sum()), 1e-9)
 
@@ -533,7 +572,7 @@ def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
     """Stages 1 and 2: the best distinct (heading, position) peaks of the correlations of
     the scan's outline with the map's, and each heading's surface (for r_pa)."""
     res = p.coarse_resolution_m
-    extent = float(np.max(np.linalg.norm(scan.xy_m - p0, axis=1)))
+    extent = float(np.max(row_norm(scan.xy_m - p0)))
     half = search_radius_m + extent + 3 * res
     mframe = RasterFrame.covering((prior[0] - half, prior[1] - half, prior[0] + half, prior[1] + half), res)
     sigma_px = p.blur_sigma_m / res
@@ -544,31 +583,40 @@ def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
     coarse_ref = ref.subset(~ref.below_step) if ref.below_step is not None else ref
     m_img = cv2.GaussianBlur(_complex_image(coarse_ref, mframe), (0, 0), sigma_px) / line_peak
     # overlaps once
-    m_img = (m_img / np.maximum(np.linalg.norm(m_img, axis=2), 1.0)[..., None]).astype(np.float32)
+    re, im = m_img[..., 0], m_img[..., 1]
+    m_img = (m_img / np.maximum(np.sqrt(re * re + im * im), 1.0)[..., None]).astype(np.float32)
     yaws = sorted({round((c + d) % 360, 3) for c in yaw_candidates(scan, ref, p) for d in p.yaw_local_deg})
     templates = []  # (yaw, template frame, template image), those that fit in the map's
     for yaw in yaws:
-        rs = scan.transformed(yaw, -_rot(yaw) @ p0)  # reference point at the origin
-        lo, hi = rs.xy_m.min(axis=0), rs.xy_m.max(axis=0)
-        tframe = RasterFrame.covering((*lo, *hi), res, margin_px=1)
-        t_img = _complex_image(rs, tframe)
+        rot = _rot(yaw)  # the scan turned by the heading, its reference point at the origin
+        xy, normal = scan.xy_m @ rot.T - rot @ p0, scan.normal @ rot.T
+        tframe = RasterFrame.covering((*column_min(xy), *column_max(xy)), res, margin_px=1)
+        t_img = _complex_raster(xy, normal, scan.length_m, tframe)
         if t_img.shape[0] <= m_img.shape[0] and t_img.shape[1] <= m_img.shape[1]:
             templates.append((yaw, tframe, t_img))
     hyps: list[_Hypothesis] = []
     surfaces = {}
+    r2 = search_radius_m * search_radius_m
     for (yaw, tframe, _), surf in zip(
         templates, _correlations(m_img, [t[2] for t in templates]), strict=True
     ):
-        surf = (surf / scan.total_m).astype(np.float32)
         # result (row v, col u): the template's origin pixel lands on the map at t0 + (u, -v) res
         t0 = np.array([mframe.x_min_m - tframe.x_min_m, mframe.y_max_m - tframe.y_max_m])
         dx = t0[0] + np.arange(surf.shape[1]) * res - prior[0]
         dy = t0[1] - np.arange(surf.shape[0]) * res - prior[1]
-        valid = np.hypot(dx[None, :], dy[:, None]) <= search_radius_m
+        # the search disc's box and, for the peaks' 5 x 5 dilation, 2 pixels around it
+        cols = np.flatnonzero(np.abs(dx) <= search_radius_m)
+        rows = np.flatnonzero(np.abs(dy) <= search_radius_m)
+        if not len(cols) or not len(rows):
+            continue
+        c0, c1 = max(cols[0] - 2, 0), cols[-1] + 3
+        r0, r1 = max(rows[0] - 2, 0), rows[-1] + 3
+        valid = dx[None, c0:c1] ** 2 + dy[r0:r1, None] ** 2 <= r2
         if not valid.any():
             continue
+        surf = (surf[r0:r1, c0:c1] / scan.total_m).astype(np.float32)
         surfaces[yaw] = (surf, valid)
-        for score, centre in _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res):
+        for score, centre in _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res, (c0, r0)):
             hyps.append(_Hypothesis(score, yaw, centre))
     hyps.sort(key=lambda h: -h.score)
     chosen: list[_Hypothesis] = []

@@ -46,3 +46,16 @@ def test_the_gate_alone_answers_as_the_query_does():
         assert np.array_equal(ok, np.isfinite(d))
         assert np.array_equal(jj[ok], j[ok]) and np.all(jj[~ok] == 0)
         assert 0 < ok.sum() < len(q)
+        ok_xy, jj_xy = lookup.within_xy(q[:, 0].copy(), q[:, 1].copy(), gate)
+        assert np.array_equal(ok_xy, ok) and np.array_equal(jj_xy, jj)
+
+
+def test_a_point_just_outside_the_tables_low_corner_finds_nothing():
+    """Cells are found by truncating, which floors only inside the table: a point less than
+    a cell below its corner must still fall outside, not into the first cell."""
+    xy = np.array([[0.0, 0.0], [0.1, 0.0]])
+    lookup = NearestSample(xy, 0.1, 0.5)
+    below = lookup.lo - 0.05  # half a cell below the table, in x and in y
+    d, j = lookup.query(np.array([[below[0], 0.0], [0.0, below[1]], [below[0] + 0.1, 0.0]]), 10.0)
+    assert np.isinf(d[0]) and np.isinf(d[1]) and j[0] == j[1] == len(xy)
+    assert np.isfinite(d[2])  # half a cell inside, it is found
