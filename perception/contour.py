@@ -2,8 +2,9 @@
 
 The alpha shape keeps the Delaunay triangles of the XY-projected points whose
 circumradius is under alpha_h; its boundary is every edge that only one kept triangle
-has. Written here (on scipy's Delaunay) because no maintained library offers a
-vectorized 2D alpha-shape boundary; Open3D's alpha shapes are 3D surface meshes.
+has. Written here (on OpenCV's Delaunay, ``perception.delaunay``) because no maintained
+library offers a vectorized 2D alpha-shape boundary; Open3D's alpha shapes are 3D
+surface meshes.
 Points are first thinned to one per ``thin_cell_m`` square (kept points keep their
 measured positions), which keeps the triangulation cheap at a million points.
 """
@@ -12,9 +13,9 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
-from scipy.spatial import Delaunay, QhullError
 
 from perception.columns import column_max, column_min, row_norm
+from perception.delaunay import delaunay_triangles
 from perception.height_grid import HeightGrid
 from perception.params import ContourParams
 from perception.scan_geometry import ScanGeometry
@@ -38,13 +39,9 @@ def _length(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
 def alpha_boundary(xy: np.ndarray, alpha_m: float) -> np.ndarray:
     """Boundary edges (E, 2, 2) of the alpha shape of 2D points, each directed with the
     shape on its left (outer outlines run counter-clockwise, holes clockwise)."""
-    if len(xy) < 3:
+    s = delaunay_triangles(xy)
+    if not len(s):
         return np.zeros((0, 2, 2))
-    try:
-        tri = Delaunay(xy)
-    except QhullError:
-        return np.zeros((0, 2, 2))
-    s = tri.simplices
     x, y = xy[:, 0].copy(), xy[:, 1].copy()  # numpy gathers single columns faster than pairs
     ax, ay, bx, by, cx, cy = x[s[:, 0]], y[s[:, 0]], x[s[:, 1]], y[s[:, 1]], x[s[:, 2]], y[s[:, 2]]
     la, lb, lc = _length(bx - cx, by - cy), _length(ax - cx, ay - cy), _length(ax - bx, ay - by)

@@ -164,21 +164,24 @@ def _correlations(m_img: np.ndarray, templates: list[np.ndarray]) -> list[np.nda
     transforms the map again for every template (and scipy's FFT took 2.4 times as long
     as OpenCV's here). A circular correlation at the map's size equals the linear one at
     every offset where the template lies wholly inside the map, the only ones kept. (Two
-    threads for the templates were slower: the numpy steps around the transforms hold
-    the GIL.)"""
+    threads for the templates were slower, and were again with nothing but OpenCV calls
+    per template: 65.8 against 58.9 ms a simulated 8,725-point check, interleaved.)"""
     rows, cols = m_img.shape[:2]
     size = (cv2.getOptimalDFTSize(rows), cv2.getOptimalDFTSize(cols))
-    padded = np.zeros((*size, 2), np.float32)
-    padded[:rows, :cols] = m_img
-    m = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT)
-    out = []
-    for t in templates:
-        padded[:] = 0.0
-        padded[: t.shape[0], : t.shape[1]] = t
-        spectrum = cv2.dft(padded, flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
+    m = cv2.dft(_padded(m_img, size), flags=cv2.DFT_COMPLEX_OUTPUT)
+
+    def one(t: np.ndarray) -> np.ndarray:
+        spectrum = cv2.dft(_padded(t, size), flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
         corr = cv2.idft(cv2.mulSpectrums(m, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
-        out.append(corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0])  # a view: callers crop it
-    return out
+        return corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0]  # a view: callers crop it
+
+    return [one(t) for t in templates]
+
+
+def _padded(img: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """``img`` at the top left of zeros of ``size``."""
+    bottom, right = size[0] - img.shape[0], size[1] - img.shape[1]
+    return cv2.copyMakeBorder(img, 0, bottom, 0, right, cv2.BORDER_CONSTANT, value=0)
 
 
 @dataclass(frozen=True)
@@ -260,6 +263,7 @@ class _Refiner:
             self.ref_nx, self.ref_ny = like.ref_nx, like.ref_ny
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
+        self._qualities: dict[tuple[float, float, float, float], Quality] = {}
 
     @cached_property
     def rigid_p(self) -> MatchParams:
@@ -452,7 +456,14 @@ class _Refiner:
     def quality(self, yaw, centre, scale) -> Quality:
         """How well the pose fits: the inlier share of the outline's length, the weakest
         eigenvalue of the normalized fit of x, y, yaw (and scale), the metres of wall that
-        hold each horizontal direction, and the predicted 1-sigma of the pose."""
+        hold each horizontal direction, and the predicted 1-sigma of the pose. Kept per pose:
+        the winner's is asked for by the refinement, the judging and the valley test."""
+        key = (float(yaw), float(centre[0]), float(centre[1]), float(scale))
+        if key not in self._qualities:
+            self._qualities[key] = self._quality(yaw, centre, scale)
+        return self._qualities[key]
+
+    def _quality(self, yaw, centre, scale) -> Quality:
         q, ok, j = self._pairs(yaw, scale, centre, self.p.inlier_m)
         w = self.scan.length_m
         inlier = float(w[ok].sum() / max(w.sum(), 1e-9))
