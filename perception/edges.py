@@ -12,13 +12,12 @@ levels gives an edge on each, facing opposite ways, exactly as the scan sees it.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
 
-from perception.columns import column_max, column_min, row_norm
+from perception.columns import row_norm
 from planning.city.model import City
 from planning.city.raster import RasterFrame, footprint_labels
 
@@ -137,28 +136,32 @@ def _smoothed_normals(
     directions), blurred by one cell, for each roof (``side``, the label of the roof a
     sample bounds) on its own: where two roofs of different heights meet, each has a
     sample facing the other, and averaged together the two cancel to noise."""
-    out = np.empty_like(raw)
-    order = np.argsort(side, kind="stable")
-    starts = np.flatnonzero(np.r_[True, np.diff(side[order]) != 0, True])
-    for a, b in itertools.pairwise(starts):
-        idx = order[a:b]
-        out[idx] = _smoothed(xy[idx], raw[idx], resolution_m, sigma_m)
-    return out
-
-
-def _smoothed(xy: np.ndarray, raw: np.ndarray, resolution_m: float, sigma_m: float) -> np.ndarray:
     cell = max(sigma_m, resolution_m)
-    origin = column_min(xy) - 3 * cell
-    cr = np.floor((xy - origin) / cell).astype(int)
-    cols, rows = column_max(cr) + 4
-    flat = cr[:, 1] * cols + cr[:, 0]
+    # every roof on a raster of its own, laid side by side in one image (three empty cells
+    # around each, wider than the blur's reach), so one blur serves them all
+    order = np.argsort(side, kind="stable")
+    starts = np.flatnonzero(np.r_[True, np.diff(side[order]) != 0])
+    roof = np.empty(len(side), np.intp)
+    roof[order] = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(side)]))
+    sx, sy = xy[order, 0], xy[order, 1]
+    origin = np.column_stack([np.minimum.reduceat(sx, starts), np.minimum.reduceat(sy, starts)]) - 3 * cell
+    cr = np.floor((xy - origin[roof]) / cell).astype(int)
+    span = (
+        np.column_stack(
+            [np.maximum.reduceat(cr[order, 0], starts), np.maximum.reduceat(cr[order, 1], starts)]
+        )
+        + 4
+    )
+    left = np.r_[0, np.cumsum(span[:, 0])[:-1]]
+    cols, rows = int(span[:, 0].sum()), int(span[:, 1].max())
+    flat = cr[:, 1] * cols + cr[:, 0] + left[roof]
     field = np.empty((rows * cols, 2), np.float32)
     for k in range(2):
         field[:, k] = np.bincount(flat, raw[:, k], rows * cols)
     sigma_px = sigma_m / cell
     size = 2 * int(np.ceil(2 * sigma_px)) + 1  # +-2 sigma: the tails change no direction
-    field = cv2.GaussianBlur(field.reshape(rows, cols, 2), (size, size), sigma_px)
-    n = field[cr[:, 1], cr[:, 0]].astype(float)
+    field = cv2.GaussianBlur(field.reshape(rows, cols, 2), (size, size), sigma_px).reshape(-1, 2)
+    n = field[flat].astype(float)
     norm = row_norm(n)
     bad = norm < 1e-6
     n[bad] = raw[bad]
