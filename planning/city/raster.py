@@ -101,12 +101,20 @@ def footprint_labels(city: City, frame: RasterFrame, opening_px: int = 1) -> tup
     idx = city.tree.query(frame_box(frame), predicate="intersects")
     tops = city.top_m[idx]
     order = np.argsort(tops, kind="stable")
-    for label, i in enumerate(order, start=1):
-        poly = city.footprints[idx[i]]
-        rings = [poly.exterior, *poly.interiors]
-        cv2.fillPoly(
-            labels, [_fixed(frame.to_pixel(np.asarray(r.coords)[:, :2])) for r in rings], label, shift=4
-        )
+    # every ring's pixels at once (shapely's array functions), then one fill per footprint:
+    # the loop is only OpenCV's fills, which hold no GIL, so it runs beside a check's work
+    polys = city.footprints[idx[order]]
+    rings, ring_poly = shapely.get_rings(polys, return_index=True)
+    coords, ring_of = shapely.get_coordinates(rings, return_index=True)
+    pixels = _fixed(frame.to_pixel(coords))
+    ring_ends = np.searchsorted(ring_of, np.arange(1, len(rings)))
+    per_ring = np.split(pixels, ring_ends)
+    poly_ends = np.searchsorted(ring_poly, np.arange(1, len(polys) + 1))
+    first = 0
+    for label, end in enumerate(poly_ends, start=1):
+        if end > first:  # (an empty footprint has no ring)
+            cv2.fillPoly(labels, per_ring[first:end], label, shift=4)
+        first = end
     if opening_px > 0:
         kernel = np.ones((2 * opening_px + 1, 2 * opening_px + 1), np.uint8)
         labels[cv2.morphologyEx((labels > 0).astype(np.uint8), cv2.MORPH_OPEN, kernel) == 0] = 0
