@@ -147,6 +147,7 @@ def _complex_raster(xy: np.ndarray, normal: np.ndarray, length: np.ndarray, fram
     """``_complex_image`` of samples given as arrays: both channels summed by one
     ``bincount`` over interleaved bins (the same sums, in the same order, as two)."""
     rows, cols = frame.shape
+    # RasterFrame.to_pixel's arithmetic, by coordinate (no (N, 2) array to stride over)
     c = np.rint((xy[:, 0] - frame.x_min_m) / frame.resolution_m - 0.5).astype(int)
     r = np.rint((frame.y_max_m - xy[:, 1]) / frame.resolution_m - 0.5).astype(int)
     ok = (c >= 0) & (c < cols) & (r >= 0) & (r < rows)
