@@ -13,6 +13,7 @@ can fly, loiter on a circle round the points.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,24 +74,28 @@ def _pursuit(points: np.ndarray, radius_m: float, accept_m: float, step_m: float
     repeating orbit) and the last, between its passes of the first point, is kept - a closed, flyable loop by
     construction that passes near every point. None if no lap closes."""
     n = len(points)
-    heading = np.arctan2(*(points[1 % n, :2] - points[0, :2])[::-1])
-    pos = points[0].astype(float).copy()
+    heading = float(np.arctan2(*(points[1 % n, :2] - points[0, :2])[::-1]))
+    x, y, z = (float(v) for v in points[0])
+    goals = [tuple(float(v) for v in p) for p in points]
     out, marks, target = [], [], 1 % n
     limit = int(4 * np.pi * radius_m / step_m) + int(4 * accept_m / step_m)
+    max_turn = step_m / radius_m
+    # a step at a time in Python floats: numpy's per-call cost on scalars had made this
+    # loop the paths stage's largest (8 of 19 s on the Moscow district)
     for _lap in range(3):
         for k in range(n):
             idx = (target + k) % n
-            goal = points[idx]
+            gx, gy, gz = goals[idx]
             for _ in range(limit):
-                d = goal[:2] - pos[:2]
-                if np.hypot(*d) < accept_m:
+                dx, dy = gx - x, gy - y
+                if math.hypot(dx, dy) < accept_m:
                     break
-                want = np.arctan2(d[1], d[0])
-                turn = (want - heading + np.pi) % (2 * np.pi) - np.pi
-                heading += np.clip(turn, -step_m / radius_m, step_m / radius_m)
-                pos[:2] += step_m * np.array([np.cos(heading), np.sin(heading)])
-                pos[2] += np.clip(goal[2] - pos[2], -step_m, step_m) * 0.2
-                out.append(pos.copy())
+                turn = (math.atan2(dy, dx) - heading + math.pi) % (2 * math.pi) - math.pi
+                heading += min(max(turn, -max_turn), max_turn)
+                x += step_m * math.cos(heading)
+                y += step_m * math.sin(heading)
+                z += min(max(gz - z, -step_m), step_m) * 0.2
+                out.append((x, y, z))
             if idx == 0:
                 marks.append(len(out))
     if len(marks) < 2 or marks[-1] - marks[-2] < 8:

@@ -10,11 +10,13 @@ it is surface (a narrow courtyard) stays, and coverage reports it as unreachable
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import shapely
 
 from planning.city.model import City
+from planning.coverage.surface_cells import SurfaceCells
 from planning.errors import InputError
 
 # the planner's visibility and selection stages scale with the samples; a city block at the
@@ -35,6 +37,11 @@ class SurfacePoints:
 
     def __len__(self) -> int:
         return len(self.xyz_m)
+
+    @cached_property
+    def cells(self) -> SurfaceCells:
+        """The points by square column, for the coverage check (built on first use)."""
+        return SurfaceCells.of(self.xyz_m)
 
     def subset(self, mask) -> SurfacePoints:
         return SurfacePoints(self.xyz_m[mask], self.normal[mask], self.kind[mask], self.building[mask])

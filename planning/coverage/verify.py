@@ -20,16 +20,20 @@ LIFT_M = 0.05
 def verified_coverage(
     positions_m: np.ndarray, axes: np.ndarray, surface: SurfacePoints, sight: SightLines, cam: CameraParams
 ) -> np.ndarray:
-    """(M, N) bool: photo m images surface point n."""
+    """(M, N) bool: photo m images surface point n. Only the points of the surface's cells
+    each camera's cone can reach are tested (``surface_cells``), by the same tests."""
     out = np.zeros((len(positions_m), len(surface)), bool)
-    lifted = surface.xyz_m + surface.normal * LIFT_M
+    cells = surface.cells
+    cos_aov, cos_inc = np.cos(np.radians(cam.aov_deg / 2)), np.cos(np.radians(cam.incidence_max_deg))
     for m, (c, a) in enumerate(zip(positions_m, axes, strict=True)):
-        v = surface.xyz_m - c
+        near = cells.candidates(c, a, cam.aov_deg / 2, cam.range_max_m)
+        v = surface.xyz_m[near] - c
         r = np.linalg.norm(v, axis=1)
         cand = (r >= cam.range_min_m) & (r <= cam.range_max_m)
-        cand &= v @ a >= np.cos(np.radians(cam.aov_deg / 2)) * r
-        cand &= -np.einsum("ij,ij->i", v, surface.normal) >= np.cos(np.radians(cam.incidence_max_deg)) * r
-        idx = np.flatnonzero(cand)
+        cand &= v @ a >= cos_aov * r
+        cand &= -np.einsum("ij,ij->i", v, surface.normal[near]) >= cos_inc * r
+        idx = near[cand]
         if len(idx):
-            out[m, idx] = sight.clear(lifted[idx], np.broadcast_to(c, (len(idx), 3)))
+            lifted = surface.xyz_m[idx] + surface.normal[idx] * LIFT_M
+            out[m, idx] = sight.clear(lifted, np.broadcast_to(c, (len(idx), 3)))
     return out
