@@ -86,12 +86,17 @@ def repair_on_loops(
         return 0
     owner = np.array([u for u, _ in samples])
     pts = np.array([p for _, p in samples])
-    added, skipped = 0, np.zeros(len(surface), bool)
+    added = 0
+    # the lowest reachable point neither imaged nor given up, every round: points are only
+    # ever imaged or given up, never the other way, so a pointer into the first list of
+    # them finds it without scanning the whole surface again (what every round did)
+    todo, i = np.flatnonzero(reach & ~covered), 0
     for _ in range(rounds):
-        todo = np.flatnonzero(reach & ~covered & ~skipped)
-        if not len(todo):
+        while i < len(todo) and covered[todo[i]]:
+            i += 1
+        if i == len(todo):
             break
-        t = int(todo[0])
+        t = int(todo[i])
         v = surface.xyz_m[t] - pts
         r = np.linalg.norm(v, axis=1)
         ok = (r >= cam.range_min_m) & (r <= cam.range_max_m)
@@ -101,7 +106,7 @@ def repair_on_loops(
             lifted = surface.xyz_m[t] + surface.normal[t] * 0.05
             cand = cand[sight.clear(np.broadcast_to(lifted, (len(cand), 3)), pts[cand])]
         if not len(cand):
-            skipped[t] = True
+            i += 1  # given up: no loop sample sees it
             continue
         cand = cand[np.linspace(0, len(cand) - 1, min(per_point, len(cand))).astype(int)]
         axes = aim(pts[cand], np.broadcast_to(surface.xyz_m[t], (len(cand), 3)), cam)
@@ -109,7 +114,7 @@ def repair_on_loops(
         gain = (seen & ~covered).sum(axis=1)
         best = int(np.argmax(gain))
         if gain[best] == 0:
-            skipped[t] = True
+            i += 1  # given up: no photo from the loop adds anything
             continue
         c = cand[best]
         covered |= seen[best]
