@@ -14,13 +14,13 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from perception.columns import column_max, column_min, row_norm
 from perception.delaunay import delaunay_triangles
 from perception.height_grid import HeightGrid
 from perception.params import ContourParams
 from perception.scan_geometry import ScanGeometry
 from perception.shadow_rays import on_shadow_rays
 from planning.city.raster import RasterFrame
+from planning.columns import column_max, column_min, row_norm
 
 
 def thin_to_grid(xy: np.ndarray, cell_m: float) -> np.ndarray:

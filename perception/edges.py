@@ -17,9 +17,9 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
-from perception.columns import row_norm
 from planning.city.model import City
 from planning.city.raster import RasterFrame, footprint_labels
+from planning.columns import row_norm
 
 
 @dataclass(frozen=True)

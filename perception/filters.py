@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from perception.columns import column_max, column_min
 from perception.params import FilterParams
+from planning.columns import column_max, column_min
 
 
 @dataclass(frozen=True)

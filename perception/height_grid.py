@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from perception.columns import column_max, column_min
+from planning.columns import column_max, column_min
 
 
 class HeightGrid:

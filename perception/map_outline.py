@@ -19,11 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.columns import row_norm
 from perception.edges import OrientedEdges, from_map
 from perception.matching import MatchParams, map_lookup
 from perception.nearest_sample import NearestSample
 from planning.city.model import City
+from planning.columns import row_norm
 
 WINDOW_MARGIN_M = 2.0  # beyond the outline's reach, as the window always had
 

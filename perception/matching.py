@@ -44,12 +44,12 @@ from typing import NamedTuple
 import cv2
 import numpy as np
 
-from perception.columns import column_max, column_min, row_norm
 from perception.edges import OrientedEdges
 from perception.height_grid import HeightGrid
 from perception.match_result import MatchResult, rejected
 from perception.nearest_sample import NearestSample
 from planning.city.raster import RasterFrame
+from planning.columns import column_max, column_min, row_norm
 from planning.geo import wrap_deg
 from planning.param_bounds import Bounded, within
 

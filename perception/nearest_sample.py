@@ -17,7 +17,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from perception.columns import column_max, column_min
+from planning.columns import column_max, column_min
 
 
 class NearestSample:

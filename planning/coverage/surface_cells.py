@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planning.columns import row_norm
+
 
 @dataclass(frozen=True)
 class SurfaceCells:
@@ -39,8 +41,7 @@ class SurfaceCells:
         lo = np.column_stack([np.minimum.reduceat(pts[:, k], start[:-1]) for k in range(3)])
         hi = np.column_stack([np.maximum.reduceat(pts[:, k], start[:-1]) for k in range(3)])
         centre = (lo + hi) / 2
-        d = pts - centre[cell]
-        reach = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + d[:, 2] ** 2)
+        reach = row_norm(pts - centre[cell])
         radius = np.maximum.reduceat(reach, start[:-1]) * (1 + 1e-9) + 1e-9
         return cls(order, start, centre, radius)
 
@@ -49,7 +50,7 @@ class SurfaceCells:
     ) -> np.ndarray:
         """Indices (sorted) of the points in every cell whose sphere the camera's cone may touch."""
         v = self.centre_m - camera_m
-        dist = np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2 + v[:, 2] ** 2)
+        dist = row_norm(v)
         a = np.asarray(axis, float) / max(float(np.linalg.norm(axis)), 1e-12)
         cos_off = np.clip((v @ a) / np.maximum(dist, 1e-12), -1.0, 1.0)
         off_deg = np.degrees(np.arccos(cos_off))

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from planning.columns import row_norm
 from planning.coverage.params import CameraParams
 from planning.coverage.surface import SurfacePoints
 from planning.visibility import SightLines
@@ -28,7 +29,7 @@ def verified_coverage(
     for m, (c, a) in enumerate(zip(positions_m, axes, strict=True)):
         near = cells.candidates(c, a, cam.aov_deg / 2, cam.range_max_m)
         v = surface.xyz_m[near] - c
-        r = np.linalg.norm(v, axis=1)
+        r = row_norm(v)
         cand = (r >= cam.range_min_m) & (r <= cam.range_max_m)
         cand &= v @ a >= cos_aov * r
         cand &= -np.einsum("ij,ij->i", v, surface.normal[near]) >= cos_inc * r

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from perception.columns import column_max, column_min, row_norm
+from planning.columns import column_max, column_min, row_norm
 
 
 @pytest.mark.parametrize("dtype", [np.float64, np.int64, np.float32])
@@ -13,8 +13,9 @@ def test_column_extremes_match_numpy(dtype):
     assert np.array_equal(column_max(a), a.max(axis=0)) and column_max(a).dtype == a.max(axis=0).dtype
 
 
-def test_row_norm_matches_linalg_norm():
-    a = np.random.default_rng(4).normal(size=(10_000, 2)) * 40
+@pytest.mark.parametrize("columns", [2, 3])
+def test_row_norm_matches_linalg_norm(columns):
+    a = np.random.default_rng(4).normal(size=(10_000, columns)) * 40
     assert np.array_equal(row_norm(a), np.linalg.norm(a, axis=1))
 
 
