@@ -32,6 +32,11 @@ class CommandError(VantageError):
         super().__init__(message)
         self.result = result
 
+    @property
+    def may_pass(self) -> bool:
+        """Refused for now (its checks failed, or it is busy), not for good: worth asking again."""
+        return self.result in (mavlink.MAV_RESULT_TEMPORARILY_REJECTED, mavlink.MAV_RESULT_FAILED)
+
 
 @dataclass(frozen=True)
 class CommandAck:

@@ -48,6 +48,10 @@ class ProcedureParams(Bounded):
     # pre-flight: a vehicle that knows its position is this close to home
     home_tolerance_m: float = within(15.0, 0.1, 1000)
     on_abort: AbortAction = AbortAction.HOLD
+    # the autopilot's pre-arm checks settle in the seconds after boot (ArduCopter 4.0.7 SITL
+    # refused once in CI with MAV_RESULT_FAILED): a refusal that may pass is asked again
+    # for this long, the vehicle on the ground
+    arm_timeout_s: float = within(30.0, 0, 3600)
     takeoff_timeout_s: float = within(60.0, 1, 86400)
     approach_timeout_s: float = within(600.0, 1, 86400)
     scan_timeout_s: float = within(60.0, 1, 86400)

@@ -403,7 +403,7 @@ class PerchAndStare:
         self.journal.go(State.ARMING, "mission verified on the vehicle")
         if self.vehicle.autopilot == Autopilot.ARDUPILOT:
             self.vehicle.set_behaviour("guided")  # ArduCopter does not arm in AUTO
-        self.vehicle.arm()
+        self._arm()
         self.vehicle.mission_start()
         self.journal.go(State.TAKEOFF, "armed, mission started")
         self.watch.took_off()
@@ -411,6 +411,22 @@ class PerchAndStare:
         target = self.frame.to_local(leg.scan_point_m)
         self.journal.go(State.APPROACH, f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
         self._wait_at(target, "approaching the scan point", p.approach_timeout_s)
+
+    def _arm(self) -> None:
+        """Arm, asking again once a second while the autopilot refuses for a reason that may
+        pass (``may_pass``: its pre-arm checks), up to ``arm_timeout_s``; a refusal for good,
+        or the last one past the timeout, ends the procedure naming it."""
+        deadline = self.clock.monotonic() + self.params.arm_timeout_s
+        while True:
+            try:
+                self.vehicle.arm()
+                return
+            except VantageError as exc:
+                if not getattr(exc, "may_pass", False) or self.clock.monotonic() >= deadline:
+                    raise
+                self.journal.go(State.ARMING, f"arming refused ({exc}); asking again")
+                resume = self.clock.monotonic() + 1.0
+                self.watch.wait("waiting to arm", lambda _s, t=resume: self.clock.monotonic() >= t, 2.0)
 
     def _fly_guided(self, leg) -> None:
         """To the next perch on the best frame known: up to transit, across, down to scan."""

@@ -72,3 +72,14 @@ def test_keygen_writes_a_private_key_and_never_overwrites(tmp_path, capsys):
     assert key_file.read_text().strip() not in out  # the key itself is never printed
     before = key_file.read_bytes()
     assert main(["keygen", str(key_file)]) == 2 and key_file.read_bytes() == before
+
+
+def test_a_refusal_that_may_pass_is_told_from_one_for_good():
+    """The procedure asks again only for a refusal that may pass (pre-arm checks settling)."""
+    from gcs.mavlink import mavlink as m
+
+    assert CommandError("x", m.MAV_RESULT_FAILED).may_pass
+    assert CommandError("x", m.MAV_RESULT_TEMPORARILY_REJECTED).may_pass
+    assert not CommandError("x", m.MAV_RESULT_DENIED).may_pass
+    assert not CommandError("x", m.MAV_RESULT_UNSUPPORTED).may_pass
+    assert not CommandError("no COMMAND_ACK").may_pass

@@ -15,6 +15,7 @@ from missions.autopilot import Autopilot
 from missions.procedures.flight_watch import FlightWatch, LinkLost, StateTimeout, TakenOver, VehicleDown
 from missions.procedures.procedure_file import load_procedure
 from missions.procedures.state import Outcome, State
+from planning.errors import VantageError
 from tests.conftest import DATA
 
 SPEC = load_procedure(DATA / "procedures" / "parliament_house.toml")
@@ -164,3 +165,56 @@ def test_the_watch_names_each_way_a_wait_ends():
     vehicle.link_dies_at_s = clock.t - 10.0
     with pytest.raises(LinkLost, match=r"no heartbeat for 10\.0 s"):
         watch.state("flying")
+
+
+class _NotYet(VantageError):
+    """What the link raises for ArduCopter's MAV_RESULT_FAILED: pre-arm checks, which pass."""
+
+    may_pass = True
+
+
+class _Never(VantageError):
+    may_pass = False
+
+
+@dataclass
+class SlowToArmVehicle(ScriptedVehicle):
+    """Refuses to arm ``refusals`` times (with ``refusal``), then arms."""
+
+    refusals: int = 0
+    refusal: type = _NotYet
+
+    def arm(self, force: bool = False):
+        self.commands.append("arm")
+        if self.refusals > 0:
+            self.refusals -= 1
+            raise self.refusal("MAV_CMD_COMPONENT_ARM_DISARM: MAV_RESULT_FAILED")
+        self.armed = True
+
+
+def test_an_arming_refused_while_pre_arm_checks_settle_is_asked_again(singapore, tmp_path):
+    clock = FakeClock()
+    vehicle = SlowToArmVehicle(clock, climbs=False, refusals=3)
+    r, _ = fly(singapore, tmp_path, vehicle, clock, takeoff_timeout_s=10.0)
+    assert vehicle.commands.count("arm") == 4 and vehicle.armed
+    assert "taking off" in r.reason, r.reason  # it got past arming
+    asked_again = [t for t in r.log if t.state == State.ARMING and "asking again" in t.reason]
+    assert len(asked_again) == 3 and "MAV_RESULT_FAILED" in asked_again[0].reason
+
+
+def test_an_arming_that_never_passes_ends_after_its_timeout_naming_the_refusal(singapore, tmp_path):
+    clock = FakeClock()
+    vehicle = SlowToArmVehicle(clock, refusals=10_000)
+    started = clock.t
+    r, _ = fly(singapore, tmp_path, vehicle, clock, arm_timeout_s=20.0)
+    assert r.outcome == Outcome.FAILED and "MAV_RESULT_FAILED" in r.reason, r.reason
+    assert not vehicle.armed and 20 <= vehicle.commands.count("arm") <= 22
+    assert clock.t - started < 60  # the procedure's 20 s, planning aside
+
+
+def test_an_arming_refused_for_good_is_not_asked_again(singapore, tmp_path):
+    clock = FakeClock()
+    vehicle = SlowToArmVehicle(clock, refusals=1, refusal=_Never)
+    r, _ = fly(singapore, tmp_path, vehicle, clock)
+    assert r.outcome == Outcome.FAILED and "MAV_RESULT_FAILED" in r.reason, r.reason
+    assert vehicle.commands.count("arm") == 1 and not vehicle.armed
