@@ -15,6 +15,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from planning.columns import column_max, column_min
+
 
 def _bits(xy32: np.ndarray) -> np.ndarray:
     """One 64-bit key per point of a (..., 2) float32 array: its two coordinates' bits."""
@@ -28,9 +30,8 @@ def delaunay_triangles(xy: np.ndarray) -> np.ndarray:
     them to a few micrometres."""
     if len(xy) < 3:
         return np.zeros((0, 3), np.intp)
-    lo = np.array([xy[:, 0].min(), xy[:, 1].min()])
-    q = np.ascontiguousarray(xy - lo, np.float32)
-    span = np.ceil([q[:, 0].max(), q[:, 1].max()]).astype(int)
+    q = np.ascontiguousarray(xy - column_min(xy), np.float32)
+    span = np.ceil(column_max(q)).astype(int)
     subdiv = cv2.Subdiv2D((-1, -1, int(span[0]) + 3, int(span[1]) + 3))
     subdiv.insert(q)
     corners = np.ascontiguousarray(subdiv.getTriangleList(), np.float32).reshape(-1, 3, 2)

@@ -6,7 +6,7 @@ depends on the scan's outline, only on how far it reaches from the scan's refere
 point, and the points in the altitude band bound that before any filtering: the roofs,
 and so their outline, are among them. So the check starts the map's side on a worker
 thread first and filters and outlines the scan meanwhile. OpenCV's rasterizing and
-distance transform and scipy's Delaunay triangulation release the GIL, so the two
+distance transform and its Delaunay triangulation release the GIL, so the two
 overlap on two cores (``benchmarks/landing_speed_ab.py`` measures the gain). A thread, not a
 process: the city and the outline are shared, not copied, and the work is 20-50 ms.
 """

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planning.columns import row_norm
+from planning.columns import column_min, row_norm
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class SurfaceCells:
         if not len(xyz_m):
             return cls(np.zeros(0, np.intp), np.zeros(1, np.intp), np.zeros((0, 3)), np.zeros(0))
         key = np.floor(xyz_m[:, :2] / cell_m).astype(np.int64)
-        key -= np.array([key[:, 0].min(), key[:, 1].min()])
+        key -= column_min(key)
         flat = key[:, 0] * (int(key[:, 1].max()) + 1) + key[:, 1]
         order = np.argsort(flat, kind="stable")
         counts = np.unique(flat[order], return_counts=True)[1]
