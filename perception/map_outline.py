@@ -14,7 +14,7 @@ process: the city and the outline are shared, not copied, and the work is 20-50 
 from __future__ import annotations
 
 import time
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,20 +22,11 @@ import numpy as np
 from perception.edges import OrientedEdges, from_map
 from perception.matching import MatchParams, map_lookup
 from perception.nearest_sample import NearestSample
+from perception.second_core import helper
 from planning.city.model import City
 from planning.columns import row_norm
 
 WINDOW_MARGIN_M = 2.0  # beyond the outline's reach, as the window always had
-
-# one thread, started on first use: a check pays no start-up
-_worker: ThreadPoolExecutor | None = None
-
-
-def _executor() -> ThreadPoolExecutor:
-    global _worker
-    if _worker is None:
-        _worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="map-outline")
-    return _worker
 
 
 @dataclass(frozen=True)
@@ -64,14 +55,14 @@ def build(
 
 
 class MapOutlineJob:
-    """``build`` running on the worker thread."""
+    """``build`` running on the check's helper thread (``perception.second_core``)."""
 
     def __init__(self, future: Future):
         self._future = future
 
     @classmethod
     def start(cls, city, prior_xy, half_m, band_m, overhang_m, p: MatchParams) -> MapOutlineJob:
-        return cls(_executor().submit(build, city, prior_xy, half_m, band_m, overhang_m, p))
+        return cls(helper().submit(build, city, prior_xy, half_m, band_m, overhang_m, p))
 
     def result(self) -> MapOutline:
         """The outline (waiting for it); the worker's exception, if it raised."""

@@ -6,8 +6,12 @@ moment-based matcher lacks; it removes the 180-degree twin and most false matche
 
 1. Heading candidates: the circular cross-correlation of the two outlines' normal-angle
    histograms (length-weighted, 1 degree bins) peaks at the headings that align the
-   scan's walls with the map's. The best ``yaw_candidates`` peaks, each tried at
-   ``yaw_local_deg`` around it, replace a sweep over all 360 degrees.
+   scan's walls with the map's. The best ``yaw_candidates`` peaks replace a sweep over
+   all 360 degrees; the ``yaw_local_top`` of them whose position peak (2) is highest are
+   tried again at ``yaw_local_deg`` around them: 18 correlations a check instead of 24
+   around all 8. The accuracy benchmark (seeds 11000-11399 and the 50 airborne patches
+   on both maps) gave every figure to the trial at 5 and 6; at 4 and 3, one trial's
+   heading moved the second look's heading p95 from 0.59 to 0.61 degrees.
 2. Position per heading: the scan's outline, rotated, is correlated with the map's over
    the search window as one complex image, e^{i phi} weighted by length
    (``cv2.matchTemplate``, FFT-based, on the real and imaginary parts). The score is the
@@ -48,6 +52,7 @@ from perception.edges import OrientedEdges
 from perception.height_grid import HeightGrid
 from perception.match_result import MatchResult, rejected
 from perception.nearest_sample import NearestSample
+from perception.second_core import shared_map
 from planning.city.raster import RasterFrame
 from planning.columns import column_max, column_min, row_norm
 from planning.geo import wrap_deg
@@ -65,6 +70,7 @@ class MatchParams(Bounded):
     yaw_candidates: int = within(8, 1, 360)
     yaw_nms_deg: float = within(8.0, 0, 180)
     yaw_local_deg: tuple[float, ...] = within((-2.0, 0.0, 2.0), -180, 180)
+    yaw_local_top: int = within(5, 0, 360)  # the candidates, best peak first, tried at yaw_local_deg
     peaks_per_yaw: int = within(3, 1, 100)
     hypotheses: int = within(6, 1, 200)
     distinct_m: float = within(2.0, 0, 100)
@@ -158,25 +164,27 @@ def _complex_raster(xy: np.ndarray, normal: np.ndarray, length: np.ndarray, fram
     return both.reshape(rows, cols, 2).astype(np.float32)
 
 
-def _correlations(m_img: np.ndarray, templates: list[np.ndarray]) -> list[np.ndarray]:
+class _MapSpectrum:
     """``cv2.matchTemplate(m_img, t, TM_CCORR)`` for every template, the map transformed
     once. The two channels are a complex image, and Re(M conj T) summed over a template
     is the channels' correlations summed, what OpenCV's matchTemplate returns; it
     transforms the map again for every template (and scipy's FFT took 2.4 times as long
     as OpenCV's here). A circular correlation at the map's size equals the linear one at
-    every offset where the template lies wholly inside the map, the only ones kept. (Two
-    threads for the templates were slower, and were again with nothing but OpenCV calls
-    per template: 65.8 against 58.9 ms a simulated 8,725-point check, interleaved.)"""
-    rows, cols = m_img.shape[:2]
-    size = (cv2.getOptimalDFTSize(rows), cv2.getOptimalDFTSize(cols))
-    m = cv2.dft(_padded(m_img, size), flags=cv2.DFT_COMPLEX_OUTPUT)
+    every offset where the template lies wholly inside the map, the only ones kept. The
+    templates are shared with the check's helper thread when it is free."""
 
-    def one(t: np.ndarray) -> np.ndarray:
-        spectrum = cv2.dft(_padded(t, size), flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
-        corr = cv2.idft(cv2.mulSpectrums(m, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
-        return corr[: rows - t.shape[0] + 1, : cols - t.shape[1] + 1, 0]  # a view: callers crop it
+    def __init__(self, m_img: np.ndarray):
+        self.rows, self.cols = m_img.shape[:2]
+        self.size = (cv2.getOptimalDFTSize(self.rows), cv2.getOptimalDFTSize(self.cols))
+        self.m = cv2.dft(_padded(m_img, self.size), flags=cv2.DFT_COMPLEX_OUTPUT)
 
-    return [one(t) for t in templates]
+    def correlations(self, templates: list[np.ndarray]) -> list[np.ndarray]:
+        return shared_map(self._one, templates)
+
+    def _one(self, t: np.ndarray) -> np.ndarray:
+        spectrum = cv2.dft(_padded(t, self.size), flags=cv2.DFT_COMPLEX_OUTPUT, nonzeroRows=t.shape[0])
+        corr = cv2.idft(cv2.mulSpectrums(self.m, spectrum, 0, conjB=True), flags=cv2.DFT_SCALE)
+        return corr[: self.rows - t.shape[0] + 1, : self.cols - t.shape[1] + 1, 0]  # a view: callers crop it
 
 
 def _padded(img: np.ndarray, size: tuple[int, int]) -> np.ndarray:
@@ -597,21 +605,21 @@ def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
     # overlaps once
     re, im = m_img[..., 0], m_img[..., 1]
     m_img = (m_img / np.maximum(np.sqrt(re * re + im * im), 1.0)[..., None]).astype(np.float32)
-    yaws = sorted({round((c + d) % 360, 3) for c in yaw_candidates(scan, ref, p) for d in p.yaw_local_deg})
-    templates = []  # (yaw, template frame, template image), those that fit in the map's
-    for yaw in yaws:
-        rot = _rot(yaw)  # the scan turned by the heading, its reference point at the origin
+    spectrum = _MapSpectrum(m_img)
+    r2 = search_radius_m * search_radius_m
+
+    def template(yaw: float):
+        """(template frame, template image) of the scan turned by ``yaw``, its reference
+        point at the origin; None if it does not fit in the map's."""
+        rot = _rot(yaw)
         xy, normal = scan.xy_m @ rot.T - rot @ p0, scan.normal @ rot.T
         tframe = RasterFrame.covering((*column_min(xy), *column_max(xy)), res, margin_px=1)
         t_img = _complex_raster(xy, normal, scan.length_m, tframe)
-        if t_img.shape[0] <= m_img.shape[0] and t_img.shape[1] <= m_img.shape[1]:
-            templates.append((yaw, tframe, t_img))
-    hyps: list[_Hypothesis] = []
-    surfaces = {}
-    r2 = search_radius_m * search_radius_m
-    for (yaw, tframe, _), surf in zip(
-        templates, _correlations(m_img, [t[2] for t in templates]), strict=True
-    ):
+        fits = t_img.shape[0] <= m_img.shape[0] and t_img.shape[1] <= m_img.shape[1]
+        return (tframe, t_img) if fits else None
+
+    def peaks(yaw, tframe, surf):
+        """The heading's surface over the search disc and its best peaks, or None."""
         # result (row v, col u): the template's origin pixel lands on the map at t0 + (u, -v) res
         t0 = np.array([mframe.x_min_m - tframe.x_min_m, mframe.y_max_m - tframe.y_max_m])
         dx = t0[0] + np.arange(surf.shape[1]) * res - prior[0]
@@ -620,16 +628,38 @@ def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
         cols = np.flatnonzero(np.abs(dx) <= search_radius_m)
         rows = np.flatnonzero(np.abs(dy) <= search_radius_m)
         if not len(cols) or not len(rows):
-            continue
+            return None
         c0, c1 = max(cols[0] - 2, 0), cols[-1] + 3
         r0, r1 = max(rows[0] - 2, 0), rows[-1] + 3
         valid = dx[None, c0:c1] ** 2 + dy[r0:r1, None] ** 2 <= r2
         if not valid.any():
-            continue
+            return None
         surf = (surf[r0:r1, c0:c1] / scan.total_m).astype(np.float32)
-        surfaces[yaw] = (surf, valid)
-        for score, centre in _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res, (c0, r0)):
-            hyps.append(_Hypothesis(score, yaw, centre))
+        return (surf, valid), _surface_peaks(surf, valid, p.peaks_per_yaw, t0, res, (c0, r0))
+
+    found = {}  # yaw: ((surface, valid), [(score, centre)])
+    tried: set[float] = set()
+
+    def search(yaws) -> None:
+        if not yaws:
+            return
+        tried.update(yaws)
+        made = [(yaw, t) for yaw in yaws if (t := template(yaw)) is not None]
+        surfs = spectrum.correlations([t[1] for _, t in made])
+        for (yaw, (tframe, _)), surf in zip(made, surfs, strict=True):
+            if (seen := peaks(yaw, tframe, surf)) is not None:
+                found[yaw] = seen
+
+    # each candidate heading first; then around the yaw_local_top best of them (by their
+    # best peak) at yaw_local_deg
+    candidates = [round(c % 360, 3) for c in yaw_candidates(scan, ref, p)]
+    search(sorted(set(candidates)))
+    best = sorted(
+        (c for c in dict.fromkeys(candidates) if c in found and found[c][1]), key=lambda c: -found[c][1][0][0]
+    )[: p.yaw_local_top]
+    search(sorted({round((c + d) % 360, 3) for c in best for d in p.yaw_local_deg} - tried))
+    surfaces = {yaw: found[yaw][0] for yaw in sorted(found)}
+    hyps = [_Hypothesis(score, yaw, centre) for yaw in sorted(found) for score, centre in found[yaw][1]]
     hyps.sort(key=lambda h: -h.score)
     chosen: list[_Hypothesis] = []
     for h in hyps:

@@ -136,3 +136,36 @@ def test_an_unseen_scale_error_that_moves_the_pose_is_refused():
     m = match_fast(scan, ref, (12.0, 9.0), 10.0, p0)
     assert not m.accepted
     assert "cannot fix scale" in m.reason and m.evidence["scale_spread_m"] > 0.5
+
+
+@pytest.mark.parametrize("top", [0, 2, 8])
+def test_local_headings_are_tried_around_the_best_candidates_only(monkeypatch, top):
+    """Each heading candidate is correlated first; then yaw_local_deg around the
+    ``yaw_local_top`` of them whose best position peak scores highest, and no others."""
+    import perception.matching as matching
+    from perception.matching import MatchParams, yaw_candidates
+
+    drift = Drift(12.0, -30.0, 233.0)
+    scan, ref, cv = _map_outline_as_scan(drift, (2.0, 1.0), 22.0)
+    p = MatchParams(yaw_local_top=top)
+    rounds: list[int] = []
+    real = matching._MapSpectrum.correlations
+
+    def counted(self, templates):
+        rounds.append(len(templates))
+        return real(self, templates)
+
+    monkeypatch.setattr(matching._MapSpectrum, "correlations", counted)
+    m = match_fast(scan, ref, (5.0, -3.0), 10.0, cv, p)
+    candidates = {round(c % 360, 3) for c in yaw_candidates(scan, ref, p)}
+    around_all = {round((c + d) % 360, 3) for c in candidates for d in p.yaw_local_deg} - candidates
+    assert rounds[0] == len(candidates)  # every candidate fits in this map
+    if top == 0:
+        assert rounds == [len(candidates)]
+    elif top < len(candidates):  # two more headings around each of the best, fewer if shared
+        assert 0 < rounds[1] <= 2 * top < len(around_all)
+    else:
+        assert rounds[1] == len(around_all)
+    assert m.accepted, m.reason
+    err_m, err_deg = _pose_error_at((2.0, 1.0, 0.0), drift, m)
+    assert err_m < 0.2 and err_deg < 0.5
