@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager, redirect_stdout
 
 import numpy as np
 
@@ -38,3 +41,21 @@ def print_json(data: dict) -> None:
 
 def dumps(data: dict) -> str:
     return json.dumps(json_safe(data), default=_default, indent=2, allow_nan=False)
+
+
+@contextmanager
+def stdout_to_stderr() -> Iterator[None]:
+    """Everything written to file descriptor 1 inside goes to 2 instead, from Python or
+    from a library's C code: what a ``--json`` run prints on stdout must be its one JSON
+    object. Ray, for one, prints a dead worker's report on the driver's stdout even with
+    ``log_to_driver=False``."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        with redirect_stdout(sys.stderr):  # and sys.stdout, wherever it was pointed
+            yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)

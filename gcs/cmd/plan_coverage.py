@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from contextlib import nullcontext
 from dataclasses import replace
 
 import numpy as np
@@ -16,7 +17,7 @@ import shapely
 
 from gcs.cmd.args import floats, integer_within, number_within, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
-from gcs.cmd.output import dumps, print_json
+from gcs.cmd.output import dumps, print_json, stdout_to_stderr
 from gcs.cmd.progress import ProgressPrinter
 from gcs.conventions import Autopilot
 from planning.atomic_file import check_writable, writable_folder, write_text_atomic
@@ -66,7 +67,9 @@ def run(args: argparse.Namespace) -> int:
     if args.workers or args.ray_address:
         from planning.coverage.ray_tiles import TILE_M, RayTiles
 
-        with RayTiles(args.workers, args.ray_address, args.tile_m or TILE_M) as engine:
+        # with --json, whatever Ray prints on stdout (a dead worker's report) goes to stderr
+        quiet = stdout_to_stderr() if args.json else nullcontext()
+        with quiet, RayTiles(args.workers, args.ray_address, args.tile_m or TILE_M) as engine:
             plan = plan_coverage(city, area, interval, args.uavs, params, progress, engine)
     else:
         plan = plan_coverage(city, area, interval, args.uavs, params, progress)

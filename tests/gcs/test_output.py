@@ -19,3 +19,30 @@ def test_unmeasured_values_are_null_and_the_rest_survive():
     assert out["zone"]["inclination_deg"] is None and out["zone"]["roughness_mm"] is None
     assert out["zone"]["points"] == 29 and out["zone"]["reason"] == "only 29 scan points"
     assert out["sigma"] is None and out["xyz"] == [1.5, None] and out["n"] == 3
+
+
+def test_inside_stdout_to_stderr_nothing_reaches_stdout_from_python_or_from_c(capfd):
+    import os
+    import sys
+
+    from gcs.cmd.output import print_json, stdout_to_stderr
+
+    with stdout_to_stderr():
+        print("a library's report")
+        sys.stdout.write("more of it\n")
+        os.write(1, b"from C, on descriptor 1\n")
+    print_json({"plan": 1})
+    out, err = capfd.readouterr()
+    assert json.loads(out) == {"plan": 1}
+    assert "a library's report" in err and "more of it" in err and "from C, on descriptor 1" in err
+
+
+def test_stdout_comes_back_after_an_exception(capfd):
+    import pytest
+
+    from gcs.cmd.output import stdout_to_stderr
+
+    with pytest.raises(ValueError), stdout_to_stderr():
+        raise ValueError("no plan")
+    print("the error line's neighbour")
+    assert capfd.readouterr().out == "the error line's neighbour\n"
