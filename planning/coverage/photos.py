@@ -8,6 +8,7 @@ import numpy as np
 
 from planning.city.mesh import TriangleMesh
 from planning.city.model import Terrain
+from planning.columns import row_norm
 from planning.coverage.camera import aim
 from planning.coverage.hazard import KeepOut, path_hazard
 from planning.coverage.params import CoverageParams
@@ -98,7 +99,7 @@ def repair_on_loops(
             break
         t = int(todo[i])
         v = surface.xyz_m[t] - pts
-        r = np.linalg.norm(v, axis=1)
+        r = row_norm(v)
         ok = (r >= cam.range_min_m) & (r <= cam.range_max_m)
         ok &= -np.einsum("ij,j->i", v, surface.normal[t]) >= np.cos(np.radians(cam.incidence_max_deg)) * r
         cand = np.flatnonzero(ok)
@@ -129,7 +130,7 @@ def photos_on_loop(loop, tour, vantage, surface, sight, cam):
     vps, seen_all = [], np.zeros(len(surface), bool)
     for j in tour:
         view = vantage[j]
-        near = loop.samples_m[np.argmin(np.linalg.norm(loop.samples_m - view.position_m, axis=1))]
+        near = loop.samples_m[np.argmin(row_norm(loop.samples_m - view.position_m))]
         axis = aim(near, surface.xyz_m[view.target], cam)
         seen = verified_coverage(near[None], axis[None], surface, sight, cam)[0]
         seen_all |= seen
