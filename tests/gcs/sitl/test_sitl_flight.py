@@ -63,7 +63,11 @@ def test_telemetry_on_a_fresh_link(sitl_copter):
         assert st.mode == "STABILIZE" and not st.armed
         assert abs(st.lat_deg - sitl_copter.home[0]) < 1e-4 and abs(st.lon_deg - sitl_copter.home[1]) < 1e-4
         assert math.isfinite(st.heading_deg) and st.battery_v > 10 and 0 <= st.battery_pct <= 100
-        assert st.link.heartbeat_age_s < 2.0 and st.link.packets_received > 10
+        assert st.link.heartbeat_age_s < 2.0
+        # the link counts what arrives: more than the first few messages, in a while (the
+        # telemetry above can be complete after 7 packets on a fast machine)
+        first = st.link.packets_received
+        wait_until(lambda: v.state.link.packets_received > max(first, 10), 10, "the link counting packets")
         v.telemetry.ping()
         wait_until(lambda: math.isfinite(v.state.link.rtt_s), 10, "a TIMESYNC round trip")
         assert v.autopilot == "ardupilot"
