@@ -66,8 +66,59 @@ def branch_and_bound_tour(cost: np.ndarray) -> tuple[list[int], float]:
     return best[1], float(best[0])
 
 
-def ortools_tours(cost: np.ndarray, vehicles: int, time_limit_s: float = 2.0) -> list[list[int]]:
-    """Open tours (depot removed) for ``vehicles`` UAVs, balanced by a span cost."""
+def ortools_tours(
+    cost: np.ndarray, vehicles: int, time_limit_s: float = 2.0, points_m: np.ndarray | None = None
+) -> list[list[int]]:
+    """Open tours (depot removed) for ``vehicles`` UAVs, balanced by a span cost.
+
+    For several UAVs, two searches of ``time_limit_s`` each, compared as the loops the
+    fleet flies (``_closed_lengths``: the longest, then the total). One starts from the
+    cheapest arc out of each route's end, as one UAV's does; it fills the UAVs one after
+    another, and in its seconds the local search rarely moves work to the others (on a
+    Moscow district's 348 vantage points for 4 UAVs it left two of them one point each,
+    the longest loop 3,136 m). The other starts from ``points_m`` split by k-means into
+    one group per UAV, each in nearest-neighbour order (1,513 m there; on random 170- and
+    250-point 4-UAV sets 35-48 % shorter). For 2 UAVs either wins on some sets."""
+    from ortools.constraint_solver import routing_enums_pb2
+
+    first = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
+    if vehicles == 1:
+        return _routed(cost, 1, time_limit_s, first)
+    tried = [_routed(cost, vehicles, time_limit_s, first)]
+    if points_m is not None and (start := _grouped_start(cost, points_m, vehicles)) is not None:
+        tried.append(_routed(cost, vehicles, time_limit_s, start=start))
+    found = [tours for tours in tried if tours]
+    return min(found, key=lambda tours: _closed_lengths(cost, tours)) if found else []
+
+
+def _grouped_start(cost: np.ndarray, points_m: np.ndarray, vehicles: int) -> list[list[int]] | None:
+    """One route per UAV: k-means groups of the points (seeded: the same start every run),
+    each in nearest-neighbour order; None if a group came out empty."""
+    import warnings
+
+    from scipy.cluster.vq import kmeans2
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # an empty group is answered below
+        _, label = kmeans2(np.asarray(points_m, float)[:, :2], vehicles, seed=0, minit="++")
+    c = np.where(np.isfinite(cost), cost, np.inf)
+    routes = []
+    for k in range(vehicles):
+        left = [int(i) for i in np.flatnonzero(label == k)]
+        if not left:
+            return None
+        route = [left.pop(0)]
+        while left:
+            route.append(left.pop(int(np.argmin(c[route[-1], left]))))
+        routes.append(route)
+    return routes
+
+
+def _routed(
+    cost: np.ndarray, vehicles: int, time_limit_s: float, first_solution=None, start=None
+) -> list[list[int]]:
+    """The open tours of one OR-Tools search, from ``first_solution`` (a strategy) or from
+    the routes ``start``; [] when it finds none."""
     from ortools.constraint_solver import pywrapcp, routing_enums_pb2
 
     n = len(cost)
@@ -85,11 +136,8 @@ def ortools_tours(cost: np.ndarray, vehicles: int, time_limit_s: float = 2.0) ->
         full[1:, 1:] = c
     manager = pywrapcp.RoutingIndexManager(n + 1, vehicles, 0)
     routing = pywrapcp.RoutingModel(manager)
-
-    def arc(i, j):
-        return int(full[manager.IndexToNode(i), manager.IndexToNode(j)])
-
-    cb = routing.RegisterTransitCallback(arc)
+    # handed over as a matrix: a Python callback would be called for every arc looked at
+    cb = routing.RegisterTransitMatrix(full.tolist())
     routing.SetArcCostEvaluatorOfAllVehicles(cb)
     if vehicles > 1:
         routing.AddDimension(cb, 0, int(min(full.sum(), 2**62)), True, "length")
@@ -97,10 +145,15 @@ def ortools_tours(cost: np.ndarray, vehicles: int, time_limit_s: float = 2.0) ->
         for v in range(vehicles):  # every UAV flies: at least one vantage point each
             routing.solver().Add(routing.NextVar(routing.Start(v)) != routing.End(v))
     search = pywrapcp.DefaultRoutingSearchParameters()
-    search.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
     search.local_search_metaheuristic = routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
     search.time_limit.FromMilliseconds(int(time_limit_s * 1000))
-    sol = routing.SolveWithParameters(search)
+    if start is None:
+        search.first_solution_strategy = first_solution
+        sol = routing.SolveWithParameters(search)
+    else:
+        routing.CloseModelWithParameters(search)
+        initial = routing.ReadAssignmentFromRoutes([[i + 1 for i in r] for r in start], True)
+        sol = routing.SolveFromAssignmentWithParameters(initial, search) if initial is not None else None
     if sol is None:
         return []
     tours = []
@@ -115,11 +168,19 @@ def ortools_tours(cost: np.ndarray, vehicles: int, time_limit_s: float = 2.0) ->
     return tours
 
 
+def _closed_lengths(cost: np.ndarray, tours: list[list[int]]) -> tuple[float, float]:
+    """(longest, total) of the tours closed into loops, a leg past the climb limit at BIG:
+    what the fleet flies, by which the searches' answers are compared."""
+    c = np.where(np.isfinite(cost), cost, BIG)
+    loops = [float(c[t, t[1:] + t[:1]].sum()) for t in tours]
+    return max(loops), sum(loops)
+
+
 def plan_tours(points_m: np.ndarray, vehicles: int, climb_max_deg: float) -> tuple[list[list[int]], str]:
     cost = edge_costs(points_m, climb_max_deg)
     if vehicles == 1 and len(points_m) <= BNB_MAX_NODES:
         tour, _ = branch_and_bound_tour(cost)
         if tour:
             return [tour], "branch and bound (exact)"
-    tours = ortools_tours(cost, vehicles, time_limit_s=min(2.0, 0.2 + 0.02 * len(points_m)))
+    tours = ortools_tours(cost, vehicles, min(2.0, 0.2 + 0.02 * len(points_m)), points_m)
     return tours, "OR-Tools routing (guided local search)"

@@ -73,6 +73,35 @@ def test_ortools_tour_agrees_with_branch_and_bound(seed):
     assert closed <= best * 1.01 + 1e-6 and best <= closed + 1e-6
 
 
+def test_several_uavs_share_the_work_evenly():
+    """Four blocks of 40 vantage points, 300 m apart: each UAV takes about one block. From
+    the cheapest-arc start alone, OR-Tools' 2 s left two of four UAVs one point each."""
+    from planning.coverage.sequence import plan_tours
+
+    rng = np.random.default_rng(5)
+    corners = np.array([[0, 0], [300, 0], [0, 300], [300, 300]], float)
+    xy = np.concatenate([c + rng.uniform(-40, 40, (40, 2)) for c in corners])
+    pts = np.column_stack([xy, np.full(len(xy), 60.0)])
+    tours, _ = plan_tours(pts, 4, 30.0)
+    cost = edge_costs(pts, 30.0)
+    assert sorted(i for t in tours for i in t) == list(range(160))
+    loops = [tour_length(cost, t) for t in tours]
+    one_block = min(tour_length(cost, t) for t in ortools_tours(cost[:40, :40], 1, 1.0))
+    assert min(len(t) for t in tours) >= 30, [len(t) for t in tours]
+    assert max(loops) < 1.5 * one_block, (loops, one_block)
+
+
+def test_the_searches_are_compared_as_the_loops_flown():
+    """A closing leg past the climb limit makes a loop unflyable: it counts, at BIG."""
+    from planning.coverage.sequence import BIG, _closed_lengths
+
+    pts = np.array([[0, 0, 40.0], [100, 0, 40.0], [100, 5, 80.0]])
+    cost = edge_costs(pts, 30.0)  # 2 -> 0 climbs 40 m over 100 m: allowed; 1 <-> 2 not
+    assert _closed_lengths(cost, [[0, 1], [2]]) == (200.0, 200.0)
+    longest, _ = _closed_lengths(cost, [[0, 1, 2]])
+    assert longest >= BIG
+
+
 def test_steep_edges_are_never_flown():
     # point 1 sits 20 m above point 0, 4 m off: a 78-degree climb between them
     pts = np.array([[0, 0, 40.0], [3, 3, 60.0], [60, 0, 45.0], [60, 60, 40.0], [0, 60, 42.0]])
