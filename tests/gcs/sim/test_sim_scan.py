@@ -5,6 +5,7 @@ through a lossy link and reads it back as a cloud in the vehicle's drifted frame
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import shapely
@@ -39,12 +40,25 @@ def test_gps_denied_scan_announced_downloaded_and_in_the_drifted_frame(singapore
         v.arm()
         v.takeoff(float(top + 20.0 - home[2]))
         wait_until(lambda: -v.state.local_ned_m[2] > top + 19.0 - home[2], 30, "the climb")
-        v.goto_local(aim[1], aim[0], -aim[2])
-        wait_until(
+
+        # a guided target has no answer and the link drops 5 %: sent again every second
+        # until it shows, as the procedures do (a test that sent it once failed in CI)
+        def resending(yaw_deg, arrived):
+            last = [-math.inf]
+
+            def check() -> bool:
+                if time.monotonic() - last[0] >= 1.0:
+                    v.goto_local(aim[1], aim[0], -aim[2], yaw_deg=yaw_deg)
+                    last[0] = time.monotonic()
+                return arrived()
+
+            return check
+
+        over_roof = resending(
+            None,
             lambda: np.linalg.norm(sim.true_position_m - centre_map) < 0.5 and sim.kin.ground_speed_m_s < 0.2,
-            40,
-            "the hover over the roof",
         )
+        wait_until(over_roof, 40, "the hover over the roof")
         scan = v.capture_scan(tmp_path, timeout_s=30)
         cloud = read_cloud(scan.cloud)
         assert 5_000 < len(cloud) < 200_000
@@ -63,8 +77,7 @@ def test_gps_denied_scan_announced_downloaded_and_in_the_drifted_frame(singapore
         assert (inside_naive & (np.abs(as_if_map[:, 2] - top) < 0.3)).sum() < on_roof.sum()
         # a target with a yaw turns the hovering vehicle, and the scanner's sweep with it
         turned = (v.state.yaw_deg + 90.0) % 360
-        v.goto_local(aim[1], aim[0], -aim[2], yaw_deg=turned)
-        wait_until(lambda: abs(wrap_deg(v.state.yaw_deg - turned)) < 1.0, 10, "the turn")
+        wait_until(resending(turned, lambda: abs(wrap_deg(v.state.yaw_deg - turned)) < 1.0), 10, "the turn")
         again = v.capture_scan(tmp_path / "second", timeout_s=30)
         sweep = (again.meta["scanner_yaw_deg"] - scan.meta["scanner_yaw_deg"]) % 360
         assert abs(sweep - 270.0) < 2.0  # compass clockwise +90 is counter-clockwise -90
