@@ -54,7 +54,7 @@ def shared_map(fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
     def take() -> int:
         with lock:
             i = state["next"]
-            state["next"] = n if i >= n else i + 1
+            state["next"] = min(i + 1, n)
             return i
 
     def drain() -> None:

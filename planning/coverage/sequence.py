@@ -32,6 +32,20 @@ def tour_length(cost: np.ndarray, tour: list[int]) -> float:
     return float(sum(cost[tour[i], tour[(i + 1) % len(tour)]] for i in range(len(tour))))
 
 
+def nearest_neighbour(cost: np.ndarray) -> list[int]:
+    """A tour from point 0, always on to the cheapest point not yet visited."""
+    n = len(cost)
+    if n == 0:
+        return []
+    order, left = [0], set(range(1, n))
+    while left:
+        last = order[-1]
+        j = min(left, key=lambda k: cost[last, k])
+        order.append(j)
+        left.remove(j)
+    return order
+
+
 def branch_and_bound_tour(cost: np.ndarray) -> tuple[list[int], float]:
     n = len(cost)
     if n <= 2:
@@ -101,17 +115,10 @@ def _grouped_start(cost: np.ndarray, points_m: np.ndarray, vehicles: int) -> lis
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # an empty group is answered below
         _, label = kmeans2(np.asarray(points_m, float)[:, :2], vehicles, seed=0, minit="++")
-    c = np.where(np.isfinite(cost), cost, np.inf)
-    routes = []
-    for k in range(vehicles):
-        left = [int(i) for i in np.flatnonzero(label == k)]
-        if not left:
-            return None
-        route = [left.pop(0)]
-        while left:
-            route.append(left.pop(int(np.argmin(c[route[-1], left]))))
-        routes.append(route)
-    return routes
+    groups = [np.flatnonzero(label == k) for k in range(vehicles)]
+    if any(not len(g) for g in groups):
+        return None
+    return [[int(g[i]) for i in nearest_neighbour(cost[np.ix_(g, g)])] for g in groups]
 
 
 def _routed(
@@ -172,7 +179,7 @@ def _closed_lengths(cost: np.ndarray, tours: list[list[int]]) -> tuple[float, fl
     """(longest, total) of the tours closed into loops, a leg past the climb limit at BIG:
     what the fleet flies, by which the searches' answers are compared."""
     c = np.where(np.isfinite(cost), cost, BIG)
-    loops = [float(c[t, t[1:] + t[:1]].sum()) for t in tours]
+    loops = [tour_length(c, t) for t in tours]
     return max(loops), sum(loops)
 
 

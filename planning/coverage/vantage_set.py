@@ -17,7 +17,7 @@ from planning.coverage.hazard import KeepOut, closeness, path_hazard
 from planning.coverage.horizon import Horizon
 from planning.coverage.params import CoverageParams
 from planning.coverage.selection import ga_cover, set_cover
-from planning.coverage.sequence import edge_costs, tour_length
+from planning.coverage.sequence import edge_costs, nearest_neighbour, tour_length
 from planning.coverage.stage import Stage, StageRun
 from planning.coverage.surface import SurfacePoints
 from planning.coverage.view_search import View, ViewFitness, pso_view
@@ -130,16 +130,3 @@ def find_vantage_set(
     with run.stage(Stage.ALTITUDE):
         leveled, _ = level_views([views[j] for j in chosen], surface, horizon, params.camera, cruise_m)
     return VantageSet(leveled, len(views), how)
-
-
-def nearest_neighbour(cost: np.ndarray) -> list[int]:
-    n = len(cost)
-    if n == 0:
-        return []
-    order, left = [0], set(range(1, n))
-    while left:
-        last = order[-1]
-        j = min(left, key=lambda k: cost[last, k])
-        order.append(j)
-        left.remove(j)
-    return order
