@@ -78,6 +78,8 @@ class CoverageParams(Bounded):
     hazard_keep_out_m: float = within(0.0, 0, 5000)
     # the height greedy views fly at; None: clear of the tallest building by 2 x clearance
     cruise_altitude_m: float | None = within(None, 1, 10000)
+    # the loop flown: one twice as long must image this many percent more (``loop_choice``)
+    loop_doubling_gain_pct: float = within(0.5, 0, 100)
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -11,6 +11,7 @@ from planning.city.model import Terrain
 from planning.columns import row_norm
 from planning.coverage.camera import aim
 from planning.coverage.hazard import KeepOut, path_hazard
+from planning.coverage.loop_choice import choose_loop
 from planning.coverage.params import CoverageParams
 from planning.coverage.path import Loop, fly_loops
 from planning.coverage.plan import UavPlan, VantagePoint
@@ -54,9 +55,9 @@ def fly_tour(
     keep_out: KeepOut | None,
     hazards: np.ndarray,
 ) -> tuple[Loop, tuple[list, np.ndarray]]:
-    """One UAV's loop and its photos: of the flyable loops through its tour, scored by what
-    their photos (with repair photos along them) image, within half a percent of the
-    best the safest, else the shortest."""
+    """One UAV's loop and its photos: of the flyable loops through its tour, the one whose
+    photos (with repair photos along them) image most for its length (``loop_choice``);
+    with hazards the safest of the nearly as good."""
     cam = params.camera
     options = fly_loops(
         np.array([vantage[j].position_m for j in tour]), params.uav, clearance, keep_out=keep_out
@@ -67,12 +68,11 @@ def fly_tour(
         repair_on_loops([UavPlan(vps, loop)], surface, sight, cam, reach, got)
         results.append((vps, got))
     seen = [int((got & reach).sum()) for _, got in results]
-    good = [k for k, n in enumerate(seen) if n >= 0.995 * max(seen)]
+    lengths = [loop.length_m for loop in options]
+    rank = None
     if len(hazards):
-        rank = [path_hazard(options[k].samples_m, hazards, params.hazard_fitness) for k in good]
-    else:
-        rank = [options[k].length_m for k in good]
-    pick = good[int(np.argmin(rank))]
+        rank = [path_hazard(o.samples_m, hazards, params.hazard_fitness) for o in options]
+    pick = choose_loop(seen, lengths, params.loop_doubling_gain_pct, rank)
     return options[pick], results[pick]
 
 

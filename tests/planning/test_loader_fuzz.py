@@ -57,6 +57,7 @@ def test_random_scenarios(tmp_path, doc):
 
 PARAM_KEYS = "aov_deg range_min_m range_max_m particles iterations population mutation turn_radius_min_m"
 PARAM_KEYS += " voxel_m altitude_min_m altitude_max_m camera_range_m top_k seed selector hazard_keep_out_m"
+PARAM_KEYS += " loop_doubling_gain_pct"
 
 
 @FUZZ
