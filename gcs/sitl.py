@@ -32,6 +32,7 @@ from pathlib import Path
 
 from gcs.link import Link
 from gcs.mission_transfer import MissionClient
+from missions.airframe import Airframe
 from planning.errors import ExitCode, VantageError
 
 REPO = Path(__file__).resolve().parents[1]
@@ -39,17 +40,9 @@ SHARED_SITL = REPO.parent / "shared" / "sitl"
 SINGAPORE_HOME = (1.2865, 103.8543, 10.0, 0.0)  # lat, lon, alt AMSL m, heading deg (run-sitl's)
 
 
-class SitlVehicle(enum.StrEnum):
-    COPTER = "copter"
-    PLANE = "plane"
-
-    @property
-    def binary(self) -> str:
-        return {SitlVehicle.COPTER: "arducopter", SitlVehicle.PLANE: "arduplane"}[self]
-
-    @property
-    def model(self) -> str:
-        return {SitlVehicle.COPTER: "+", SitlVehicle.PLANE: "plane"}[self]
+# per airframe, ArduPilot's SITL program and its --model
+SITL_BINARY = {Airframe.COPTER: "arducopter", Airframe.PLANE: "arduplane"}
+SITL_MODEL = {Airframe.COPTER: "+", Airframe.PLANE: "plane"}
 
 
 class SerialLink(enum.StrEnum):
@@ -75,27 +68,29 @@ def sitl_dir() -> Path | None:
     candidates = [Path(env)] if env else []
     candidates += [SHARED_SITL]
     for d in candidates:
-        if any((d / v.binary).is_file() for v in SitlVehicle):
+        if any((d / SITL_BINARY[v]).is_file() for v in Airframe):
             return d
     return None
 
 
-def find_binary(vehicle: SitlVehicle | str) -> Path | None:
-    vehicle = SitlVehicle(vehicle)
+def find_binary(vehicle: Airframe | str) -> Path | None:
+    vehicle = Airframe(vehicle)
     d = sitl_dir()
     if d is None:
         return None
-    path = d / vehicle.binary
+    path = d / SITL_BINARY[vehicle]
     return path if path.is_file() and os.access(path, os.X_OK) else None
 
 
-def missing_reason(vehicle: SitlVehicle | str) -> str | None:
+def missing_reason(vehicle: Airframe | str) -> str | None:
     """Why SITL for ``vehicle`` cannot run here (for a test's skip), or None when it can."""
-    vehicle = SitlVehicle(vehicle)
+    vehicle = Airframe(vehicle)
     if find_binary(vehicle) is not None:
         return None
     where = os.environ.get("VANTAGE_SITL_DIR") or str(SHARED_SITL)
-    return f"no ArduPilot SITL {vehicle.binary} binary in {where} (set VANTAGE_SITL_DIR to a SITL build)"
+    return (
+        f"no ArduPilot SITL {SITL_BINARY[vehicle]} binary in {where} (set VANTAGE_SITL_DIR to a SITL build)"
+    )
 
 
 def _instance_ports(instance: int) -> tuple[list[int], list[int]]:
@@ -132,7 +127,7 @@ def _free_instance(rng: random.Random) -> int:
 class Sitl:
     """One running SITL process (``Sitl.start(...)``; ``stop()`` or a ``with`` block ends it)."""
 
-    vehicle: SitlVehicle
+    vehicle: Airframe
     process: subprocess.Popen
     instance: int
     url: str
@@ -145,7 +140,7 @@ class Sitl:
     @classmethod
     def start(
         cls,
-        vehicle: SitlVehicle | str,
+        vehicle: Airframe | str,
         *,
         speedup: float = 5.0,
         home: tuple[float, float, float, float] = SINGAPORE_HOME,
@@ -154,7 +149,7 @@ class Sitl:
     ) -> Sitl:
         """A booted SITL in a working directory of its own (removed by ``stop``);
         ``defaults`` are parameter files loaded after the vehicle's own ``.parm``."""
-        vehicle = SitlVehicle(vehicle)
+        vehicle = Airframe(vehicle)
         binary = find_binary(vehicle)
         if binary is None:
             raise SitlError(missing_reason(vehicle) or "no SITL")
@@ -166,7 +161,7 @@ class Sitl:
         last_error = ""
         for _attempt in range(5):
             instance = _free_instance(rng)
-            args = [str(binary), "--model", vehicle.model, "-I", str(instance)]
+            args = [str(binary), "--model", SITL_MODEL[vehicle], "-I", str(instance)]
             args += ["--home", ",".join(f"{v:.8g}" for v in home), "--speedup", f"{speedup:g}"]
             if defaults_arg:
                 args += ["--defaults", defaults_arg]

@@ -169,9 +169,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def require_sitl() -> None:
-    from gcs.sitl import SitlError, SitlVehicle, missing_reason
+    from gcs.sitl import SitlError, missing_reason
+    from missions.airframe import Airframe
 
-    reason = missing_reason(SitlVehicle.COPTER)
+    reason = missing_reason(Airframe.COPTER)
     if reason is not None:
         raise SitlError(f"--sitl: {reason}")
 

@@ -16,6 +16,7 @@ import time
 
 from gcs.cmd.args import floats, integer_within, number_within
 from gcs.cmd.output import print_json
+from missions.airframe import Airframe
 from missions.autopilot import FLOWN, Autopilot
 from planning.errors import InputError
 
@@ -106,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("sim", help="run a simulated copter or plane (ArduPilot or PX4 conventions)")
-    p.add_argument("--vehicle", choices=("copter", "plane"), default="copter")
+    p.add_argument("--vehicle", choices=[a.value for a in Airframe], default=Airframe.COPTER.value)
     p.add_argument("--connect", default="udpout:127.0.0.1:14550", help="where the vehicle talks (as SITL)")
     p.add_argument("--autopilot", type=Autopilot, choices=FLOWN, default=Autopilot.ARDUPILOT)
     p.add_argument("--map", default="", help="OSM/GeoJSON map whose buildings it flies among ('none': empty)")

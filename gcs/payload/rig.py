@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from gcs.sitl import Sitl, SitlDied, SitlError, SitlVehicle
+from gcs.sitl import Sitl, SitlDied, SitlError
+from missions.airframe import Airframe
 
 REPO = Path(__file__).resolve().parents[2]
 GCS_FAILSAFE_RTL = 1  # FS_GCS_ENABLE 1: RTL when the GCS's heartbeats stop for FS_GCS_TIMEOUT (5 s)
@@ -97,7 +98,7 @@ class SitlRig:
         parm = parm_dir / "rig.parm"
         parm.write_text("".join(f"{k} {v:.8g}\n" for k, v in config.parameters().items()))
         sitl = Sitl.start(
-            SitlVehicle.COPTER, speedup=config.speedup, home=(lat, lon, home_amsl, 0.0), defaults=(parm,)
+            Airframe.COPTER, speedup=config.speedup, home=(lat, lon, home_amsl, 0.0), defaults=(parm,)
         )
         parm.unlink()
         parm_dir.rmdir()

@@ -9,13 +9,14 @@ from gcs.sim.copter import CopterParams
 from gcs.sim.estimate import DriftParams
 from gcs.sim.lidar import LidarParams
 from gcs.sim.plane import PlaneParams
+from missions.airframe import Airframe
 from missions.autopilot import FLOWN, Autopilot
 from planning.errors import InputError
 
 
 @dataclass(frozen=True)
 class SimConfig:
-    vehicle: str = "copter"  # copter | plane
+    vehicle: Airframe = Airframe.COPTER
     autopilot: Autopilot = Autopilot.ARDUPILOT  # one of FLOWN
     home_map_m: tuple[float, float] | None = None  # None: a free spot near the map centre
     speedup: float = 1.0
@@ -49,8 +50,9 @@ class SimConfig:
     firmware_version: tuple[int, int, int] = (4, 5, 7)
 
     def __post_init__(self) -> None:
-        if self.vehicle not in ("copter", "plane"):
+        if self.vehicle not in set(Airframe):
             raise InputError(f"simulated vehicle must be copter or plane, got {self.vehicle!r}")
+        object.__setattr__(self, "vehicle", Airframe(self.vehicle))  # a string from a file or a test
         if self.autopilot not in FLOWN:
             raise InputError(f"simulated autopilot must be ardupilot or px4, got {self.autopilot!r}")
         object.__setattr__(self, "autopilot", Autopilot(self.autopilot))  # a string from a file or a test

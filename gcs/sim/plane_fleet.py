@@ -10,6 +10,7 @@ from collections.abc import Callable
 from gcs.mock_links import FaultModel
 from gcs.sim.config import SimConfig
 from gcs.sim.in_process import start_simulated
+from missions.airframe import Airframe
 from missions.autopilot import Autopilot
 from planning.city.model import City
 
@@ -31,7 +32,7 @@ def upload_to_simulated_planes(
     link's faults for UAV i. One dict per transfer, also passed to ``on_uploaded``."""
     uploads = []
     for i, m in enumerate(missions):
-        config = SimConfig(vehicle="plane", autopilot=fleet_autopilot(i))
+        config = SimConfig(vehicle=Airframe.PLANE, autopilot=fleet_autopilot(i))
         system_id = FIRST_SYSTEM_ID + i
         with start_simulated(city, config, faults(i), system_id=system_id) as s:
             for kind in ("mission", "fence"):

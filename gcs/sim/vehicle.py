@@ -52,6 +52,7 @@ from gcs.sim.snapshot import VehicleSnapshot
 from gcs.sim.streams import Streams
 from gcs.sim.target_frames import TargetFrames
 from gcs.sim.world import SimWorld
+from missions.airframe import Airframe
 from missions.items import MissionItem
 from planning.city.model import City
 
@@ -79,8 +80,8 @@ class SimVehicle:
         self.sysid = conn.mav.srcSystem
         self.world = SimWorld(city)
         self.autopilot = cfg.autopilot
-        self.mav_type = M.MAV_TYPE_FIXED_WING if cfg.vehicle == "plane" else M.MAV_TYPE_QUADROTOR
-        self.model = PlaneModel(cfg.plane) if cfg.vehicle == "plane" else CopterModel(cfg.copter)
+        self.mav_type = M.MAV_TYPE_FIXED_WING if cfg.vehicle is Airframe.PLANE else M.MAV_TYPE_QUADROTOR
+        self.model = PlaneModel(cfg.plane) if cfg.vehicle is Airframe.PLANE else CopterModel(cfg.copter)
         frame = city.frame if city is not None else _default_frame()
         if cfg.home_map_m is not None:
             hx, hy = cfg.home_map_m
@@ -123,7 +124,7 @@ class SimVehicle:
             legacy_fence=cfg.legacy_fence,
             legacy_rally=cfg.legacy_rally,
             refused_commands=(
-                refused_on_upload(cfg.firmware_version, cfg.vehicle == "plane")
+                refused_on_upload(cfg.firmware_version, cfg.vehicle is Airframe.PLANE)
                 if cfg.autopilot == Autopilot.ARDUPILOT
                 else frozenset()
             ),

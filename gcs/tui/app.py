@@ -204,14 +204,15 @@ class VantageApp(App):
 
     def _export(self) -> None:
         """The coverage missions as files, or else the copter mission to perch 1."""
+        from missions.airframe import Airframe
         from missions.formats.files import write_mission_file
         from missions.formats.geo_export import write_kml
 
         planned = self.query_one(MissionPane).planned
         coverage = self.query_one(PlanPane).coverage_missions()
-        named = [(f"uav{i}", m, "plane") for i, m in enumerate(coverage, 1)]
+        named = [(f"uav{i}", m, Airframe.PLANE) for i, m in enumerate(coverage, 1)]
         if not named and planned is not None:
-            named = [("perch", {"mission": planned}, "copter")]
+            named = [("perch", {"mission": planned}, Airframe.COPTER)]
         if not named:
             self.notify("plan perches (P) or coverage (C) first", severity="warning")
             return

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from missions.airframe import Airframe
 from missions.autopilot import Autopilot
 from missions.formats.geo_export import write_geojson, write_kml
 from missions.formats.qgc_plan import read_plan, write_plan
@@ -46,7 +47,7 @@ def write_mission_file(
     path: str | Path,
     missions: dict[str, Mission],
     firmware: Autopilot = Autopilot.PX4,
-    vehicle: str = "copter",
+    vehicle: Airframe = Airframe.COPTER,
 ) -> Path:
     path = Path(path)
     suffix = path.suffix.lower()

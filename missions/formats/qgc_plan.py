@@ -12,6 +12,7 @@ import json
 import math
 from pathlib import Path
 
+from missions.airframe import Airframe
 from missions.autopilot import Autopilot
 from missions.items import (
     Mission,
@@ -24,8 +25,6 @@ from missions.items import (
 from missions.mavlink_enums import mavlink
 from planning.atomic_file import write_text_atomic
 from planning.errors import InputError
-
-VEHICLE = {"copter": mavlink.MAV_TYPE_QUADROTOR, "plane": mavlink.MAV_TYPE_FIXED_WING}
 
 
 def _json_number(v: float):
@@ -52,7 +51,10 @@ def item_to_json(item: MissionItem, jump_id: int) -> dict:
 
 
 def write_plan(
-    path: Path, missions: dict[str, Mission], firmware: Autopilot = Autopilot.PX4, vehicle: str = "copter"
+    path: Path,
+    missions: dict[str, Mission],
+    firmware: Autopilot = Autopilot.PX4,
+    vehicle: Airframe = Airframe.COPTER,
 ) -> None:
     mission = missions.get("mission") or Mission(())
     home = mission.planned_home
@@ -63,7 +65,7 @@ def write_plan(
         "mission": {
             "version": 2,
             "firmwareType": Autopilot(firmware).heartbeat_id,
-            "vehicleType": VEHICLE.get(vehicle, mavlink.MAV_TYPE_GENERIC),
+            "vehicleType": Airframe(vehicle).mav_type,
             "cruiseSpeed": mission.meta.get("cruise_speed_m_s", 15),
             "hoverSpeed": mission.meta.get("hover_speed_m_s", 5),
             "plannedHomePosition": list(home),

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planning.coverage.params import HazardFitness
+
 K_EXPOSURE = 1.0e4
 S_FLOOR_M = 1.0
 # the loops keep this much further out than a keep-out circle, so that the straight legs
@@ -40,12 +42,10 @@ def closeness(samples_m: np.ndarray, hazards_m) -> float:
     return float((1.0 / _distances(samples_m, h)).max())
 
 
-def path_hazard(samples_m: np.ndarray, hazards_m, kind: str) -> float:
-    if kind == "exposure":
+def path_hazard(samples_m: np.ndarray, hazards_m, kind: HazardFitness) -> float:
+    if kind is HazardFitness.EXPOSURE:
         return exposure(samples_m, hazards_m)
-    if kind == "min_distance":
-        return closeness(samples_m, hazards_m)
-    raise ValueError(f"hazard fitness {kind!r} is not 'exposure' or 'min_distance'")
+    return closeness(samples_m, hazards_m)
 
 
 @dataclass(frozen=True)

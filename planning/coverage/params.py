@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 from planning.errors import InputError
 from planning.param_bounds import Bounded, within
@@ -62,6 +63,28 @@ class GaParams(Bounded):
     population: int = within(40, 2, 100000)
 
 
+class Selector(StrEnum):
+    """Stage II: the exact set cover (greedy beyond its size) or the thesis's GA."""
+
+    SET_COVER = "setcover"
+    GA = "ga"
+
+
+class HazardFitness(StrEnum):
+    """Eq. 2-6's two variants: the closest approach to a hazard, or the summed exposure."""
+
+    MIN_DISTANCE = "min_distance"
+    EXPOSURE = "exposure"
+
+
+def _member(vocabulary: type[StrEnum], name: str, value) -> StrEnum:
+    try:
+        return vocabulary(value)
+    except ValueError:
+        options = " or ".join(m.value for m in vocabulary)
+        raise InputError(f"{name} {value!r} is not {options}") from None
+
+
 @dataclass(frozen=True)
 class CoverageParams(Bounded):
     camera: CameraParams = field(default_factory=CameraParams)
@@ -69,8 +92,8 @@ class CoverageParams(Bounded):
     uav: UavParams = field(default_factory=UavParams)
     ga: GaParams = field(default_factory=GaParams)
     horizon_step_deg: float = within(3.0, 0.1, 90)  # direction bins of the per-point visibility map
-    hazard_fitness: str = "min_distance"  # or "exposure" (eq. 2-6, both variants)
-    selector: str = "setcover"  # or "ga"
+    hazard_fitness: HazardFitness = HazardFitness.MIN_DISTANCE
+    selector: Selector = Selector.SET_COVER
     seed: int = within(0, 0, 9223372036854775807)
     # a hard keep-out: no loop comes horizontally closer to a hazard than this, and the
     # fence's exclusion circle is this big (0: the thesis's hazards, whose exposure is
@@ -83,7 +106,8 @@ class CoverageParams(Bounded):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.selector not in ("setcover", "ga"):
-            raise InputError(f"selector {self.selector!r} is not setcover or ga")
-        if self.hazard_fitness not in ("min_distance", "exposure"):
-            raise InputError(f"hazard_fitness {self.hazard_fitness!r} is not min_distance or exposure")
+        # a plain string from code (a test, the TUI's form) is held to the vocabulary too
+        object.__setattr__(self, "selector", _member(Selector, "selector", self.selector))
+        object.__setattr__(
+            self, "hazard_fitness", _member(HazardFitness, "hazard_fitness", self.hazard_fitness)
+        )

@@ -15,7 +15,7 @@ from planning.coverage.altitude import level_views
 from planning.coverage.camera import imaged, view_freedom
 from planning.coverage.hazard import KeepOut, closeness, path_hazard
 from planning.coverage.horizon import Horizon
-from planning.coverage.params import CoverageParams
+from planning.coverage.params import CoverageParams, Selector
 from planning.coverage.selection import ga_cover, set_cover
 from planning.coverage.sequence import edge_costs, nearest_neighbour, tour_length
 from planning.coverage.stage import Stage, StageRun
@@ -92,7 +92,7 @@ def select_views(
     cost = np.ones(len(views))
     if len(hazards):
         cost += np.array([closeness(p[None], hazards) for p in pos]) * 10.0
-    if params.selector == "setcover":
+    if params.selector is Selector.SET_COVER:
         return set_cover(cover, cost)
     climb = params.uav.climb_max_deg
 
