@@ -20,9 +20,10 @@ from gcs.cmd.map_args import add_map_crs_options, load_map
 from gcs.cmd.output import dumps, print_json, stdout_to_stderr
 from gcs.cmd.progress import ProgressPrinter
 from gcs.conventions import Autopilot
+from missions.airframe import Airframe
 from planning.atomic_file import check_writable, writable_folder, write_text_atomic
 from planning.city.model import Hazard
-from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, UavParams
+from planning.coverage.params import CameraParams, CoverageParams, GaParams, PsoParams, Selector, UavParams
 from planning.coverage.planner import plan_coverage
 from planning.coverage.scenario import load_scenario
 from planning.coverage.stage import Stage
@@ -69,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
 
         # with --json, whatever Ray prints on stdout (a dead worker's report) goes to stderr
         quiet = stdout_to_stderr() if args.json else nullcontext()
-        with quiet, RayTiles(args.workers, args.ray_address, args.tile_m or TILE_M) as engine:
+        budget = int(args.sky_budget_gb * 1e9) if args.sky_budget_gb else None
+        tiles = RayTiles(args.workers, args.ray_address, args.tile_m or TILE_M, sky_budget_bytes=budget)
+        with quiet, tiles as engine:
             plan = plan_coverage(city, area, interval, args.uavs, params, progress, engine)
     else:
         plan = plan_coverage(city, area, interval, args.uavs, params, progress)
@@ -93,10 +96,11 @@ def run(args: argparse.Namespace) -> int:
 def _inputs(args: argparse.Namespace):
     """(city, area polygon in the map frame, sampling interval m), every option checked
     before any planning: a bad one is refused in a line, not after minutes of work."""
-    if args.tile_m and not (args.workers or args.ray_address):
-        raise InputError(
-            "--tile-m cuts a plan into tiles for Ray: give --workers N or --ray-address ADDR too"
-        )
+    for flag, value in (("--tile-m", args.tile_m), ("--sky-budget-gb", args.sky_budget_gb)):
+        if value and not (args.workers or args.ray_address):
+            raise InputError(
+                f"{flag} is for a plan in tiles on Ray: give --workers N or --ray-address ADDR too"
+            )
     for path in (args.output, args.png):
         if path:
             check_writable(path)
@@ -142,7 +146,7 @@ def _write_missions(args, plan, city, area, hazards, params) -> dict:
         print(f"note: fence: {note}", file=sys.stderr)
     for i, m in enumerate(built.per_uav):
         path = folder / f"uav{i + 1}.{args.mission_format}"
-        written.append(str(write_mission_file(path, m, Autopilot.PX4, "plane")))
+        written.append(str(write_mission_file(path, m, Autopilot.PX4, Airframe.PLANE)))
         if args.mission_format == "waypoints" and len(m["fence"]):
             # a .waypoints file holds a flight plan only: the fence goes beside it, said aloud
             fence_file = write_mission_file(folder / f"uav{i + 1}_fence.plan", {"fence": m["fence"]})
@@ -189,7 +193,9 @@ def add_parser(sub) -> None:
     p.add_argument("--uavs", type=integer_within(1, 20, "a number of UAVs"), default=1)
     p.add_argument("--hazard", action="append", metavar="X,Y,Z", help="a hazard in local metres (repeat)")
     p.add_argument("--params", help="TOML with [camera] [pso] [uav] [ga] [coverage] tables")
-    p.add_argument("--selector", choices=["setcover", "ga"], help="vantage-set selection (default setcover)")
+    p.add_argument(
+        "--selector", choices=[s.value for s in Selector], help="vantage-set selection (default setcover)"
+    )
     p.add_argument("--missions", metavar="DIR", help="write one mission (+ fence) per UAV here")
     p.add_argument("--mission-format", choices=["plan", "waypoints"], default="plan")
     p.add_argument(
@@ -211,6 +217,11 @@ def add_parser(sub) -> None:
         "--tile-m",
         type=number_within(1.0, 100000.0, "m"),
         help="tile side with --workers or --ray-address (default 100 m)",
+    )
+    p.add_argument(
+        "--sky-budget-gb",
+        type=number_within(0.001, 100000.0, "GB"),
+        help="skies the object store holds at once, cast and freed in bands of tiles (default: half of it)",
     )
     p.add_argument("--json", action="store_true")
     p.add_argument("--png", help="write a picture of the plan")

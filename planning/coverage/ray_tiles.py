@@ -6,7 +6,9 @@ What crosses the object store, and how often:
   scene from it once, in its constructor, not per task;
 - each tile's own surface points (for its skies) and its window (for its views), put once;
 - each tile's skies stay in the store where its worker left them; a neighbour's task gets
-  them by reference (zero-copy on the same node), never through the planner's process.
+  them by reference (zero-copy on the same node), never through the planner's process;
+- the skies are cast and freed in bands of tiles (``sky_bands``) within a budget (half
+  the store by default), so a city's skies need not all fit at once.
 
 Ray is an optional dependency (``vantage[cluster]``), imported only here and only when a
 plan asks for workers. A task that raises, or a worker that dies, ends the plan with the
@@ -27,6 +29,7 @@ from planning.coverage.hazard import KeepOut, hazard_positions
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
 from planning.coverage.photos import Clearance, fly_tour
+from planning.coverage.sky_bands import sky_bands
 from planning.coverage.stage import Stage, StageRun
 from planning.coverage.surface import SurfacePoints
 from planning.coverage.tiles import (
@@ -88,12 +91,16 @@ class RayTiles:
         address: str | None = None,
         tile_m: float = TILE_M,
         vantage: Callable[..., TileVantage] = tile_vantage,
+        sky_budget_bytes: int | None = None,
     ) -> None:
         if workers is not None and workers < 1:
             raise InputError(f"--workers {workers}: at least 1")
         if tile_m <= 0:
             raise InputError(f"--tile-m {tile_m:g}: the tile size must be positive")
+        if sky_budget_bytes is not None and sky_budget_bytes <= 0:
+            raise InputError(f"--sky-budget-gb {sky_budget_bytes / 1e9:g}: the budget must be positive")
         self.workers, self.address, self.tile_m, self.vantage_fn = workers, address, tile_m, vantage
+        self.sky_budget_bytes = sky_budget_bytes
         self._started = False
         self._ray: Any = None
         self._actors: list = []
@@ -160,7 +167,8 @@ class RayTiles:
         keep_out: KeepOut | None,
         run: StageRun,
     ) -> TiledVantage:
-        """Skies per tile, then views and selection per tile, then the merge."""
+        """Skies per tile, then views and selection per tile, band by band within the
+        sky budget (one band when all skies fit), then the merge."""
         ray = self._ray
         hazards = hazard_positions(city)
         ground = float(surface.xyz_m[:, 2].min())
@@ -168,45 +176,75 @@ class RayTiles:
         jobs = tile_jobs(grid, surface, cruise_m, params, hazards, keep_out)
         actors = self._workers_for(city, len(jobs))
         names = [j.tile.name for j in jobs]
-        with run.timed(Stage.VISIBILITY):
-            own = [ray.put(surface.subset(grid.own(t))) for t in grid.tiles]
-            step = params.horizon_step_deg
-            skies = self._each(
-                actors,
-                names,
-                lambda a, i: a.sky.options(num_returns=2).remote(own[i], step),
-                Stage.VISIBILITY,
-                run,
-                fetch=False,
-                sizes=[j.own for j in jobs],
-            )
-            sky_refs = [s[0] for s in skies]
-            sky_s = ray.get([s[1] for s in skies])
-        with run.timed(Stage.VIEWS):
-            windows = [ray.put(surface.subset(j.window)) for j in jobs]
-            results = self._each(
-                actors,
-                names,
-                lambda a, i: a.vantage.remote(
-                    jobs[i], windows[i], *[sky_refs[u] for u, _ in jobs[i].sources]
-                ),
-                Stage.VIEWS,
-                run,
-                fetch=True,
-                sizes=[j.own + len(j.window) / 4 for j in jobs],  # PSO per own point, scored over the window
-            )
-        for refs in (skies, sky_refs, own, windows):  # the store may free them: the paths need none
-            refs.clear()
+        step = params.horizon_step_deg
+        per_point = Horizon.sky_bytes(step)
+        bands = sky_bands(
+            [[u for u, _ in j.sources] for j in jobs], [j.own * per_point for j in jobs], self._sky_budget()
+        )
+        sky_refs: dict[int, Any] = {}
+        sky_s = [0.0] * len(jobs)
+        results: list = [None] * len(jobs)
+        cast = found_views = 0
+        for band in bands:
+            with run.timed(Stage.VISIBILITY):
+                own = {t: ray.put(surface.subset(grid.own(grid.tiles[t]))) for t in band.cast}
+                skies = self._each(
+                    actors,
+                    [names[t] for t in band.cast],
+                    lambda a, k, ts=band.cast, own=own: a.sky.options(num_returns=2).remote(own[ts[k]], step),
+                    Stage.VISIBILITY,
+                    run,
+                    fetch=False,
+                    sizes=[jobs[t].own for t in band.cast],
+                    counted=(cast, len(jobs)),
+                )
+                for t, (sky, seconds) in zip(band.cast, skies, strict=True):
+                    sky_refs[t], sky_s[t] = sky, ray.get(seconds)
+                skies.clear()  # the skies are held by sky_refs alone, to be freed by the band
+                cast += len(band.cast)
+            with run.timed(Stage.VIEWS):
+                windows = {t: ray.put(surface.subset(jobs[t].window)) for t in band.views}
+
+                def submit(a, k, ts=band.views, windows=windows):
+                    job = jobs[ts[k]]
+                    return a.vantage.remote(job, windows[ts[k]], *[sky_refs[u] for u, _ in job.sources])
+
+                answers = self._each(
+                    actors,
+                    [names[t] for t in band.views],
+                    submit,
+                    Stage.VIEWS,
+                    run,
+                    fetch=True,
+                    # PSO per own point, scored over the window
+                    sizes=[jobs[t].own + len(jobs[t].window) / 4 for t in band.views],
+                    counted=(found_views, len(jobs)),
+                )
+                for t, answer in zip(band.views, answers, strict=True):
+                    results[t] = answer
+                found_views += len(band.views)
+            for u in band.free:  # no later window borrows these: the store may free them
+                del sky_refs[u]
+            own.clear()
+            windows.clear()
         with run.stage(Stage.MERGE):
             found, dropped = merge_vantage(results, len(surface))
             reach = np.zeros(len(surface), bool)
             for t, r in zip(grid.tiles, results, strict=True):
                 reach[grid.own(t)] = r.reach
-        per_point = Horizon.sky_bytes(step)
         reports = tuple(
             _report(j, r, s, surface, per_point) for j, r, s in zip(jobs, results, sky_s, strict=True)
         )
-        return TiledVantage(found, reach, reports, dropped, len(actors), self.shared_bytes)
+        held = max(b.live_bytes for b in bands)
+        return TiledVantage(found, reach, reports, dropped, len(actors), self.shared_bytes, len(bands), held)
+
+    def _sky_budget(self) -> int:
+        """The bytes of skies a plan may hold at once: as asked, else half the cluster's
+        object store (the windows and the answers share it)."""
+        if self.sky_budget_bytes is not None:
+            return self.sky_budget_bytes
+        store = self._ray.cluster_resources().get("object_store_memory", 0)
+        return int(store / 2) if store > 0 else 2**62
 
     def fly_tours(self, tours, vantage, surface, reach, params, keep_out, hazards, run: StageRun) -> list:
         """The paths stage, one tour per task; the surface and the vantage set put once."""
@@ -226,18 +264,30 @@ class RayTiles:
         )
 
     def _each(
-        self, actors, names: Sequence[str], submit, stage: Stage, run: StageRun, fetch: bool, sizes=None
+        self,
+        actors,
+        names: Sequence[str],
+        submit,
+        stage: Stage,
+        run: StageRun,
+        fetch: bool,
+        sizes=None,
+        counted: tuple[int, int] | None = None,
     ) -> list:
         """Every task on the next idle actor, the largest first (``sizes``: so no worker is
         left with a big one while the others wait at the stage's end); progress as each
         ends. With ``fetch`` the answers come back; without, their references (the data
-        stays put). A task that raised, or whose worker died, ends the plan with its name."""
+        stays put). A task that raised, or whose worker died, ends the plan with its name.
+        ``counted``: (tasks of the stage done before these, the stage's tasks), when the
+        stage runs in several calls (bands)."""
         ray = self._ray
         out: list = [None] * len(names)
         order = range(len(names)) if sizes is None else sorted(range(len(names)), key=lambda i: -sizes[i])
         idle, pending, queue = list(actors), {}, list(order)
-        done = 0
-        run.say(stage, 0, len(names))
+        before, total = counted or (0, len(names))
+        done = before
+        if before == 0:
+            run.say(stage, 0, total)
         while queue or pending:
             while idle and queue:
                 i, actor = queue.pop(0), idle.pop(0)
@@ -255,7 +305,7 @@ class RayTiles:
             out[i] = value
             idle.append(actor)
             done += 1
-            run.say(stage, done, len(names))
+            run.say(stage, done, total)
         return out
 
 

@@ -234,12 +234,16 @@ class TiledVantage:
     dropped: int  # views the merge found redundant across seams
     workers: int
     shared_bytes: int  # put in the object store once for all tiles (the city mesh)
+    sky_bands: int = 1  # runs of tiles whose skies were cast and freed together (``sky_bands``)
+    skies_held_bytes: int = 0  # the most skies the store held at once
 
     def describe(self) -> str:
         moved = self.shared_bytes + sum(t.bytes_in + t.bytes_out for t in self.tiles)
         return (
             f"{len(self.tiles)} tiles on {self.workers} workers; {len(self.found.views)} vantage points "
-            f"after {self.dropped} seam duplicates dropped; object store {moved / 1e6:.1f} MB"
+            f"after {self.dropped} seam duplicates dropped; object store {moved / 1e6:.1f} MB moved, "
+            f"skies {self.skies_held_bytes / 1e6:.1f} MB held at most ({self.sky_bands} "
+            f"band{'s' if self.sky_bands != 1 else ''})"
         )
 
 

@@ -108,5 +108,11 @@ def test_a_tile_size_without_workers_is_refused_before_any_work(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
     assert err[0] == (
-        "vantage: error: --tile-m cuts a plan into tiles for Ray: give --workers N or --ray-address ADDR too"
+        "vantage: error: --tile-m is for a plan in tiles on Ray: give --workers N or --ray-address ADDR too"
+    )
+    code = _plan("--sky-budget-gb", "2")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert err[0].startswith(
+        "vantage: error: --sky-budget-gb is for a plan in tiles on Ray: give --workers N"
     )

@@ -11,7 +11,7 @@ import tempfile
 import numpy as np
 import pytest
 
-from planning.coverage.params import CoverageParams
+from planning.coverage.params import CameraParams, CoverageParams
 from planning.coverage.planner import plan_coverage
 from planning.coverage.scenario import load_scenario
 from planning.coverage.stage import Stage
@@ -57,7 +57,7 @@ def _tiled(sc, workers, progress=None, vantage=None, uavs=1):
         return plan_coverage(sc.city, sc.area, sc.interval_m, uavs, CoverageParams(), progress, engine)
 
 
-def _vantage(sc, workers, progress=None):
+def _vantage(sc, workers, progress=None, params=None, **engine):
     """The merged vantage set alone: the plan after it has OR-Tools' time-limited search,
     which need not give the same tours twice."""
     from planning.coverage.planner import cruise_altitude
@@ -65,11 +65,11 @@ def _vantage(sc, workers, progress=None):
     from planning.coverage.stage import StageRun
     from planning.coverage.surface import sample_surface
 
-    params = CoverageParams()
+    params = params or CoverageParams()
     surface = sample_surface(sc.city, sc.area, sc.interval_m)
     cruise = cruise_altitude(sc.city, sc.area, params)
-    with RayTiles(workers, tile_m=TILE_M) as engine:
-        return engine.vantage_set(sc.city, sc.area, surface, cruise, params, None, StageRun(progress))
+    with RayTiles(workers, **{"tile_m": TILE_M, **engine}) as tiles:
+        return tiles.vantage_set(sc.city, sc.area, surface, cruise, params, None, StageRun(progress))
 
 
 def test_the_tiles_vantage_set_is_the_same_on_one_worker_and_on_two(runtime, city20):
@@ -85,6 +85,26 @@ def test_the_tiles_vantage_set_is_the_same_on_one_worker_and_on_two(runtime, cit
     for stage in (Stage.VISIBILITY, Stage.VIEWS):
         assert [d for s, d, n in calls if s is stage] == list(range(10))
         assert {n for s, d, n in calls if s is stage} == {9}
+
+
+def test_skies_cast_and_freed_in_bands_give_the_same_vantage_set(runtime, city20):
+    calls = []
+    # cameras within 10 deg of the zenith: a window reaches 3.4 m past its 4 m tile, so a
+    # tile's views need its neighbours' skies only, not the whole city's (25 tiles)
+    params = CoverageParams(camera=CameraParams(alpha_max_deg=10.0))
+    whole = _vantage(city20, 2, params=params, tile_m=4.0)
+    budget = whole.skies_held_bytes // 3
+    say = lambda s, d, n: calls.append((s, d, n))  # noqa: E731
+    banded = _vantage(city20, 2, say, params, tile_m=4.0, sky_budget_bytes=budget)
+    assert whole.sky_bands == 1 and banded.sky_bands >= 3
+    assert 0 < banded.skies_held_bytes < whole.skies_held_bytes
+    assert f"({banded.sky_bands} bands)" in banded.describe()
+    assert [v.target for v in whole.found.views] == [v.target for v in banded.found.views]
+    assert np.array_equal([v.axis for v in whole.found.views], [v.axis for v in banded.found.views])
+    assert (whole.reach == banded.reach).all()
+    # progress still counts each stage's tiles once, across the bands
+    for stage in (Stage.VISIBILITY, Stage.VIEWS):
+        assert [d for s, d, n in calls if s is stage] == list(range(len(whole.tiles) + 1))
 
 
 def test_every_stage_of_a_tiled_plan_is_announced_and_timed(runtime, city20):
