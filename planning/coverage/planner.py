@@ -35,6 +35,7 @@ from planning.coverage.path import Loop, check_loop
 from planning.coverage.photos import Clearance, fly_tour, photos_on_loop, repair_on_loops
 from planning.coverage.plan import CoveragePlan, UavPlan
 from planning.coverage.sequence import plan_tours
+from planning.coverage.sky_memory import check_sky_memory
 from planning.coverage.stage import Progress, Stage, StageRun
 from planning.coverage.surface import SurfacePoints, sample_surface
 from planning.coverage.vantage_set import find_vantage_set
@@ -114,6 +115,7 @@ def plan_coverage(
     cruise = cruise_altitude(city, area, params)
     tiles: tuple = ()
     if engine is None:
+        check_sky_memory(len(surface), params.horizon_step_deg)
         with run.stage(Stage.VISIBILITY):
             sight = SightLines(scene_mesh(city))
             horizon = Horizon(surface.xyz_m, surface.normal, sight, params.horizon_step_deg)

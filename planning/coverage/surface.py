@@ -19,9 +19,10 @@ from planning.city.model import City
 from planning.coverage.surface_cells import SurfaceCells
 from planning.errors import InputError
 
-# the planner's visibility and selection stages scale with the samples; a city block at the
-# thesis's intervals is some thousands, so this is far beyond any plan that would finish
-MAX_GROUND_SAMPLES = 1_000_000
+# what the ground grid may allocate (24 B a sample, before the buildings are cut out): the
+# whole Singapore CBD extract at 2 m is 1.19 M; whether a plan's skies fit is the planner's
+# check (``sky_memory``), since tiles in bands hold far less than one process
+MAX_GROUND_SAMPLES = 4_000_000
 
 GROUND, ROOF, FACADE = 0, 1, 2
 KIND_NAMES = {GROUND: "ground", ROOF: "roof", FACADE: "facade"}

@@ -130,7 +130,7 @@ def test_plan_coverage_names_a_bad_table_or_value(tmp_path, capsys):
         # a whole region at the finest interval: refused before a 550 GiB grid is asked for
         (
             ["--area", "1.20,103.70;1.40,103.70;1.40,104.0;1.20,104.0", "--interval-m", "0.1"],
-            "ground samples; at most 1,000,000",
+            "ground samples; at most 4,000,000",
         ),
     ],
 )
@@ -151,3 +151,13 @@ def test_a_sampling_interval_out_of_range_is_one_line(capsys, interval):
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
     assert "--interval-m" in err and "Traceback" not in err
+
+
+def test_a_plan_whose_skies_do_not_fit_in_one_process_is_refused_in_a_line(capsys, monkeypatch):
+    # the 20 m scenario's 1,876 points hold 27.9 MB of skies: on a machine of 40 MB, too many
+    monkeypatch.setattr("planning.coverage.sky_memory.physical_memory_bytes", lambda: 40 * 10**6)
+    code = main(["plan", "coverage", "--scenario", str(DATA / "scenarios" / "thesis_20m.toml")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and not any("Traceback" in line for line in err)
+    assert err[-1].startswith("vantage: error: 1,876 surface points need 0.0279 GB of skies at 3 deg")
+    assert "plan in tiles (--workers N)" in err[-1]
