@@ -219,10 +219,16 @@ class Sitl:
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             self.check_alive()
-            if f"on TCP port {port}" in self.log_tail(1 << 16):
+            text = self.log_tail(1 << 16)
+            if f"on TCP port {port}" in text:
                 return
+            if "bind failed" in text or "Address already in use" in text:
+                break  # another process holds the port: no use waiting
             time.sleep(0.05)
-        raise SitlError(f"SITL {self.vehicle}: SERIAL1 (TCP {port}) was not open after {timeout_s:g} s")
+        last = (self.log_tail(400).strip().splitlines() or ["(empty log)"])[-1]
+        raise SitlError(
+            f"SITL {self.vehicle}: SERIAL1 (TCP {port}) was not open after {timeout_s:g} s (log: {last})"
+        )
 
     def wait_ready(self, timeout_s: float = 90.0) -> float:
         """Wait until the autopilot has a home (its GPS and EKF are up); seconds it took.

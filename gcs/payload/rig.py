@@ -97,16 +97,11 @@ class SitlRig:
         parm_dir = Path(tempfile.mkdtemp(prefix="vantage-rig-"))
         parm = parm_dir / "rig.parm"
         parm.write_text("".join(f"{k} {v:.8g}\n" for k, v in config.parameters().items()))
-        sitl = Sitl.start(
-            Airframe.COPTER, speedup=config.speedup, home=(lat, lon, home_amsl, 0.0), defaults=(parm,)
-        )
-        parm.unlink()
-        parm_dir.rmdir()
         try:
-            sitl.wait_serial1()
-        except BaseException:
-            sitl.stop()
-            raise
+            sitl = _sitl_with_serial1(config.speedup, (lat, lon, home_amsl, 0.0), parm)
+        finally:
+            parm.unlink()
+            parm_dir.rmdir()
         record = sitl.workdir / "payload.jsonl"
         args = [sys.executable, "-m", "gcs.payload", "--connect", sitl.serial1_url]
         args += ["--procedure", str(Path(procedure).resolve()), "--files-dir", str(sitl.workdir / "payload")]
@@ -224,3 +219,22 @@ class SitlRig:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def _sitl_with_serial1(speedup: float, home, parm: Path, attempts: int = 3) -> Sitl:
+    """A booted copter SITL whose SERIAL1 listens. A suite on a loaded machine once saw
+    SERIAL1 stay closed for 30 s after SERIAL0 opened; another SITL, on another instance,
+    is the cure, as ``Sitl.start`` does for SERIAL0."""
+    for attempt in range(attempts):
+        sitl = Sitl.start(Airframe.COPTER, speedup=speedup, home=home, defaults=(parm,))
+        try:
+            sitl.wait_serial1()
+            return sitl
+        except SitlError:
+            sitl.stop()
+            if attempt == attempts - 1:
+                raise
+        except BaseException:
+            sitl.stop()
+            raise
+    raise AssertionError("unreachable")
