@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import splev, splprep
+from scipy.spatial import cKDTree
 
 from planning.coverage.hazard import KeepOut, horizontal_distance_m, pushed_out
 from planning.coverage.params import UavParams
@@ -252,3 +253,9 @@ def fly_loops(
         if len(found) >= wanted:
             break
     return found[:wanted] or [best]
+
+
+def closest_approach_m(a_m: np.ndarray, b_m: np.ndarray) -> float:
+    """The least distance between two loops' samples, by a k-d tree: the whole Singapore
+    CBD's loops of 40,483 and 193,172 samples asked the pairwise difference for 175 GiB."""
+    return float(cKDTree(b_m).query(a_m, k=1)[0].min())

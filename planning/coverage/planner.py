@@ -31,7 +31,7 @@ from planning.coverage.camera import reachable
 from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure, hazard_positions
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
-from planning.coverage.path import Loop, check_loop
+from planning.coverage.path import Loop, check_loop, closest_approach_m
 from planning.coverage.photos import Clearance, fly_tour, photos_on_loop, repair_on_loops
 from planning.coverage.plan import CoveragePlan, UavPlan
 from planning.coverage.sequence import plan_tours
@@ -185,9 +185,7 @@ def fly_vantage_set(
                 photos[i] = None
     if len(loops) > 1:
         gap = min(
-            float(np.min(np.linalg.norm(a.samples_m[:, None, :] - b.samples_m[None], axis=-1)))
-            for i, a in enumerate(loops)
-            for b in loops[i + 1 :]
+            closest_approach_m(a.samples_m, b.samples_m) for i, a in enumerate(loops) for b in loops[i + 1 :]
         )
         notes["separation"] = (
             f"altitude bands {params.uav.separation_m:g} m apart; closest approach {gap:.1f} m"

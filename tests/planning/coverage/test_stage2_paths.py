@@ -227,3 +227,20 @@ def test_hazards_push_the_loop_away():
     s_wary = np.concatenate([u.loop.samples_m for u in wary.uavs])
     assert wary.coverage_fraction >= 0.99
     assert closeness(s_wary, h) < closeness(s_plain, h) and exposure(s_wary, h) < exposure(s_plain, h)
+
+
+def test_the_closest_approach_of_two_loops_is_the_pairwise_minimum_without_the_pairs():
+    from planning.coverage.path import closest_approach_m
+
+    rng = np.random.default_rng(5)
+    a, b = rng.uniform(-50, 50, (300, 3)), rng.uniform(-50, 50, (200, 3)) + np.array([30.0, 0.0, 10.0])
+    brute = float(np.min(np.linalg.norm(a[:, None, :] - b[None], axis=-1)))
+    assert closest_approach_m(a, b) == pytest.approx(brute) and closest_approach_m(b, a) == pytest.approx(
+        brute
+    )
+    # the whole CBD's two longest loops: 40,483 x 193,172 samples, 175 GiB as pairs
+    long_a = np.column_stack([np.linspace(0, 40_000, 40_483), np.zeros(40_483), np.full(40_483, 300.0)])
+    long_b = np.column_stack(
+        [np.linspace(0, 190_000, 193_172), np.full(193_172, 25.0), np.full(193_172, 310.0)]
+    )
+    assert closest_approach_m(long_a, long_b) == pytest.approx(np.hypot(25.0, 10.0), abs=0.6)
