@@ -43,12 +43,19 @@ def singapore():
 # --- real ArduPilot SITL (gcs.sitl): skipped with the reason where no binary is found -----
 
 
-def _start_sitl(vehicle: str, **kwargs):
-    from gcs.sitl import Sitl, missing_reason
+def require_sitl(vehicle: str) -> None:
+    """Skip the test, with the reason, where no SITL binary for ``vehicle`` is found."""
+    from gcs.sitl import missing_reason
 
     reason = missing_reason(vehicle)
     if reason is not None:
         pytest.skip(reason)
+
+
+def _start_sitl(vehicle: str, **kwargs):
+    from gcs.sitl import Sitl
+
+    require_sitl(vehicle)
     sitl = Sitl.start(vehicle, **kwargs)
     try:
         sitl.wait_ready()

@@ -20,11 +20,11 @@ from gcs.link import Link
 from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient
 from gcs.params import ParamClient
-from gcs.sitl import Sitl, missing_reason
+from gcs.sitl import Sitl
 from gcs.vehicle import Vehicle
 from missions.formats import read_mission_file
 from planning.coverage.scenario import load_scenario
-from tests.conftest import DATA
+from tests.conftest import DATA, require_sitl
 from tests.gcs.sim.conftest import wait_until
 
 SCENARIO = DATA / "scenarios" / "thesis_20m.toml"
@@ -42,9 +42,7 @@ def plans(tmp_path_factory):
 
 @pytest.fixture()
 def plane_at_scenario():
-    reason = missing_reason("plane")
-    if reason is not None:
-        pytest.skip(reason)
+    require_sitl("plane")
     frame = load_scenario(SCENARIO).city.frame
     lat, lon = frame.origin_lat_deg, frame.origin_lon_deg
     with Sitl.start("plane", speedup=10, home=(lat, lon, 10.0, 0.0)) as sitl:

@@ -12,16 +12,15 @@ import pytest
 
 from gcs.cli import main
 from gcs.mock_links import FaultModel, UdpRelay
-from gcs.sitl import SerialLink, Sitl, missing_reason
+from gcs.sitl import SerialLink, Sitl
 from missions.formats import read_mission_file, write_mission_file
+from tests.conftest import require_sitl
 from tests.gcs.test_mission_transfer import flight_plan
 
 
 @pytest.fixture()
 def tcp_copter():
-    reason = missing_reason("copter")
-    if reason is not None:
-        pytest.skip(reason)
+    require_sitl("copter")
     with Sitl.start("copter", speedup=5, serial0=SerialLink.TCP) as sitl:
         sitl.wait_ready()
         yield sitl

@@ -25,6 +25,7 @@ from missions.procedures.procedure_file import load_procedure
 from missions.procedures.state import Outcome
 from planning.city.load import load_city
 from planning.geo import wrap_deg
+from tests.conftest import require_sitl
 from tests.gcs.sim.conftest import wait_until
 
 PROCEDURE = "data/procedures/parliament_house.toml"
@@ -35,11 +36,8 @@ ARDUCOPTER_BRAKE, ARDUCOPTER_RTL = 17, 6  # HEARTBEAT custom_mode
 @pytest.fixture()
 def rig():
     from gcs.payload.rig import SitlRig
-    from gcs.sitl import missing_reason
 
-    reason = missing_reason("copter")
-    if reason is not None:
-        pytest.skip(reason)
+    require_sitl("copter")
     with SitlRig.start(PROCEDURE) as r:
         yield r
         r.check_alive()  # a payload that died mid-test says so, with its log

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import pytest
 
-from gcs.sitl import Sitl, SitlError, missing_reason
+from gcs.sitl import Sitl, SitlError
+from tests.conftest import require_sitl
 
 
 @pytest.fixture()
 def parm(tmp_path):
-    reason = missing_reason("copter")
-    if reason is not None:
-        pytest.skip(reason)
+    require_sitl("copter")
     p = tmp_path / "rig.parm"
     p.write_text("SIM_SPEEDUP 5\n")
     return p

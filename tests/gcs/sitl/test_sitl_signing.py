@@ -15,14 +15,13 @@ from gcs.commands import CommandClient, CommandError
 from gcs.link import Link, NoVehicleError
 from gcs.mavlink import mavlink
 from gcs.signing import read_signing_key, write_signing_key
-from gcs.sitl import Sitl, missing_reason
+from gcs.sitl import Sitl
+from tests.conftest import require_sitl
 
 
 @pytest.fixture()
 def copter_mavlink2_serial1(tmp_path):
-    reason = missing_reason("copter")
-    if reason is not None:
-        pytest.skip(reason)
+    require_sitl("copter")
     # a signature needs MAVLink 2; SERIAL1 is set to it explicitly, as a user would
     parm = tmp_path / "serial1.parm"
     parm.write_text("SERIAL1_PROTOCOL 2\n")
