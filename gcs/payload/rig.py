@@ -229,12 +229,10 @@ def _sitl_with_serial1(speedup: float, home, parm: Path, attempts: int = 3) -> S
         sitl = Sitl.start(Airframe.COPTER, speedup=speedup, home=home, defaults=(parm,))
         try:
             sitl.wait_serial1()
-            return sitl
-        except SitlError:
+        except BaseException as exc:
             sitl.stop()
-            if attempt == attempts - 1:
+            if not isinstance(exc, SitlError) or attempt == attempts - 1:
                 raise
-        except BaseException:
-            sitl.stop()
-            raise
-    raise AssertionError("unreachable")
+            continue
+        return sitl
+    raise SitlError("no SITL attempts")  # attempts < 1
