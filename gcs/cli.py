@@ -110,12 +110,14 @@ def _crash_log(exc: BaseException) -> str:
     text = "".join(traceback.format_exception(exc))
     stamp = time.strftime("%Y%m%d-%H%M%S")
     from gcs.state_dir import state_dir
+    from planning.private_files import make_folder_private, write_private_text
 
-    for folder in (state_dir(), Path(tempfile.gettempdir())):
+    for folder, own in ((state_dir(), True), (Path(tempfile.gettempdir()), False)):
         try:
-            folder.mkdir(parents=True, exist_ok=True)
+            if own:  # a crash log holds the command line and the flight's state: its owner's alone
+                make_folder_private(folder)
             path = folder / f"crash-{stamp}-{os.getpid()}.log"
-            path.write_text(f"vantage {' '.join(sys.argv[1:])}\n{text}", encoding="utf-8")
+            write_private_text(path, f"vantage {' '.join(sys.argv[1:])}\n{text}")
             return str(path)
         except OSError:
             continue

@@ -38,6 +38,7 @@ from gcs.link import Link
 from gcs.rtt import RttEstimator
 from planning.atomic_file import write_bytes_atomic
 from planning.errors import ExitCode, VantageError
+from planning.private_files import private_folder, write_private_bytes
 
 DATA_MAX = 239
 HEADER = struct.Struct("<HBBBBBBI")  # seq, session, opcode, size, req_opcode, burst_complete, pad, offset
@@ -288,9 +289,9 @@ class FtpClient:
         verify_crc: bool = True,
         resume: bool = True,
     ) -> Path:
-        """``remote`` into ``local_dir`` under a safe name; returns the file written."""
-        local_dir = Path(local_dir)
-        local_dir.mkdir(parents=True, exist_ok=True)
+        """``remote`` into ``local_dir`` under a safe name; returns the file written. What
+        comes from a vehicle (a scan, a log) is flight data: files 0600, folders made 0700."""
+        local_dir = private_folder(local_dir)
         target = local_dir / safe_local_name(remote)
         part = target.with_name(target.name + ".part")
         opened = self._open_ro(remote)
@@ -307,7 +308,7 @@ class FtpClient:
             self._fetch(session, size, have, got, progress, cancel)
         except BaseException:
             done = got.find(b"\0")
-            part.write_bytes(bytes(have[: (len(got) if done < 0 else done) * DATA_MAX]))
+            write_private_bytes(part, bytes(have[: (len(got) if done < 0 else done) * DATA_MAX]))
             raise
         finally:
             with contextlib.suppress(FtpError):  # the session times out on the vehicle anyway
@@ -316,11 +317,11 @@ class FtpClient:
         if verify_crc:
             remote_crc = self.crc32(remote)
             if remote_crc != ftp_crc32(data):
-                part.write_bytes(data)
+                write_private_bytes(part, data)
                 raise FtpError(
                     f"{remote}: CRC32 mismatch (vehicle {remote_crc:08x}, received {ftp_crc32(data):08x})"
                 )
-        write_bytes_atomic(target, data)
+        write_bytes_atomic(target, data, private=True)
         part.unlink(missing_ok=True)
         return target
 

@@ -9,7 +9,7 @@ What ArduPilot then enforces (pinned down against 4.0.7 SITL): an unsigned comma
 dropped without an answer on every port but SERIAL0, which ArduPilot treats as its USB
 port and lets through unsigned; so a ground station that must be refused unsigned
 commands is on SERIAL1 or above, whose SERIALn_PROTOCOL must be 2 (MAVLink 2, the only
-version that can carry a signature).
+version that can carry a signature). ``gcs.signing_probe`` asks the vehicle which it is.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ def setup_signing(link: Link, target: VehicleInfo, key: bytes, wait_s: float = 3
             )
             if attempt == 1:
                 # from here on only messages signed with the key pass the link
-                link.conn.setup_signing(key, sign_outgoing=True)
+                link.use_signing_key(key)
                 sub.drain()
             deadline = time.monotonic() + wait_s
             while (left := deadline - time.monotonic()) > 0:

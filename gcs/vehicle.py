@@ -54,20 +54,17 @@ class Vehicle:
         autopilot: str | None = None,
         stream_hz: float = 4.0,
         heartbeat_hz: float = 1.0,
-        tlog_path=None,
-        forward_urls=(),
+        **link_options,
     ) -> Vehicle:
-        """``heartbeat_hz``: the GCS heartbeat's rate; a SITL sped up N times needs N Hz to
+        """``system_id``: the vehicle's (needed where several share the link);
+        ``heartbeat_hz``: the GCS heartbeat's rate; a SITL sped up N times needs N Hz to
         see the 1 Hz a real vehicle sees (its GCS failsafe counts simulated seconds).
-        ``tlog_path``: record the session there; ``forward_urls``: other ground stations
-        sharing the link (``gcs.forwarding``)."""
-        link = Link.open(
-            url,
-            signing_key=signing_key,
-            heartbeat_hz=heartbeat_hz,
-            tlog_path=tlog_path,
-            forward_urls=forward_urls,
-        )
+        ``link_options`` go to ``Link.open``: this GCS's own ``system_id`` is
+        ``source_system`` here, then ``tlog_path``, ``tlog_append``, ``forward_urls``
+        (other ground stations sharing the link), ``notify``."""
+        if "source_system" in link_options:
+            link_options["system_id"] = link_options.pop("source_system")
+        link = Link.open(url, signing_key=signing_key, heartbeat_hz=heartbeat_hz, **link_options)
         try:
             info = link.the_vehicle(wait_s, system_id)
         except BaseException:

@@ -5,7 +5,8 @@ a renderer raises would be read later as if it were complete (a mission file cut
 item 40 is a valid mission of 40 items). Every output is written to a hidden file beside
 its target and renamed over it only when complete (``os.replace`` is atomic on POSIX);
 an unwritable target (a directory, a missing folder, no permission) is one clear error
-before anything is written.
+before anything is written. ``private=True`` gives the file mode 0600
+(``planning.private_files``): flight records and downloaded scans.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from planning.errors import InputError
+from planning.private_files import FILE_MODE, private_folder
 
 
 def check_writable(path: str | Path) -> Path:
@@ -32,8 +34,9 @@ def check_writable(path: str | Path) -> Path:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | Path) -> Iterator[Path]:
-    """A temporary path (same folder and suffix) to write; it becomes ``path`` on success."""
+def atomic_path(path: str | Path, private: bool = False) -> Iterator[Path]:
+    """A temporary path (same folder and suffix) to write; it becomes ``path`` on success.
+    mkstemp creates it 0600; it is opened to the umask's usual mode unless ``private``."""
     target = check_writable(path)
     try:
         fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=target.suffix)
@@ -43,7 +46,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     tmp = Path(tmp_name)
     try:
         yield tmp
-        os.chmod(tmp, 0o644 & ~_umask())
+        os.chmod(tmp, FILE_MODE if private else 0o644 & ~_umask())
         os.replace(tmp, target)
     except OSError as exc:
         raise InputError(f"{target}: could not write ({exc.strerror or exc})") from None
@@ -51,31 +54,43 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         tmp.unlink(missing_ok=True)
 
 
-def write_text_atomic(path: str | Path, text: str) -> Path:
-    with atomic_path(path) as tmp:
+def write_text_atomic(path: str | Path, text: str, private: bool = False) -> Path:
+    with atomic_path(path, private) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
 
 
-def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
-    with atomic_path(path) as tmp:
+def write_bytes_atomic(path: str | Path, data: bytes, private: bool = False) -> Path:
+    with atomic_path(path, private) as tmp:
         tmp.write_bytes(data)
     return Path(path)
 
 
 def _umask() -> int:
-    mask = os.umask(0)
+    """The process's umask. Read from /proc where it can be: setting it to read it back
+    (the portable way) would let another thread create a file with no mask meanwhile."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o077)
     os.umask(mask)
     return mask
 
 
-def writable_folder(path: str | Path) -> Path:
-    """``path`` created if missing, as a folder files can be written in; else one clear error."""
+def writable_folder(path: str | Path, private: bool = False) -> Path:
+    """``path`` created if missing, as a folder files can be written in; else one clear error.
+    ``private``: the folders it creates are 0700 (flight records)."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise InputError(f"{path}: is a file, not a folder to write in")
     try:
-        path.mkdir(parents=True, exist_ok=True)
+        if private:
+            private_folder(path)
+        else:
+            path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{path}: cannot create the folder ({exc.strerror or exc})") from None
     if not os.access(path, os.W_OK):

@@ -10,6 +10,7 @@ import dataclasses
 from gcs.cmd.args import integer_within, number_within, wait_seconds
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from gcs.link import Link, VehicleInfo
+from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID
 from planning.errors import VantageError
 
 
@@ -18,16 +19,56 @@ def add_connection_options(p: argparse.ArgumentParser, wait_s: float = 10.0) -> 
         "--connect",
         required=True,
         metavar="URL",
-        help="udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, tcpin:HOST:PORT, /dev/ttyUSB0,57600",
+        help="udp:PORT listens as MAVProxy's --master (udpin:HOST:PORT), udpout:HOST:PORT, tcp:HOST:PORT,"
+        " tcpin:HOST:PORT, /dev/ttyUSB0,57600",
     )
     p.add_argument(
         "--wait-s", type=wait_seconds, default=wait_s, help="how long to wait for the vehicle's heartbeat"
     )
+    add_link_options(p)
+    add_target_option(p)
+
+
+def add_link_options(p: argparse.ArgumentParser) -> None:
+    """What every command that opens a link shares: the key, this GCS's id, the heartbeat,
+    the telemetry log and the other ground stations it is shared with."""
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+    add_source_system_option(p)
     add_heartbeat_option(p)
     add_tlog_options(p)
     add_out_option(p)
-    add_target_option(p)
+
+
+def add_source_system_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--source-system",
+        type=integer_within(1, 255, "a system id"),
+        default=GCS_SYSTEM_ID,
+        help=f"this ground station's own system id (default {GCS_SYSTEM_ID}, as QGC's and MAVProxy's:"
+        " give each GCS sharing a vehicle its own)",
+    )
+    p.add_argument(
+        "--source-component",
+        type=integer_within(1, 255, "a component id"),
+        default=GCS_COMPONENT_ID,
+        help=f"this ground station's component id (default {GCS_COMPONENT_ID})",
+    )
+
+
+def link_options(args: argparse.Namespace, command: str) -> dict:
+    """``Link.open``'s keywords from the shared options (the session's tlog named on stderr)."""
+    from gcs.signing import read_signing_key
+
+    key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
+    return {
+        "signing_key": key,
+        "system_id": getattr(args, "source_system", GCS_SYSTEM_ID),
+        "component_id": getattr(args, "source_component", GCS_COMPONENT_ID),
+        "heartbeat_hz": getattr(args, "heartbeat_hz", 1.0),
+        "tlog_path": session_tlog(args, command),
+        "tlog_append": getattr(args, "tlog_append", False),
+        "forward_urls": getattr(args, "out", None) or (),
+    }
 
 
 def add_heartbeat_option(p: argparse.ArgumentParser) -> None:
@@ -67,25 +108,15 @@ def add_out_option(p: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="URL",
-        help="share the link with another ground station (repeat; as MAVProxy's --out; give it its own"
-        " system id)",
+        help="share the link with another ground station (repeat; as MAVProxy's --out: udp:HOST:PORT sends"
+        " there, as udpout:; give it its own system id)",
     )
 
 
-def open_vehicle_link(args: argparse.Namespace, command: str, **link_options) -> tuple[Link, VehicleInfo]:
+def open_vehicle_link(args: argparse.Namespace, command: str, **overrides) -> tuple[Link, VehicleInfo]:
     """The link (recorded to the session's tlog) and the vehicle heard on it; the link is
     closed again if no vehicle answers."""
-    from gcs.signing import read_signing_key
-
-    key = read_signing_key(args.signing_key) if getattr(args, "signing_key", None) else None
-    link_options.setdefault("heartbeat_hz", getattr(args, "heartbeat_hz", 1.0))
-    link = Link.open(
-        args.connect,
-        signing_key=key,
-        tlog_path=session_tlog(args, command),
-        forward_urls=getattr(args, "out", None) or (),
-        **link_options,
-    )
+    link = Link.open(args.connect, **{**link_options(args, command), **overrides})
     try:
         return link, chosen_vehicle(link, args)
     except (VantageError, KeyboardInterrupt):

@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import time
 
-from gcs.cmd.args import integer_within
 from gcs.cmd.connection import add_connection_options, open_vehicle_link
 from gcs.cmd.output import print_json
 from gcs.cmd.progress import ProgressPrinter
@@ -26,9 +25,7 @@ from planning.errors import InputError, VantageError
 
 
 def _connect(args) -> tuple[Link, MissionClient]:
-    link, target = open_vehicle_link(
-        args, "mission", system_id=args.source_system, component_id=args.source_component
-    )
+    link, target = open_vehicle_link(args, "mission")
     return link, MissionClient(link, target, args.autopilot)
 
 
@@ -144,18 +141,6 @@ def _common(p, connect: bool = True) -> None:
         p.add_argument("--type", default="mission", choices=[*MISSION_TYPES, "all"])
         p.add_argument(
             "--autopilot", type=Autopilot, choices=FLOWN, help="force conventions (default: from HEARTBEAT)"
-        )
-        p.add_argument(
-            "--source-system",
-            type=integer_within(1, 255, "a system id"),
-            default=255,
-            help="our MAVLink system id (default 255)",
-        )
-        p.add_argument(
-            "--source-component",
-            type=integer_within(1, 255, "a component id"),
-            default=190,
-            help="our component id (default 190)",
         )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 

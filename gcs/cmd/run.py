@@ -15,10 +15,9 @@ import sys
 from pathlib import Path
 
 from gcs.cmd.args import wait_seconds
-from gcs.cmd.connection import add_heartbeat_option, add_out_option, add_target_option
+from gcs.cmd.connection import add_link_options, add_target_option, link_options
 from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
-from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from missions.procedures.perch_and_stare import ApprovalRequest, PerchAndStare, ProcedureResult
 from planning.atomic_file import writable_folder, write_text_atomic
 
@@ -53,7 +52,7 @@ def write_outputs(
     out_dir.mkdir(parents=True, exist_ok=True)
     files = {"result": str(out_dir / "procedure.json")}
     record = {**result.as_dict(), "tlog": str(tlog) if tlog else None}
-    write_text_atomic(out_dir / "procedure.json", dumps(record) + "\n")
+    write_text_atomic(out_dir / "procedure.json", dumps(record) + "\n", private=True)
     if tlog is not None:
         files["tlog"] = str(tlog)
     if proc.last_check is not None:
@@ -65,7 +64,6 @@ def write_outputs(
 
 
 def run(args: argparse.Namespace) -> int:
-    from gcs.signing import read_signing_key
     from gcs.vehicle import Vehicle
     from missions.procedures.procedure_file import load_procedure
 
@@ -73,20 +71,13 @@ def run(args: argparse.Namespace) -> int:
     city = load_map(spec.map_path, crs=spec.map_crs)
     target = spec.target(city)
     home = spec.home_map_m(city)
-    key = read_signing_key(args.signing_key) if args.signing_key else None
     # a flight whose log cannot be written is not started
-    out_dir = writable_folder(args.out_dir)
-    tlog = session_tlog(args, "run")
+    out_dir = writable_folder(args.out_dir, private=True)
+    options = link_options(args, "run")
+    tlog = options["tlog_path"]
+    options["source_system"] = options.pop("system_id")  # Vehicle.connect's system_id is the vehicle's
     with (
-        Vehicle.connect(
-            args.connect,
-            signing_key=key,
-            wait_s=args.wait_s,
-            heartbeat_hz=args.heartbeat_hz,
-            system_id=args.target_system,
-            tlog_path=tlog,
-            forward_urls=args.out,
-        ) as vehicle,
+        Vehicle.connect(args.connect, wait_s=args.wait_s, system_id=args.target_system, **options) as vehicle,
         interrupts_as_ctrl_c(),
     ):
         proc = spec.build(
@@ -131,15 +122,12 @@ def add_parser(sub) -> None:
     p = sub.add_parser("run", help="fly a perch-and-stare procedure file (headless)")
     p.add_argument("procedure", help="procedure TOML (see data/procedures/)")
     p.add_argument("--connect", default="udp:127.0.0.1:14550", help="the vehicle (default: SITL's port)")
-    p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
     p.add_argument("--yes", action="store_true", help="approve the descent in advance")
     p.add_argument("--json", action="store_true", help="print the log and the result as JSON")
     p.add_argument(
         "--out-dir", default="out/run", help="scans, pictures and the result JSON (default: out/run)"
     )
     p.add_argument("--wait-s", type=wait_seconds, default=15.0, help="how long to wait for the vehicle")
-    add_heartbeat_option(p)
-    add_tlog_options(p)
-    add_out_option(p)
+    add_link_options(p)
     add_target_option(p)
     p.set_defaults(func=run)

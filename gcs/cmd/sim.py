@@ -31,12 +31,12 @@ def _city(path: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    from gcs.link import open_connection
     from gcs.signing import read_signing_key
     from gcs.sim.config import SimConfig
     from gcs.sim.estimate import DriftParams
     from gcs.sim.lidar import LidarParams
     from gcs.sim.vehicle import SimVehicle
+    from gcs.urls import UrlRole, open_connection
 
     if not 0.05 <= args.lidar_step_deg <= 5.0 or not 0.0 <= args.lidar_noise_m <= 0.5:
         raise InputError("--lidar-step-deg must be within 0.05..5 and --lidar-noise-m within 0..0.5")
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         lidar=LidarParams(angular_step_deg=args.lidar_step_deg, range_noise_m=args.lidar_noise_m),
         seed=args.seed,
     )
-    conn = open_connection(args.connect, system_id=args.sysid, component_id=1)
+    conn = open_connection(args.connect, system_id=args.sysid, component_id=1, role=UrlRole.VEHICLE)
     sim = SimVehicle(conn, city, config, signing_key=key)
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
