@@ -274,10 +274,15 @@ class Sitl:
             self._own_dir.cleanup()
             self._own_dir = None
 
+    def ask_to_end(self) -> None:
+        """SIGTERM, not waited for (``stop`` waits)."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+
     def _end_process(self) -> None:
         """SIGTERM, then SIGKILL after 5 s."""
         if self.process.poll() is None:
-            self.process.send_signal(signal.SIGTERM)
+            self.ask_to_end()
             try:
                 self.process.wait(timeout=5)
             except subprocess.TimeoutExpired:

@@ -9,8 +9,6 @@ frame, as one object at the end.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import signal
 import sys
 from pathlib import Path
 
@@ -18,6 +16,7 @@ from gcs.cmd.args import wait_seconds
 from gcs.cmd.connection import add_link_options, add_target_option, link_options
 from gcs.cmd.map_args import load_map
 from gcs.cmd.output import dumps, print_json
+from gcs.cmd.stop_signals import stop_signals_as_ctrl_c
 from missions.procedures.perch_and_stare import ApprovalRequest, PerchAndStare, ProcedureResult
 from planning.atomic_file import writable_folder, write_text_atomic
 
@@ -78,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     options["source_system"] = options.pop("system_id")  # Vehicle.connect's system_id is the vehicle's
     with (
         Vehicle.connect(args.connect, wait_s=args.wait_s, system_id=args.target_system, **options) as vehicle,
-        interrupts_as_ctrl_c(),
+        stop_signals_as_ctrl_c(),
     ):
         proc = spec.build(
             vehicle,
@@ -100,22 +99,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"  landed at ({x:.2f}, {y:.2f}, {z:.2f}) m in the map frame (through the match)")
         print("  files: " + ", ".join(files.values()))
     return result.outcome.exit_code
-
-
-@contextlib.contextmanager
-def interrupts_as_ctrl_c():
-    """SIGTERM (a supervisor stopping us) and SIGHUP (the terminal closed) end the flight as
-    Ctrl-C does: the procedure commands its hold and the result is written."""
-
-    def raise_interrupt(signum, _frame):
-        raise KeyboardInterrupt(signal.Signals(signum).name)
-
-    previous = {sig: signal.signal(sig, raise_interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
 
 def add_parser(sub) -> None:

@@ -1,17 +1,20 @@
 """``vantage sitl-rig PROCEDURE.toml``: ArduCopter SITL with the LiDAR payload riding along,
 for a procedure to be flown against by hand (``vantage run`` or ``vantage tui`` in another
 terminal). It prints the URL to connect to and runs until Ctrl-C; ``--record FILE`` keeps
-the payload's record of SITL's truth (JSON lines) when it ends. The rig itself is
-``gcs.payload.rig``.
+the payload's record of SITL's truth (JSON lines) when it ends. SIGINT, SIGTERM and
+SIGHUP to its PID end it as Ctrl-C does: both processes are stopped (``gcs.cmd.stop_signals``).
+The rig itself is ``gcs.payload.rig``.
 """
 
 from __future__ import annotations
 
 import argparse
 import shutil
+import signal
 import time
 
 from gcs.cmd.args import number_within
+from gcs.cmd.stop_signals import STOP_SIGNALS, stop_signals_as_ctrl_c
 from planning.errors import ExitCode
 
 
@@ -24,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
         heading_error_deg=args.heading_error_deg,
     )
     print(f"starting ArduCopter SITL and the LiDAR payload for {args.procedure} ...", flush=True)
-    with SitlRig.start(args.procedure, config) as rig:
+    with stop_signals_as_ctrl_c(), SitlRig.start(args.procedure, config) as rig:
         print(
             f"ready: vantage run {args.procedure} --connect {rig.url} --heartbeat-hz {config.speedup:g}\n"
             f"  (SITL instance {rig.sitl.instance}, speedup {config.speedup:g}; the LiDAR is component 101;"
@@ -36,6 +39,8 @@ def run(args: argparse.Namespace) -> int:
                 rig.check_alive()
                 time.sleep(0.5)
         except KeyboardInterrupt:
+            for sig in STOP_SIGNALS:  # a second signal must not cut the clean-up short
+                signal.signal(sig, signal.SIG_IGN)
             print("stopping SITL and the payload", flush=True)
         finally:
             if args.record:

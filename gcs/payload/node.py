@@ -136,8 +136,14 @@ def main(argv: list[str] | None = None) -> int:
     except (VantageError, OSError) as exc:  # a bad procedure, no SITL on that port: one line
         print(f"payload: {exc}", file=sys.stderr)
         return int(getattr(exc, "exit_code", ExitCode.NO_VEHICLE))
-    signal.signal(signal.SIGTERM, node.stop)
-    signal.signal(signal.SIGINT, node.stop)
+    def end(*_args) -> None:
+        # raised, not only flagged: a signal that lands while pymavlink sleeps between its
+        # TCP reconnect tries (SITL gone first) would otherwise wait out 1 s tries
+        node.stop()
+        raise SystemExit(0)
+
+    signal.signal(signal.SIGTERM, end)
+    signal.signal(signal.SIGINT, end)
     try:
         return node.run()
     finally:

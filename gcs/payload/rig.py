@@ -205,13 +205,16 @@ class SitlRig:
 
     # --- the end -------------------------------------------------------------------------
     def stop(self) -> None:
+        """Both asked to end at once (SIGTERM), then waited for: an operator's Ctrl-C ends
+        the rig within a second or two, not one timeout after the other."""
         if self.payload.poll() is None:
             self.payload.terminate()
-            try:
-                self.payload.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                self.payload.kill()
-                self.payload.wait(timeout=5)
+        self.sitl.ask_to_end()
+        try:
+            self.payload.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            self.payload.kill()
+            self.payload.wait(timeout=5)
         self.sitl.stop()
 
     def __enter__(self) -> SitlRig:
