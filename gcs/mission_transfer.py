@@ -35,6 +35,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
+from gcs.command_frames import has_position
 from gcs.conventions import Autopilot, Conventions
 from gcs.firmware_support import firmware_version, unsupported_items
 from gcs.link import Link, VehicleInfo
@@ -170,7 +171,8 @@ def same_items(
     """None if the vehicle holds what was sent (within its rounding), else what differs.
 
     On an autopilot that keeps its home at seq 0 of the flight plan, seq 0 is not compared:
-    the vehicle returns its own home there whatever it was sent."""
+    the vehicle returns its own home there whatever it was sent. Nor is the frame of a
+    command that has no position (``gcs.command_frames``)."""
     conv = _as_conventions(conventions)
     if len(sent) != len(got):
         return f"vehicle holds {len(got)} items, {len(sent)} were sent"
@@ -181,7 +183,10 @@ def same_items(
             continue
         if a.command != b.command:
             return f"item {seq}: command {a.name} sent, {b.name} stored"
-        if a.frame != b.frame and not (rounding and a.frame == mavlink.MAV_FRAME_MISSION):
+        # a command without a position (RTL, DO_, CONDITION_) has a frame the vehicle
+        # ignores and stores as it likes (gcs.command_frames): not a difference
+        frame_differs = a.frame != b.frame and has_position(a.command)
+        if frame_differs and not (rounding and a.frame == mavlink.MAV_FRAME_MISSION):
             return f"item {seq}: frame {a.frame} sent, {b.frame} stored"
         if (a.x, a.y) != (b.x, b.y) and (a.is_global or not rounding):
             return f"item {seq}: position ({a.x}, {a.y}) sent, ({b.x}, {b.y}) stored"

@@ -16,10 +16,12 @@ does the same for rally points (ArduPilot before 4.0).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
 
+from gcs.command_frames import has_position
 from gcs.conventions import Autopilot, centimetres_truncated
 from gcs.mavlink import mavlink
 from gcs.mission_wire import item_from_message, item_message
@@ -176,15 +178,19 @@ class MissionStore:
 
     def _stored(self, msg) -> MissionItem:
         item = item_from_message(msg)
+        # a command without a position keeps no frame: ArduPilot returns its default, 0
+        # (GLOBAL), PX4 MAV_FRAME_MISSION (gcs.command_frames)
         if self.conventions != Autopilot.ARDUPILOT:
-            return item
+            if has_position(item.command):
+                return item
+            return dataclasses.replace(item, frame=mavlink.MAV_FRAME_MISSION)
         # ArduPilot stores altitude as int32 centimetres (truncated) and cannot store NaN;
         # of DO_MOUNT_CONTROL it keeps the angles and not the mode (param 7)
         params = [0.0 if math.isnan(p) else p for p in item.params()]
         z = 0.0 if item.command == mavlink.MAV_CMD_DO_MOUNT_CONTROL else centimetres_truncated(item.z)
         return MissionItem(
             item.command,
-            item.frame,
+            item.frame if has_position(item.command) else mavlink.MAV_FRAME_GLOBAL,
             *params,
             x=item.x,
             y=item.y,

@@ -12,11 +12,13 @@ travel in the mission protocol on both, and a lossy link still ends verified.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
 
 from gcs.cli import main
+from gcs.command_frames import has_position
 from gcs.link import Link
 from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient, same_items, wire_items
@@ -280,3 +282,95 @@ def test_rally_points_go_as_rally_points_where_the_mission_protocol_refuses_them
         back = client.download(2)
         assert [(i.x, i.y, round(i.z)) for i in back.items] == [(i.x, i.y, round(i.z)) for i in rally.items]
         assert client.clear(2).items == 0 and client.download(2).items == ()
+
+
+# --- files as other ground stations write them (written here from their documented formats) --
+
+
+def _mission_planner_waypoints(path):
+    """A .waypoints file as Mission Planner writes it: home on line 0 in frame 0, every item
+    in frame 3 (GLOBAL_RELATIVE_ALT) whether or not it has a position, zeros where unused."""
+    lat, lon = HOME
+    rows = [
+        (0, 1, 0, 16, 0, 0, 0, 0, lat, lon, 10.0),
+        (1, 0, 3, 22, 0, 0, 0, 0, lat, lon, 30.0),  # take-off
+        (2, 0, 3, 16, 0, 0, 0, 0, lat + 0.0010, lon, 30.0),
+        (3, 0, 3, 178, 1, 8, -1, 0, 0, 0, 0),  # DO_CHANGE_SPEED ground 8 m/s
+        (4, 0, 3, 16, 0, 0, 0, 0, lat + 0.0010, lon + 0.0010, 35.0),
+        (5, 0, 3, 183, 9, 1500, 0, 0, 0, 0, 0),  # DO_SET_SERVO 9 to 1500 us
+        (6, 0, 3, 177, 2, 1, 0, 0, 0, 0, 0),  # DO_JUMP to line 2, once
+        (7, 0, 3, 20, 0, 0, 0, 0, 0, 0, 0),  # RTL
+    ]
+    lines = ["QGC WPL 110"] + [
+        "\t".join([*(str(v) for v in r[:4]), *(f"{v:.8f}" for v in r[4:]), "1"]) for r in rows
+    ]
+    path.write_text("\r\n".join(lines) + "\r\n")  # Mission Planner runs on Windows
+    return path
+
+
+def _qgroundcontrol_plan(path):
+    """A .plan file as QGroundControl writes it: simple items, DO_ commands and RTL in frame 2
+    (MAV_FRAME_MISSION), null for a parameter left at its default."""
+    lat, lon = HOME
+
+    def item(jump_id, command, frame, params):
+        return {
+            "autoContinue": True,
+            "command": command,
+            "doJumpId": jump_id,
+            "frame": frame,
+            "params": params,
+            "type": "SimpleItem",
+        }
+
+    items = [
+        item(1, 22, 3, [0, 0, 0, None, lat, lon, 30]),
+        item(2, 16, 3, [0, 0, 0, None, lat + 0.0010, lon, 30]),
+        item(3, 178, 2, [1, 8, -1, 0, 0, 0, 0]),
+        item(4, 16, 3, [0, 0, 0, None, lat + 0.0010, lon + 0.0010, 35]),
+        item(5, 20, 2, [0, 0, 0, 0, 0, 0, 0]),
+    ]
+    doc = {
+        "fileType": "Plan",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "groundStation": "QGroundControl",
+        "mission": {
+            "cruiseSpeed": 15,
+            "firmwareType": 3,
+            "hoverSpeed": 5,
+            "items": items,
+            "plannedHomePosition": [lat, lon, 10],
+            "vehicleType": 2,
+            "version": 2,
+        },
+        "rallyPoints": {"points": [], "version": 2},
+        "version": 1,
+    }
+    path.write_text(json.dumps(doc, indent=4))
+    return path
+
+
+@pytest.mark.parametrize("writer", [_mission_planner_waypoints, _qgroundcontrol_plan])
+def test_other_ground_stations_files_verify_on_what_the_vehicle_means(copter_link, tmp_path, writer):
+    """RTL and DO_ commands come back in the vehicle's own frame (ArduPilot: 0), which the
+    verification does not count as a difference; their parameters still must match."""
+    path = writer(tmp_path / ("m.waypoints" if writer is _mission_planner_waypoints else "m.plan"))
+    mission = read_mission_file(path)["mission"]
+    client = _client(copter_link)
+    result = client.upload(mission)
+    assert result.verified
+    stored = client.download()
+    positionless = [i for i in stored.items if not has_position(i.command)]
+    assert positionless and {i.frame for i in positionless} == {mavlink.MAV_FRAME_GLOBAL}
+    assert {i.frame for i in mission.items if not has_position(i.command)} != {mavlink.MAV_FRAME_GLOBAL}
+    # the frame is forgiven, nothing else is: a changed speed is still a difference
+    sent = wire_items(mission, client.conv)
+    changed = [dataclasses.replace(i, param2=9.0) if i.command == 178 else i for i in sent]
+    held = wire_items(stored, client.conv)
+    assert same_items(sent, held, client.conv) is None
+    assert "param2" in same_items(changed, held, client.conv)
+
+
+def test_the_plane_takes_a_mission_planner_file_too(plane_link, tmp_path):
+    mission = read_mission_file(_mission_planner_waypoints(tmp_path / "m.waypoints"))["mission"]
+    assert _client(plane_link).upload(mission).verified
