@@ -12,8 +12,10 @@ What each autopilot returns on download for a command without a position:
 
 | autopilot | frame returned | checked against |
 | --- | --- | --- |
-| ArduPilot 4.0 and since | 0 (MAV_FRAME_GLOBAL, AP_Mission's default) | ArduCopter / ArduPlane 4.0.7 SITL, `.waypoints` as Mission Planner writes them, `.plan` as QGC writes them |
-| PX4 | 2 (MAV_FRAME_MISSION) | MAVSDK's mission_raw_server (PX4's conventions); no PX4 SITL here |
+| ArduPilot 4.0 and since | 0 (GLOBAL, AP_Mission's default) | ArduCopter, ArduPlane 4.0.7 SITL |
+| PX4 | 2 (MAV_FRAME_MISSION) | PX4's conventions only; no PX4 SITL here |
+
+(The SITL tests upload `.waypoints` as Mission Planner writes them and `.plan` as QGC does.)
 
 A command not named below is taken as positioned: its frame is compared, which errs on
 the side of refusing a mission that may not be what was sent.

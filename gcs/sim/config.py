@@ -48,6 +48,8 @@ class SimConfig:
     # the release it answers AUTOPILOT_VERSION with; an ArduPilot older than 4.3 / 4.4
     # refuses the gimbal manager / IMAGE_START_CAPTURE items, as 4.0.7 SITL does
     firmware_version: tuple[int, int, int] = (4, 5, 7)
+    # once it signs, take unsigned messages too, as ArduPilot does on SERIAL0 (its USB port)
+    accepts_unsigned: bool = False
 
     def __post_init__(self) -> None:
         if self.vehicle not in set(Airframe):

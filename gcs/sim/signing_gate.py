@@ -5,7 +5,9 @@ MAVLink 2 and the per-stream timestamp that must always grow). A message that fa
 arrives as BAD_DATA "Invalid signature"; the gate tells the three cases apart for the
 operator: unsigned, badly signed (a wrong key or a tampered packet) and replayed (the
 exact signature of a packet already accepted, which the timestamp check refused). Only
-RADIO_STATUS may come unsigned, as ArduPilot allows (radios cannot sign).
+RADIO_STATUS may come unsigned, as ArduPilot allows (radios cannot sign), unless the
+simulator plays ArduPilot's SERIAL0 (``accepts_unsigned``), which takes everything
+unsigned or wrongly signed.
 
 A pymavlink quirk noted here: it records a stream's timestamp before comparing the
 signature, so a forged packet with a future timestamp can make the stream's next
@@ -34,15 +36,15 @@ class SigningCounts:
 
 
 class SigningGate:
-    def __init__(self, conn, key: bytes) -> None:
+    def __init__(self, conn, key: bytes, accepts_unsigned: bool = False) -> None:
+        self.accepts_unsigned = accepts_unsigned
         conn.setup_signing(key, sign_outgoing=True, allow_unsigned_callback=self._allow_unsigned)
         self.conn = conn
         self.counts = SigningCounts()
         self._seen: OrderedDict[bytes, None] = OrderedDict()
 
-    @staticmethod
-    def _allow_unsigned(_mav, msg_id: int) -> bool:
-        return msg_id == mavlink.MAVLINK_MSG_ID_RADIO_STATUS
+    def _allow_unsigned(self, _mav, msg_id: int) -> bool:
+        return self.accepts_unsigned or msg_id == mavlink.MAVLINK_MSG_ID_RADIO_STATUS
 
     def accepted(self, msg) -> None:
         """Note a message that passed (its timestamp and signature identify a replay)."""

@@ -91,7 +91,9 @@ class SimVehicle:
         home = np.array([hx, hy, self.world.surface_m(hx, hy)])
         self.estimate = Estimate(frame, home, cfg.gps_denied, cfg.drift)
         self.kin = Kinematics(home.copy(), heading_deg=0.0)
-        self.gate = SigningGate(conn, signing_key) if signing_key is not None else None
+        self.gate = (
+            SigningGate(conn, signing_key, cfg.accepts_unsigned) if signing_key is not None else None
+        )
         self._own_dir = None
         if cfg.files_dir is None:
             self._own_dir = tempfile.TemporaryDirectory(prefix=f"vantage-sim-{self.sysid}-")
@@ -260,6 +262,17 @@ class SimVehicle:
                 return
             self._dispatch(msg)
 
+    def _setup_signing(self, msg) -> None:
+        """A new key (all zero: signing off), taken at once as ArduPilot does; no answer."""
+        if msg.target_system not in (0, self.sysid):
+            return
+        key = bytes(msg.secret_key)
+        if not any(key) and msg.initial_timestamp == 0:
+            self.gate = None
+            self.conn.mav.signing.secret_key = None
+            return
+        self.gate = SigningGate(self.conn, key, self.config.accepts_unsigned)
+
     def _dispatch(self, msg) -> None:
         """One message from the link to whichever part of the vehicle answers it."""
         kind = msg.get_type()
@@ -273,6 +286,9 @@ class SimVehicle:
             if msg.type == M.MAV_TYPE_GCS:
                 self.last_gcs_heartbeat_s = time.monotonic()
                 self.failsafe = False
+            return
+        if kind == "SETUP_SIGNING":
+            self._setup_signing(msg)
             return
         if self.missions.handle(msg) or self.ftp.handle(msg) or self.params.handle(msg):
             return

@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -62,6 +63,12 @@ def test_run_flies_the_procedure_file_over_udp(singapore, tmp_path, capsys):
     states = [t["state"] for t in out["log"]]
     assert states[0] == "planning" and "approval" in states and states[-2] == "perching"
     assert (tmp_path / "procedure.json").exists() and (tmp_path / "landing.png").exists()
+    # flight data is its owner's alone: the record, the scans downloaded, the tlog
+    scans = list((tmp_path / "scans").rglob("*"))
+    assert {p.stat().st_mode & 0o777 for p in scans if p.is_file()} == {0o600}
+    assert {p.stat().st_mode & 0o777 for p in [tmp_path / "scans", *scans] if p.is_dir()} == {0o700}
+    assert (tmp_path / "procedure.json").stat().st_mode & 0o777 == 0o600
+    assert Path(out["files"]["tlog"]).stat().st_mode & 0o777 == 0o600
     # the session's telemetry log is named in the result and holds the flight, both ways
     from gcs.mavlink import mavutil
 

@@ -52,6 +52,8 @@ def test_list_download_and_crc_against_mavsdk(ftp_vehicle, tmp_path):
         seen = []
         out = ftp.download("/scans/scan_0001.ply", tmp_path / "dl", progress=lambda d, t: seen.append((d, t)))
         assert out == tmp_path / "dl" / "scan_0001.ply" and out.read_bytes() == DATA_1MB
+        # a download is flight data: the owner's alone, in a folder made the owner's
+        assert out.stat().st_mode & 0o777 == 0o600 and out.parent.stat().st_mode & 0o777 == 0o700
         assert seen[-1] == (len(DATA_1MB), len(DATA_1MB))
         assert ftp.download("/note.txt", tmp_path / "dl").read_bytes() == b"hello world"
         with pytest.raises(FtpError, match=r"not found|fail"):
