@@ -18,7 +18,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(
             f"replayed {report.packets} packets ({report.recorded_s:.1f} s recorded) in"
-            f" {report.seconds:.1f} s; {report.skipped} ground-station packets skipped"
+            f" {report.seconds:.1f} s; {report.skipped} from ground stations skipped"
             + (f"; {report.gaps_cut} silences cut to {args.max_gap_s:g} s" if report.gaps_cut else "")
         )
     return 0

@@ -76,3 +76,48 @@ def test_a_file_that_is_not_a_tlog_is_one_clear_error(tmp_path):
         read_tlog(bad)
     with pytest.raises(InputError, match="telemetry log not found"):
         read_tlog(tmp_path / "missing.tlog")
+
+
+def test_every_ground_station_is_skipped_by_its_heartbeats_type_and_silences_cut(tmp_path):
+    """Two sessions in one log, 40 s apart, with another station (254) forwarded in the
+    first: only the vehicle plays, and --max-gap-s 0.5 makes the 40 s a half second."""
+    path = tmp_path / "two.tlog"
+    writer = TlogWriter(path)
+    vehicle, other = mavlink.MAVLink(None, 1, 1), mavlink.MAVLink(None, 254, 190)
+    t0 = 1_700_000_000.0
+    for session_start in (t0, t0 + 40.0):
+        for k in range(5):
+            t = session_start + k * 0.1
+            hb = vehicle.heartbeat_encode(2, 3, 0, 0, 4)
+            writer.record(hb.pack(vehicle), t)
+            if session_start == t0:
+                writer.record(other.heartbeat_encode(mavlink.MAV_TYPE_GCS, 8, 0, 0, 4).pack(other), t)
+                writer.record(other.param_request_list_encode(1, 1).pack(other), t)  # its request
+    writer.close()
+    port = free_udp_port()
+    with Link.open(f"udpin:127.0.0.1:{port}", heartbeat_hz=0) as link:
+        sub = link.subscribe()
+        report = replay(path, f"udp:127.0.0.1:{port}", speed=1.0, max_gap_s=0.5)  # udp: sends, as --out
+        time.sleep(0.2)
+        got = []
+        while (m := sub.get(0.05)) is not None:
+            got.append(m)
+    assert report.packets == 10 and report.skipped == 10 and report.gaps_cut == 1
+    assert report.seconds < 0.4 + 0.5 + 1.0 and report.recorded_s > 40
+    assert {m.get_srcSystem() for m in got} == {1} and "PARAM_REQUEST_LIST" not in {m.get_type() for m in got}
+
+
+def test_replay_cli_reports_what_it_skipped_and_cut(tmp_path, capsys):
+    from gcs.cli import main
+
+    path = tmp_path / "flight.tlog"
+    _recording(path, seconds=1.0)
+    port = free_udp_port()
+    assert (
+        main(
+            ["replay", str(path), "--out", f"udpout:127.0.0.1:{port}", "--max-gap-s", "0.05", "--speed", "5"]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "1 from ground stations skipped" in out and "9 silences cut to 0.05 s" in out
