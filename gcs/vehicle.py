@@ -43,6 +43,7 @@ class Vehicle:
         self.ftp = FtpClient(link, info.system_id, info.component_id)
         self.scans = ScanCapture(link, info.system_id, self.commands, self.ftp)
         self.capture_scan = self.scans.capture  # a LiDAR scan triggered, announced, downloaded
+        self.failsafe: GcsFailsafe | None = None  # the last gcs_failsafe() read
 
     @classmethod
     def connect(
@@ -175,8 +176,10 @@ class Vehicle:
         return self.set_behaviour(flight_modes.HOLD)
 
     def gcs_failsafe(self) -> GcsFailsafe:
-        """What the vehicle will do by itself if this GCS goes silent (``gcs.gcs_failsafe``)."""
-        return read_gcs_failsafe(self.link, self.info)
+        """What the vehicle will do by itself if this GCS goes silent (``gcs.gcs_failsafe``),
+        read from its parameters; the last reading stays in ``failsafe`` for the screens."""
+        self.failsafe = read_gcs_failsafe(self.link, self.info)
+        return self.failsafe
 
     def return_to_launch(self) -> CommandAck:
         return self.commands.return_to_launch()

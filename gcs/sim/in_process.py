@@ -47,14 +47,16 @@ def start_simulated(
     vehicle_key: bytes | None = None,
     gcs_key: bytes | None = None,
     wait_s: float = 5.0,
+    **link_options,
 ) -> SimSession:
     """Start a simulator and connect to it; ``vehicle_key`` makes it demand signing,
-    ``gcs_key`` makes the GCS sign (the two differ in the tests of a wrong key)."""
+    ``gcs_key`` makes the GCS sign (the two differ in the tests of a wrong key);
+    ``link_options`` go to ``Link`` (``heartbeat_hz``, ``notify``)."""
     gcs_end, vehicle_end = memory_link_pair(faults or FaultModel(), vehicle_ids=(system_id, 1))
     sim = SimVehicle(vehicle_end, city, config, signing_key=vehicle_key).start()
     if gcs_key is not None:
         gcs_end.setup_signing(gcs_key, sign_outgoing=True)
-    link = Link(gcs_end, name=f"memory:sim{system_id}")
+    link = Link(gcs_end, name=f"memory:sim{system_id}", **link_options)
     try:
         info = link.wait_vehicle(wait_s, system_id)
         return SimSession(Vehicle(link, info), sim, link)

@@ -23,6 +23,8 @@ from textual.widgets import Footer, Header, RichLog, TabbedContent, TabPane
 from gcs.conventions import Autopilot
 from gcs.tui.actions import ACTIONS, MapVerb, PlanVerb, ProcedureVerb, VehicleVerb, help_text
 from gcs.tui.landing_pane import LandingPane
+from gcs.tui.link_banner import LinkBanner
+from gcs.tui.link_inbox import LinkInbox
 from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.map_layers import MapScene
 from gcs.tui.map_tab import MapTab
@@ -54,9 +56,13 @@ class VantageApp(App):
         more_sessions=(),
         signing_key=None,
         record_tlog: bool = True,
+        link_inbox: LinkInbox | None = None,
     ) -> None:
+        """``link_inbox``: where the links opened before the app (``--connect``) say what
+        the operator must know; those opened inside it say it there too."""
         super().__init__()
         self.signing_key, self.record_tlog = signing_key, record_tlog
+        self.link_inbox = link_inbox or LinkInbox()
         self.city, self.spec = city, spec
         self.sessions = [s for s in (session, *more_sessions) if s is not None]
         self.out_dir = Path(out_dir)
@@ -69,13 +75,16 @@ class VantageApp(App):
 
     def compose(self) -> ComposeResult:
         yield Header()
+        yield LinkBanner(lambda: self.vehicle, id="link-banner")
         with TabbedContent(initial="map", id="tabs"):
             with TabPane("Map", id="map"):
                 yield MapTab(self.city, self.scene, self.sessions, id="map-tab")
             with TabPane("Plan", id="plan"):
                 yield PlanPane(self.city, id="plan-pane")
             with TabPane("Vehicle", id="vehicle"):
-                yield VehicleTab(self.sessions, self.signing_key, self.record_tlog, id="vehicle-row")
+                yield VehicleTab(
+                    self.sessions, self.signing_key, self.record_tlog, self.link_inbox, id="vehicle-row"
+                )
             with TabPane("Mission", id="mission"):
                 yield MissionPane(id="mission-pane")
             with TabPane("Parameters", id="parameters"):
@@ -90,7 +99,15 @@ class VantageApp(App):
         self.call_after_refresh(self.query_one(MapCanvas).focus)
         if self.sessions:
             self.set_interval(0.5, self._poll_vehicles)
+        for sess in self.sessions:
+            self.query_one(VehicleTab).read_failsafe(sess.vehicle)
+        self.set_interval(0.5, self._drain_link_notes)
         self.log_event("Vantage ready: ? for help")
+
+    def _drain_link_notes(self) -> None:
+        for text in self.link_inbox.drain():
+            self.log_event(f"[b red]link:[/] {text}")
+            self.notify(text, severity="error", timeout=10)
 
     def get_system_commands(self, screen):
         """The command palette (ctrl+p) lists every Vantage action beside Textual's own."""
@@ -320,6 +337,7 @@ def run_tui(
 
     spec = load_procedure(procedure or DATA_DIR / "procedures" / "parliament_house.toml")
     city = load_city(map_path or spec.map_path)
+    inbox = LinkInbox()  # what the links say goes to the log, never to the terminal under the UI
     session = None
     if sim:
         from gcs.sim.config import SimConfig
@@ -327,7 +345,9 @@ def run_tui(
 
         home = spec.home_map_m(city)
         session = start_simulated(
-            city, SimConfig(gps_denied=True, speedup=speedup, home_map_m=(float(home[0]), float(home[1])))
+            city,
+            SimConfig(gps_denied=True, speedup=speedup, home_map_m=(float(home[0]), float(home[1]))),
+            notify=inbox,
         )
     elif replay_path:
         from gcs.replay import ReplaySession
@@ -337,10 +357,14 @@ def run_tui(
         from gcs.vehicle import Vehicle
 
         session = ConnectedVehicle(
-            Vehicle.connect(connect, signing_key=signing_key, tlog_path=tlog_path, forward_urls=forward_urls)
+            Vehicle.connect(
+                connect, signing_key=signing_key, tlog_path=tlog_path, forward_urls=forward_urls, notify=inbox
+            )
         )
     try:
-        VantageApp(city, spec, session, signing_key=signing_key, record_tlog=record_tlog).run()
+        VantageApp(
+            city, spec, session, signing_key=signing_key, record_tlog=record_tlog, link_inbox=inbox
+        ).run()
     finally:
         if session is not None:
             with contextlib.suppress(Exception):

@@ -60,8 +60,11 @@ class VehicleTab(Horizontal):
             super().__init__()
             self.session, self.label, self.index = session, label, index
 
-    def __init__(self, sessions: list, signing_key=None, record_tlog: bool = True, **kwargs) -> None:
+    def __init__(
+        self, sessions: list, signing_key=None, record_tlog: bool = True, link_inbox=None, **kwargs
+    ) -> None:
         super().__init__(**kwargs)
+        self.link_inbox = link_inbox  # where each link it opens says what the operator must know
         self.sessions = sessions  # the app's list: the first is the one commands go to
         self.signing_key = signing_key
         self.record_tlog = record_tlog  # each vehicle connected here is recorded (gcs.tlog)
@@ -91,7 +94,9 @@ class VehicleTab(Horizontal):
         self.post_message(Note(f"connecting to {url}..."))
         try:
             tlog = new_log_path("tui") if self.record_tlog else None
-            session = ConnectedVehicle(Vehicle.connect(url, signing_key=self.signing_key, tlog_path=tlog))
+            session = ConnectedVehicle(
+                Vehicle.connect(url, signing_key=self.signing_key, tlog_path=tlog, **self._notify())
+            )
         except Exception as exc:
             self.post_message(Note(f"[red]could not connect to {url}:[/] {exc}"))
             return
@@ -107,9 +112,23 @@ class VehicleTab(Horizontal):
 
         sysid = 1 + max((s.vehicle.info.system_id for s in self.sessions), default=0)
         config = SimConfig(gps_denied=True, home_map_m=(float(home_map_m[0]), float(home_map_m[1])))
-        session = start_simulated(city, config, system_id=sysid)
+        session = start_simulated(city, config, system_id=sysid, **self._notify())
         self._owned.append(session)
         self.add(session, f"simulator {sysid}")
+
+    @work(thread=True, group="failsafe")
+    def read_failsafe(self, vehicle) -> None:
+        """What the vehicle does by itself if the link goes: the banner names it (read once,
+        from its parameters, off the UI thread)."""
+        try:
+            failsafe = vehicle.gcs_failsafe()
+        except Exception as exc:
+            self.post_message(Note(f"vehicle {vehicle.info.system_id}: GCS failsafe not read ({exc})"))
+            return
+        self.post_message(Note(f"vehicle {vehicle.info.system_id} on a lost link: {failsafe.describe()}"))
+
+    def _notify(self) -> dict:
+        return {"notify": self.link_inbox} if self.link_inbox is not None else {}
 
     def add(self, session, label: str) -> None:
         i = len(self.sessions)
@@ -118,6 +137,7 @@ class VehicleTab(Horizontal):
             placeholder.remove()
         self.mount(VehiclePanel(session.vehicle, id=f"vehicle-panel-{i}", classes="vehicle-panel"))
         self.post_message(self.Connected(session, label, i))
+        self.read_failsafe(session.vehicle)
 
     # --- commands --------------------------------------------------------------------------
     def ask(self, command: Command) -> None:

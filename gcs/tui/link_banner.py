@@ -1,0 +1,46 @@
+"""The banner an operator cannot miss: a lost link, or a GCS heartbeat that stopped.
+
+It is empty (and takes no room) while all is well. Twice a second it reads the commanded
+vehicle's link: no packet for ``LOST_AFTER_S`` is "LINK LOST" with its age and what the
+vehicle's own failsafe will do (``Vehicle.failsafe``, read once on connecting); a GCS
+heartbeat that has not gone out for two periods (``gcs.heartbeat``) is named with its
+fault, since the vehicle's failsafe counts it as the GCS gone.
+"""
+
+from __future__ import annotations
+
+from textual.widgets import Static
+
+LOST_AFTER_S = 3.0  # three vehicle heartbeats missed: the operator must know within 3 s
+
+
+def banner_text(vehicle) -> str:
+    """'' while all is well, else the one line the banner shows."""
+    if vehicle is None:
+        return ""
+    lines = []
+    age = vehicle.state.link.heartbeat_age_s
+    if age > LOST_AFTER_S:
+        failsafe = vehicle.failsafe
+        then = f"; the vehicle's failsafe: {failsafe.describe()}" if failsafe is not None else ""
+        lines.append(f"LINK LOST {age:.1f} s ago (vehicle {vehicle.info.system_id}){then}")
+    health = vehicle.link.heartbeat_health()
+    if health is not None and health.stalled:
+        lines.append(health.describe())
+    return "\n".join(lines)
+
+
+class LinkBanner(Static):
+    def __init__(self, vehicle_of, **kwargs) -> None:
+        """``vehicle_of()``: the vehicle commands go to (None: nothing to watch)."""
+        super().__init__("", **kwargs)
+        self._vehicle_of = vehicle_of
+
+    def on_mount(self) -> None:
+        self.display = False
+        self.set_interval(0.5, self.check)
+
+    def check(self) -> None:
+        text = banner_text(self._vehicle_of())
+        self.display = bool(text)
+        self.update(text)
