@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from gcs.cmd.args import number_within
-from gcs.cmd.connection import add_out_option
+from gcs.cmd.connection import add_out_option, add_source_system_option
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from planning.errors import InputError
 
@@ -29,6 +29,7 @@ def run(args: argparse.Namespace) -> int:
         not args.no_tlog,
         args.out,
         args.replay,
+        args.source_system,
     )
 
 
@@ -45,6 +46,7 @@ def add_parser(sub) -> None:
         "--procedure", help="perch-and-stare procedure file (default: data/procedures/parliament_house.toml)"
     )
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
+    add_source_system_option(p)
     add_tlog_options(p)
     add_out_option(p)
     p.set_defaults(func=run)

@@ -21,6 +21,7 @@ from textual.binding import Binding, BindingType
 from textual.widgets import Footer, Header, RichLog, TabbedContent, TabPane
 
 from gcs.conventions import Autopilot
+from gcs.mavlink import GCS_SYSTEM_ID
 from gcs.tui.actions import ACTIONS, MapVerb, PlanVerb, ProcedureVerb, VehicleVerb, help_text
 from gcs.tui.landing_pane import LandingPane
 from gcs.tui.link_banner import LinkBanner
@@ -57,12 +58,15 @@ class VantageApp(App):
         signing_key=None,
         record_tlog: bool = True,
         link_inbox: LinkInbox | None = None,
+        source_system: int = GCS_SYSTEM_ID,
     ) -> None:
         """``link_inbox``: where the links opened before the app (``--connect``) say what
-        the operator must know; those opened inside it say it there too."""
+        the operator must know; those opened inside it say it there too.
+        ``source_system``: this GCS's own id on the links opened inside the app."""
         super().__init__()
         self.signing_key, self.record_tlog = signing_key, record_tlog
         self.link_inbox = link_inbox or LinkInbox()
+        self.source_system = source_system
         self.city, self.spec = city, spec
         self.sessions = [s for s in (session, *more_sessions) if s is not None]
         self.out_dir = Path(out_dir)
@@ -327,6 +331,7 @@ def run_tui(
     record_tlog: bool = True,
     forward_urls=(),
     replay_path=None,
+    source_system: int = GCS_SYSTEM_ID,
 ) -> int:
     """``tlog_path``: where the ``connect`` session is recorded; ``record_tlog``: whether
     vehicles connected from inside the TUI are; ``replay_path``: a .tlog to watch instead
@@ -358,7 +363,12 @@ def run_tui(
 
         session = ConnectedVehicle(
             Vehicle.connect(
-                connect, signing_key=signing_key, tlog_path=tlog_path, forward_urls=forward_urls, notify=inbox
+                connect,
+                signing_key=signing_key,
+                tlog_path=tlog_path,
+                forward_urls=forward_urls,
+                notify=inbox,
+                source_system=source_system,
             )
         )
     try:

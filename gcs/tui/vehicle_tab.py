@@ -95,7 +95,13 @@ class VehicleTab(Horizontal):
         try:
             tlog = new_log_path("tui") if self.record_tlog else None
             session = ConnectedVehicle(
-                Vehicle.connect(url, signing_key=self.signing_key, tlog_path=tlog, **self._notify())
+                Vehicle.connect(
+                    url,
+                    signing_key=self.signing_key,
+                    tlog_path=tlog,
+                    source_system=self.app.source_system,
+                    **self._notify(),
+                )
             )
         except Exception as exc:
             self.post_message(Note(f"[red]could not connect to {url}:[/] {exc}"))
