@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -40,8 +41,13 @@ def _free_tcp_port() -> int:
 
 
 @pytest.fixture()
-def head():
-    """A one-node cluster of 2 CPUs, every port it listens on picked free."""
+def head(monkeypatch):
+    """A one-node cluster of 2 CPUs, every port it listens on picked free. Ray 2.5x and
+    later refuse to start a cluster without an authentication token (RAY_AUTH_MODE=token
+    is their default): the head and this process, its client, share a fresh one, as the
+    nodes of a real cluster would."""
+    token = secrets.token_hex(32)
+    monkeypatch.setenv("RAY_AUTH_TOKEN", token)
     port = _free_tcp_port()
     ports = {
         "--port": port,
