@@ -18,11 +18,20 @@ from typing import ClassVar
 
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
-from textual.widgets import Footer, Header, RichLog, TabbedContent, TabPane
+from textual.widgets import Footer, Header, Input, RichLog, TabbedContent, TabPane, TextArea
 
 from gcs.conventions import Autopilot
 from gcs.mavlink import GCS_SYSTEM_ID
-from gcs.tui.actions import ACTIONS, MapVerb, PlanVerb, ProcedureVerb, VehicleVerb, help_text
+from gcs.tui.actions import (
+    ACTIONS,
+    MapVerb,
+    PlanVerb,
+    ProcedureVerb,
+    Tab,
+    VehicleVerb,
+    action_of,
+    help_text,
+)
 from gcs.tui.landing_pane import LandingPane
 from gcs.tui.link_banner import LinkBanner
 from gcs.tui.link_inbox import LinkInbox
@@ -46,7 +55,10 @@ class VantageApp(App):
 
     CSS_PATH = "vantage.tcss"
     TITLE = "Vantage"
-    BINDINGS: ClassVar[list[BindingType]] = [a.binding for a in ACTIONS]
+    BINDINGS: ClassVar[list[BindingType]] = [
+        *(a.binding for a in ACTIONS),
+        Binding("escape", "leave_field", "Leave field", show=False),
+    ]
 
     def __init__(
         self,
@@ -76,6 +88,7 @@ class VantageApp(App):
         self._home_m = None
         self._texts_seen: dict[int, int] = {}
         self.events: list[str] = []  # what the Log tab shows, as plain text
+        self._tabbed: TabbedContent | None = None
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -100,6 +113,7 @@ class VantageApp(App):
         yield Footer()
 
     def on_mount(self) -> None:
+        self._tabbed = self.query_one("#tabs", TabbedContent)
         self.call_after_refresh(self.query_one(MapCanvas).focus)
         if self.sessions:
             self.set_interval(0.5, self._poll_vehicles)
@@ -112,6 +126,42 @@ class VantageApp(App):
         for text in self.link_inbox.drain():
             self.log_event(f"[b red]link:[/] {text}")
             self.notify(text, severity="error", timeout=10)
+
+    # --- which keys work where (gcs.tui.actions) ---------------------------------------------
+    @property
+    def active_tab(self) -> Tab:
+        """Read on every binding check (the footer's too): the tabs widget is kept, not queried."""
+        tab = self._tabbed
+        return Tab(tab.active) if tab is not None and tab.active else Tab.MAP
+
+    def typing(self) -> bool:
+        """A text field has the focus: every key is the operator's text."""
+        return isinstance(self.focused, Input | TextArea)
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """A single-key action works only on its tabs, and never while a text field has
+        the focus; a modal's own keys are its own. False hides it from the footer too."""
+        if action == "leave_field":
+            return self.typing()
+        ours = action_of(action, parameters)
+        if ours is None or self.screen is not self.screen_stack[0]:
+            return True
+        if self.typing():
+            return False
+        return self.active_tab in ours.tabs
+
+    def action_leave_field(self) -> None:
+        self.set_focus(None)
+        self.refresh_bindings()
+
+    def on_descendant_focus(self, _event) -> None:
+        self.refresh_bindings()
+
+    def on_descendant_blur(self, _event) -> None:
+        self.refresh_bindings()
+
+    def on_tabbed_content_tab_activated(self, _event) -> None:
+        self.refresh_bindings()
 
     def get_system_commands(self, screen):
         """The command palette (ctrl+p) lists every Vantage action beside Textual's own."""
@@ -149,6 +199,20 @@ class VantageApp(App):
         if tab == "map":
             self.query_one(MapCanvas).focus()
 
+    def action_follow(self) -> None:
+        """Centre the map on the commanded vehicle and follow it; again: stop following."""
+        tab = self.query_one(MapTab)
+        if tab.following is not None:
+            tab.follow(None)
+            self.notify("no longer following the vehicle")
+        elif self._no_vehicle():
+            return
+        elif tab.follow(self.vehicle.info.system_id):
+            tab.canvas.redraw()
+            self.notify(f"following vehicle {self.vehicle.info.system_id} (f again stops)")
+        else:
+            self.notify("the vehicle has no position on the map yet", severity="warning")
+
     def action_layer(self, name: str) -> None:
         self.query_one(MapTab).toggle(name)
 
@@ -169,7 +233,8 @@ class VantageApp(App):
         elif verb == PlanVerb.COVERAGE:
             pane.plan_coverage(self.query_one(MapTab).view_area())
         elif verb == PlanVerb.UPLOAD:
-            pane.upload_coverage()
+            question = ConfirmScreen("Start two simulated planes and upload the coverage missions to them?")
+            self.push_screen(question, lambda yes: yes and pane.upload_coverage())
         else:
             self._export()
 
@@ -179,6 +244,10 @@ class VantageApp(App):
             return
         if what == Transfer.UPLOAD and pane.planned is None:
             self.notify("no planned mission: plan perches (P) or coverage (C) first", severity="warning")
+        elif what == Transfer.UPLOAD:
+            n, sysid = len(pane.planned.items), self.vehicle.info.system_id
+            question = ConfirmScreen(f"Replace vehicle {sysid}'s mission with {n} items?")
+            self.push_screen(question, lambda yes: yes and pane.transfer(self.vehicle, what))
         elif what == Transfer.CLEAR:
             question = ConfirmScreen("Clear the vehicle's mission?")
             self.push_screen(question, lambda yes: yes and pane.transfer(self.vehicle, what))
@@ -200,7 +269,8 @@ class VantageApp(App):
             self.push_screen(ConnectScreen(), lambda url: url and tab.connect(url))
         elif verb == VehicleVerb.SIMULATOR:
             if self.spec is not None:
-                tab.start_sim(self.city, self._home())
+                question = ConfirmScreen("Start a simulated copter at the procedure's home?")
+                self.push_screen(question, lambda yes: yes and tab.start_sim(self.city, self._home()))
         else:
             tab.ask(Command(verb))
 
@@ -215,8 +285,17 @@ class VantageApp(App):
             self.notify("a procedure is already running (x aborts it)", severity="warning")
         else:
             target = Poi(self.scene.target_m) if self.scene.target_m is not None else None
-            pane.run(self.spec, self.vehicle, self.out_dir / "scans", target, self._home())
-            self.log_event("[b]perch and stare started[/]")
+            question = ConfirmScreen(
+                f"Run perch-and-stare on vehicle {self.vehicle.info.system_id}? It takes off, flies to"
+                " perch 1 and scans; the descent waits for your approval."
+            )
+
+            def run(yes: bool) -> None:
+                if yes:
+                    pane.run(self.spec, self.vehicle, self.out_dir / "scans", target, self._home())
+                    self.log_event("[b]perch and stare started[/]")
+
+            self.push_screen(question, run)
 
     def _no_vehicle(self) -> bool:
         if self.vehicle is None:

@@ -23,6 +23,7 @@ class MapTab(Horizontal):
         super().__init__(**kwargs)
         self.city, self.scene, self.sessions = city, scene, sessions
         self._trails: dict[int, list[tuple[float, float]]] = {}
+        self.following: int | None = None  # the vehicle kept centred (f)
 
     def compose(self) -> ComposeResult:
         yield MapCanvas(self.scene, id="canvas")
@@ -86,3 +87,18 @@ class MapTab(Horizontal):
         del trail[:-TRAIL_POINTS]
         heading = (state.yaw_deg - frame.yaw_deg) % 360 if np.isfinite(state.yaw_deg) else 0.0
         self.scene.vehicles[state.system_id] = VehicleMark((x, y), heading, str(state.system_id), trail)
+        if self.following == state.system_id:
+            self.canvas.centre_on((x, y))
+
+    def follow(self, system_id: int | None) -> bool:
+        """Centre on vehicle ``system_id`` and keep it centred as it moves (None: stop).
+        False where that vehicle is not on the map yet."""
+        if system_id is None:
+            self.following = None
+            return True
+        mark = self.scene.vehicles.get(system_id)
+        if mark is None:
+            return False
+        self.following = system_id
+        self.canvas.centre_on(mark.xy_m)
+        return True

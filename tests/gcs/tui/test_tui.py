@@ -101,7 +101,9 @@ def test_coverage_of_the_view_is_planned_and_uploaded_to_two_simulated_planes(si
             plan = plans(app).coverage_plan
             assert len(plan.uavs) == 2 and plan.coverage_fraction > 0.8
             assert app.query_one("#results").row_count == 2 and len(app.scene.paths_m) == 2
-            await pilot.press("u")
+            await pilot.press("u")  # starts two simulated planes: asked first
+            assert len(plans(app).uploads) == 0
+            await pilot.press("y")
             await until(pilot, lambda: len(plans(app).uploads) == 4, 60, "the uploads")
             assert all(u["verified"] for u in plans(app).uploads)
             await pilot.press("e")
@@ -110,10 +112,10 @@ def test_coverage_of_the_view_is_planned_and_uploaded_to_two_simulated_planes(si
     asyncio.run(go())
 
 
-def simulated_copter(city):
+def simulated_copter(city, speedup: float = 30.0):
     home = SPEC.home_map_m(city)
     config = SimConfig(
-        speedup=30.0,
+        speedup=speedup,
         gps_denied=True,
         drift=DriftParams(6.0, 8.0, seed=5),
         home_map_m=(float(home[0]), float(home[1])),
@@ -129,7 +131,10 @@ def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, 
             app = VantageApp(singapore, SPEC, session, out_dir=tmp_path)
             async with app.run_test(size=SIZE) as pilot:
                 await pilot.pause(0.1)
-                await pilot.press("r")
+                await pilot.press("r")  # asked first: it takes off
+                await pilot.pause(0.3)
+                assert landing(app).procedure is None and session.sim.kin.on_ground
+                await pilot.press("y")
                 await until(
                     pilot,
                     lambda: isinstance(app.screen, ApprovalScreen) and app.screen.query("#approval-verdict"),
@@ -164,7 +169,7 @@ def test_mission_tab_uploads_downloads_and_compares_with_the_plan(singapore, tmp
                 await until(
                     pilot, lambda: app.query_one(MissionPane).planned is not None, 20, "the planned mission"
                 )
-                await pilot.press("i", "U")
+                await pilot.press("i", "U", "y")  # replacing the vehicle's mission is asked first
                 await until(pilot, lambda: any("mission upload" in e for e in app.events), 20, "the upload")
                 assert any("verified" in e and "NOT" not in e for e in app.events if "mission upload" in e)
                 await pilot.press("D")
@@ -259,9 +264,11 @@ def test_connect_by_url_and_start_a_simulator_from_the_ui(singapore, tmp_path):
             await pilot.press("enter")
             await until(pilot, lambda: len(app.sessions) == 1, 20, "the connection")
             assert app.vehicle.info.system_id == 7
-            await pilot.press("S")
+            await pilot.press("S")  # the simulator key belongs to the Vehicle tab: nothing here
+            await pilot.pause(0.2)
+            assert len(app.sessions) == 1
+            await pilot.press("v", "S", "y")
             await until(pilot, lambda: len(app.sessions) == 2, 10, "the simulator")
-            await pilot.press("v")
             await until(
                 pilot, lambda: "vehicle 8" in str(app.query_one("#vehicle-panel-1").render()), 5, "its panel"
             )
