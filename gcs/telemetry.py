@@ -26,6 +26,7 @@ from gcs.mavlink import enum_name, mavlink
 @dataclass(frozen=True)
 class LinkHealth:
     heartbeat_age_s: float = math.inf
+    packet_age_s: float = math.inf  # since any message from the vehicle (its streams run at 4 Hz+)
     packets_received: int = 0
     packets_lost: int = 0
     rtt_s: float = math.nan
@@ -76,6 +77,7 @@ class Telemetry:
         self._last_seq: dict[int, int] = {}
         self._received = self._lost = 0
         self._last_heartbeat = -math.inf
+        self._last_packet = -math.inf
         self._texts: deque[str] = deque(maxlen=texts_kept)
         self._reached: deque[int] = deque(maxlen=200)
         self._sub = link.subscribe(None)
@@ -98,10 +100,17 @@ class Telemetry:
         with self._lock:
             # the link notes every vehicle heartbeat, also the ones before we subscribed
             last = max(self._last_heartbeat, self.link.last_heartbeat_s.get(self.sysid, -math.inf))
-            age = time.monotonic() - last if math.isfinite(last) else math.inf
+            now = time.monotonic()
+            age = now - last if math.isfinite(last) else math.inf
+            packet_age = (
+                now - max(self._last_packet, last)
+                if math.isfinite(max(self._last_packet, last))
+                else math.inf
+            )
             health = replace(
                 self._state.link,
                 heartbeat_age_s=age,
+                packet_age_s=packet_age,
                 packets_received=self._received,
                 packets_lost=self._lost,
             )
@@ -122,6 +131,7 @@ class Telemetry:
                 self._fold(msg)
 
     def _count(self, msg) -> None:
+        self._last_packet = time.monotonic()
         comp, seq = msg.get_srcComponent(), msg.get_seq()
         last = self._last_seq.get(comp)
         if last is not None:

@@ -71,13 +71,13 @@ def link_options(args: argparse.Namespace, command: str) -> dict:
     }
 
 
-def add_heartbeat_option(p: argparse.ArgumentParser) -> None:
+def add_heartbeat_option(p: argparse.ArgumentParser, default_hz: float = 1.0) -> None:
     p.add_argument(
         "--heartbeat-hz",
         type=number_within(0.2, 50.0, "Hz"),
-        default=1.0,
-        help="GCS heartbeats per second (default 1; a SITL at --speedup N counts its failsafe in its own"
-        " time: give N)",
+        default=default_hz,
+        help=f"GCS heartbeats per second (default {default_hz:g}; a SITL at --speedup N counts its failsafe"
+        " in its own time: give N times as many)",
     )
 
 

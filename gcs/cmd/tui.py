@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 
 from gcs.cmd.args import number_within
-from gcs.cmd.connection import add_out_option, add_source_system_option
+from gcs.cmd.connection import add_heartbeat_option, add_out_option, add_source_system_option
 from gcs.cmd.tlog_args import add_tlog_options, session_tlog
 from planning.errors import InputError
+
+TUI_HEARTBEAT_HZ = 2.0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -30,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
         args.out,
         args.replay,
         args.source_system,
+        args.heartbeat_hz,
     )
 
 
@@ -47,6 +50,8 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--signing-key", metavar="FILE", help="32-byte MAVLink 2 signing key (hex, mode 0600)")
     add_source_system_option(p)
+    # twice a second: a busy terminal's gap must stay far from any GCS failsafe's timeout
+    add_heartbeat_option(p, default_hz=TUI_HEARTBEAT_HZ)
     add_tlog_options(p)
     add_out_option(p)
     p.set_defaults(func=run)

@@ -87,17 +87,19 @@ class Action:
         return {"question_mark": "?", "plus": "+", "minus": "-"}.get(self.key, self.key)
 
 
-V, M = FLYING_TABS, frozenset({Tab.MAP})
+# the keys that move the aircraft belong to the Vehicle tab, where its state is in full;
+# perch-and-stare's run and abort to every tab that shows the aircraft
+V, M = frozenset({Tab.VEHICLE}), frozenset({Tab.MAP})
 P = frozenset({Tab.MAP, Tab.PLAN})
-MISSION_TABS = frozenset({Tab.MAP, Tab.PLAN, Tab.MISSION})
+MISSION_TABS = frozenset({Tab.MISSION})
 ACTIONS: tuple[Action, ...] = (
-    Action("m", "tab('map')", "Map", "the map tab", show=True),
-    Action("p", "tab('plan')", "Plan", "the plan tab", show=True),
-    Action("v", "tab('vehicle')", "Vehicle", "the vehicle tab", show=True),
-    Action("i", "tab('mission')", "Mission", "the mission tab", show=True),
-    Action("l", "tab('landing')", "Landing", "the landing tab", show=True),
-    Action("g", "tab('log')", "Log", "the log tab", show=True),
-    Action("w", "tab('parameters')", "Params", "the parameters tab (enter edits a row)", show=True),
+    Action("m", "tab('map')", "Map", "the map tab"),
+    Action("p", "tab('plan')", "Plan", "the plan tab"),
+    Action("v", "tab('vehicle')", "Vehicle", "the vehicle tab"),
+    Action("i", "tab('mission')", "Mission", "the mission tab"),
+    Action("l", "tab('landing')", "Landing", "the landing tab"),
+    Action("g", "tab('log')", "Log", "the log tab"),
+    Action("w", "tab('parameters')", "Params", "the parameters tab (enter edits a row)"),
     Action(
         "U",
         "mission('upload')",
@@ -180,7 +182,7 @@ ACTIONS: tuple[Action, ...] = (
         "run perch-and-stare on the vehicle (asks first)",
         "Run perch-and-stare",
         True,
-        V,
+        FLYING_TABS,
         flies=True,
     ),
     Action(

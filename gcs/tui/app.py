@@ -71,6 +71,7 @@ class VantageApp(App):
         record_tlog: bool = True,
         link_inbox: LinkInbox | None = None,
         source_system: int = GCS_SYSTEM_ID,
+        heartbeat_hz: float = 2.0,
     ) -> None:
         """``link_inbox``: where the links opened before the app (``--connect``) say what
         the operator must know; those opened inside it say it there too.
@@ -79,6 +80,7 @@ class VantageApp(App):
         self.signing_key, self.record_tlog = signing_key, record_tlog
         self.link_inbox = link_inbox or LinkInbox()
         self.source_system = source_system
+        self.heartbeat_hz = heartbeat_hz  # on the links opened inside the app
         self.city, self.spec = city, spec
         self.sessions = [s for s in (session, *more_sessions) if s is not None]
         self.out_dir = Path(out_dir)
@@ -89,26 +91,27 @@ class VantageApp(App):
         self._texts_seen: dict[int, int] = {}
         self.events: list[str] = []  # what the Log tab shows, as plain text
         self._tabbed: TabbedContent | None = None
+        self._polls = 0
 
     def compose(self) -> ComposeResult:
         yield Header()
         yield LinkBanner(lambda: self.vehicle, id="link-banner")
         with TabbedContent(initial="map", id="tabs"):
-            with TabPane("Map", id="map"):
+            with TabPane("Map m", id="map"):
                 yield MapTab(self.city, self.scene, self.sessions, id="map-tab")
-            with TabPane("Plan", id="plan"):
+            with TabPane("Plan p", id="plan"):
                 yield PlanPane(self.city, id="plan-pane")
-            with TabPane("Vehicle", id="vehicle"):
+            with TabPane("Vehicle v", id="vehicle"):
                 yield VehicleTab(
                     self.sessions, self.signing_key, self.record_tlog, self.link_inbox, id="vehicle-row"
                 )
-            with TabPane("Mission", id="mission"):
+            with TabPane("Mission i", id="mission"):
                 yield MissionPane(id="mission-pane")
-            with TabPane("Parameters", id="parameters"):
+            with TabPane("Parameters w", id="parameters"):
                 yield ParamsPane(id="params-pane")
-            with TabPane("Landing", id="landing"):
+            with TabPane("Landing l", id="landing"):
                 yield LandingPane(self.city, id="landing-pane")
-            with TabPane("Log", id="log"):
+            with TabPane("Log g", id="log"):
                 yield RichLog(id="events", markup=True, wrap=True)
         yield Footer()
 
@@ -378,7 +381,11 @@ class VantageApp(App):
         if not tabs or not landing:  # the app is shutting down
             return
         procedure = landing.first().procedure
+        self._polls += 1
         for sess in self.sessions:
+            if self._polls % 4 == 1:  # a TIMESYNC every 2 s: the panel's round-trip time
+                with contextlib.suppress(Exception):
+                    sess.vehicle.telemetry.ping()
             st = sess.vehicle.state
             seen, texts = self._texts_seen.get(st.system_id, 0), st.status_texts
             for t in texts[seen:] if len(texts) >= seen else texts:
@@ -411,6 +418,7 @@ def run_tui(
     forward_urls=(),
     replay_path=None,
     source_system: int = GCS_SYSTEM_ID,
+    heartbeat_hz: float = 2.0,
 ) -> int:
     """``tlog_path``: where the ``connect`` session is recorded; ``record_tlog``: whether
     vehicles connected from inside the TUI are; ``replay_path``: a .tlog to watch instead
@@ -448,6 +456,7 @@ def run_tui(
                 forward_urls=forward_urls,
                 notify=inbox,
                 source_system=source_system,
+                heartbeat_hz=heartbeat_hz,
             )
         )
     try:

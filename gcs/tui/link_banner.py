@@ -1,17 +1,19 @@
 """The banner an operator cannot miss: a lost link, or a GCS heartbeat that stopped.
 
-It is empty (and takes no room) while all is well. Twice a second it reads the commanded
-vehicle's link: no packet for ``LOST_AFTER_S`` is "LINK LOST" with its age and what the
-vehicle's own failsafe will do (``Vehicle.failsafe``, read once on connecting); a GCS
-heartbeat that has not gone out for two periods (``gcs.heartbeat``) is named with its
-fault, since the vehicle's failsafe counts it as the GCS gone.
+It is empty (and takes no room) while all is well. Four times a second it reads the
+commanded vehicle's link: no packet for ``LOST_AFTER_S`` (its streams run at 4 Hz or more,
+its heartbeat at 1 Hz) is "LINK LOST" with the age of the last one and what the vehicle's
+own failsafe will do (``Vehicle.failsafe``, read once on connecting), shown within 2 s of
+the cut; a GCS heartbeat that has not gone out for two periods (``gcs.heartbeat``) is
+named with its fault, since the vehicle's failsafe counts it as the GCS gone.
 """
 
 from __future__ import annotations
 
 from textual.widgets import Static
 
-LOST_AFTER_S = 3.0  # three vehicle heartbeats missed: the operator must know within 3 s
+LOST_AFTER_S = 1.5  # no message at all: half a second past a heartbeat-only link's period
+CHECK_S = 0.25
 
 
 def banner_text(vehicle) -> str:
@@ -19,7 +21,7 @@ def banner_text(vehicle) -> str:
     if vehicle is None:
         return ""
     lines = []
-    age = vehicle.state.link.heartbeat_age_s
+    age = vehicle.state.link.packet_age_s
     if age > LOST_AFTER_S:
         failsafe = vehicle.failsafe
         then = f"; the vehicle's failsafe: {failsafe.describe()}" if failsafe is not None else ""
@@ -38,7 +40,7 @@ class LinkBanner(Static):
 
     def on_mount(self) -> None:
         self.display = False
-        self.set_interval(0.5, self.check)
+        self.set_interval(CHECK_S, self.check)
 
     def check(self) -> None:
         text = banner_text(self._vehicle_of())

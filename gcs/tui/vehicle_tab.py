@@ -16,6 +16,7 @@ from textual.containers import Horizontal
 from textual.message import Message
 from textual.widgets import Static
 
+from gcs.heartbeat_margin import heartbeat_margin_warning, sim_speedup
 from gcs.tui.modals import ConfirmScreen, ModeScreen
 from gcs.tui.note import Note
 from gcs.tui.vehicle_panel import VehiclePanel
@@ -100,6 +101,7 @@ class VehicleTab(Horizontal):
                     signing_key=self.signing_key,
                     tlog_path=tlog,
                     source_system=self.app.source_system,
+                    heartbeat_hz=self.app.heartbeat_hz,
                     **self._notify(),
                 )
             )
@@ -132,6 +134,11 @@ class VehicleTab(Horizontal):
             self.post_message(Note(f"vehicle {vehicle.info.system_id}: GCS failsafe not read ({exc})"))
             return
         self.post_message(Note(f"vehicle {vehicle.info.system_id} on a lost link: {failsafe.describe()}"))
+        health = vehicle.link.heartbeat_health()
+        if health is not None:
+            warning = heartbeat_margin_warning(failsafe, health.period_s, sim_speedup(vehicle))
+            if warning:
+                self.post_message(Note(f"[b red]vehicle {vehicle.info.system_id}:[/] {warning}"))
 
     def _notify(self) -> dict:
         return {"notify": self.link_inbox} if self.link_inbox is not None else {}

@@ -34,7 +34,7 @@ def test_a_cut_link_is_a_banner_within_three_seconds_naming_the_failsafe(singapo
             shown_after_s = asyncio.get_running_loop().time() - cut
             text = str(banner.render())
             assert "LINK LOST" in text and "vehicle 1" in text and "failsafe" in text
-            assert shown_after_s < 3.0 + 1.0 + 0.6  # 3 s of silence, one heartbeat period, a refresh
+            assert shown_after_s < 2.0  # 1.5 s without a packet, a quarter-second check
             # the GCS heartbeat failing is named too
             session.link.conn.write = lambda _buf: (_ for _ in ()).throw(OSError("no route to host"))
             await until(pilot, lambda: "NOT SENT" in str(banner.render()), 5, "the heartbeat's fault")
