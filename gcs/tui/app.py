@@ -57,7 +57,7 @@ class VantageApp(App):
     TITLE = "Vantage"
     BINDINGS: ClassVar[list[BindingType]] = [
         *(a.binding for a in ACTIONS),
-        Binding("escape", "leave_field", "Leave field", show=False),
+        Binding("escape", "leave_field", "Leave the field (keys work again)", show=True),
     ]
 
     def __init__(
@@ -201,6 +201,8 @@ class VantageApp(App):
         self.query_one("#tabs", TabbedContent).active = tab
         if tab == "map":
             self.query_one(MapCanvas).focus()
+        elif tab == "parameters":  # what the operator types there is a parameter's name
+            self.query_one("#params-search", Input).focus()
 
     def action_follow(self) -> None:
         """Centre the map on the commanded vehicle and follow it; again: stop following."""
