@@ -89,14 +89,17 @@ def head(monkeypatch):
         shutil.rmtree(temp, ignore_errors=True)
 
 
-def test_a_plan_joins_a_running_cluster_by_address_and_leaves_it_running(head, capsys):
-    assert not ray.is_initialized()
-    code = _plan("--ray-address", head, "--tile-m", "10", "--json")
-    out = json.loads(capsys.readouterr().out)
-    assert code == 0 and len(out["tiles"]) == 4
+def test_a_plan_joins_a_running_cluster_by_address_and_leaves_it_running(head):
+    # a process of its own, as a user's would be: Ray keeps the first auth token it reads
+    # for the life of a process, and the local runtimes of the other tests have their own
+    argv = [sys.executable, "-m", "gcs.cli", "plan", "coverage", "--scenario", SCENARIO]
+    argv += ["--ray-address", head, "--tile-m", "10", "--json"]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=300, env=os.environ.copy())
+    assert done.returncode == 0, done.stderr[-2000:]
+    out = json.loads(done.stdout)
+    assert len(out["tiles"]) == 4
     assert "4 tiles on 2 workers" in out["notes"]["tiles"]  # the cluster's CPUs, none asked for
-    assert not ray.is_initialized()  # disconnected, not shut down: the cluster is still there
-    host, port = head.rsplit(":", 1)
+    host, port = head.rsplit(":", 1)  # the plan disconnected, and the cluster is still there
     with socket.socket() as s:
         assert s.connect_ex((host, int(port))) == 0
 
