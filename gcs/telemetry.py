@@ -67,6 +67,14 @@ class VehicleState:
     gimbal_quaternion: tuple[float, float, float, float] | None = None
     status_texts: tuple[str, ...] = ()
     link: LinkHealth = field(default_factory=LinkHealth)
+    # the flight picture QGroundControl's fly view gives
+    gps_fix: str = ""  # GPS_FIX_TYPE without its prefix: NO_FIX, 3D_FIX, RTK_FIXED ...
+    satellites: int = -1
+    hdop: float = math.nan
+    ekf_flags: int = -1  # EKF_STATUS_REPORT.flags (ESTIMATOR_STATUS_FLAGS bits)
+    groundspeed_m_s: float = math.nan
+    climb_m_s: float = math.nan
+    home_lat_lon_deg: tuple[float, float] | None = None
 
 
 class Telemetry:
@@ -195,6 +203,19 @@ class Telemetry:
             self._texts.append(
                 f"{enum_name('MAV_SEVERITY', msg.severity).replace('MAV_SEVERITY_', '')}: {msg.text}"
             )
+        elif kind == "GPS_RAW_INT":
+            s = replace(
+                s,
+                gps_fix=enum_name("GPS_FIX_TYPE", msg.fix_type).replace("GPS_FIX_TYPE_", ""),
+                satellites=msg.satellites_visible if msg.satellites_visible != 255 else -1,
+                hdop=msg.eph / 100 if msg.eph != 65535 else math.nan,
+            )
+        elif kind == "EKF_STATUS_REPORT":
+            s = replace(s, ekf_flags=int(msg.flags))
+        elif kind == "VFR_HUD":
+            s = replace(s, groundspeed_m_s=float(msg.groundspeed), climb_m_s=float(msg.climb))
+        elif kind == "HOME_POSITION":
+            s = replace(s, home_lat_lon_deg=(msg.latitude / 1e7, msg.longitude / 1e7))
         elif kind == "GIMBAL_DEVICE_ATTITUDE_STATUS":
             s = replace(s, gimbal_quaternion=tuple(float(v) for v in msg.q))
         elif kind == "TIMESYNC" and msg.tc1 != 0:

@@ -46,6 +46,18 @@ from gcs.tui.plan_pane import PlanPane
 from gcs.tui.vehicle_tab import Command, ConnectedVehicle, VehicleTab
 from planning.perch.target import Poi
 
+# STATUSTEXT by severity, as QGroundControl ranks them: an emergency is not a notice
+SEVERITY_STYLE = {
+    "EMERGENCY": "b white on red",
+    "ALERT": "b white on red",
+    "CRITICAL": "b white on red",
+    "ERROR": "b red",
+    "WARNING": "yellow",
+    "NOTICE": "cyan",
+    "INFO": "cyan",
+    "DEBUG": "dim",
+}
+
 
 class VantageApp(App):
     """Tabs that own their work (``MapTab``, ``PlanPane``, ``VehicleTab``, ``MissionPane``,
@@ -92,6 +104,7 @@ class VantageApp(App):
         self.events: list[str] = []  # what the Log tab shows, as plain text
         self._tabbed: TabbedContent | None = None
         self._polls = 0
+        self._modes: dict[int, str] = {}  # each vehicle's last mode, for the log
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -391,8 +404,14 @@ class VantageApp(App):
             st = sess.vehicle.state
             seen, texts = self._texts_seen.get(st.system_id, 0), st.status_texts
             for t in texts[seen:] if len(texts) >= seen else texts:
-                self.log_event(f"[cyan]vehicle {st.system_id}:[/] {t}")
+                style = SEVERITY_STYLE.get(t.split(":", 1)[0], "cyan")
+                self.log_event(f"[{style}]vehicle {st.system_id}: {t}[/]")
             self._texts_seen[st.system_id] = len(texts)
+            before = self._modes.get(st.system_id)
+            if st.mode and st.mode != before:
+                if before is not None:  # the autopilot's own changes too (a failsafe's RTL, LAND)
+                    self.log_event(f"[b]vehicle {st.system_id}: mode {before} -> {st.mode}[/]")
+                self._modes[st.system_id] = st.mode
             if self.spec is not None:
                 flying = procedure is not None and sess.vehicle is self.vehicle
                 tabs.first().show_vehicle(

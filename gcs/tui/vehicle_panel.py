@@ -1,5 +1,6 @@
-"""One vehicle's panel: mode, armed, position, altitude, battery, GPS or odometry, link
-quality and mission progress, refreshed from the GCS's ``Telemetry`` twice a second."""
+"""One vehicle's panel: mode, armed, position, altitude, attitude, GPS and EKF, speeds and
+distance from home (``flight_picture``), battery, link quality and mission progress,
+refreshed from the GCS's ``Telemetry`` twice a second."""
 
 from __future__ import annotations
 
@@ -7,9 +8,8 @@ import math
 
 from textual.widgets import Static
 
-
-def _f(v: float, fmt: str = ".1f", unit: str = "") -> str:
-    return f"{v:{fmt}}{unit}" if isinstance(v, float | int) and math.isfinite(v) else "-"
+from gcs.tui.flight_picture import flight_lines
+from gcs.tui.flight_picture import number as _f
 
 
 def describe(state) -> str:
@@ -26,10 +26,12 @@ def describe(state) -> str:
             f"alt {_f(state.alt_rel_m)} m rel, heading {_f(state.heading_deg, '.0f')} deg",
             f"lat/lon {_f(state.lat_deg, '.6f')}, {_f(state.lon_deg, '.6f')}",
             f"nav {nav}",
+            *flight_lines(state),
             f"battery {_f(state.battery_pct, '.0f', ' %')} {_f(state.battery_v, '.1f', ' V')}",
             f"link hb {_f(link.heartbeat_age_s, '.1f', ' s')} loss {link.loss_fraction:.0%} "
             f"rtt {_f(link.rtt_s * 1000 if math.isfinite(link.rtt_s) else math.nan, '.0f', ' ms')}",
-            f"mission item {state.mission_current if state.mission_current >= 0 else '-'}",
+            f"mission item {state.mission_current if state.mission_current >= 0 else '-'},"
+            f" {len(state.mission_reached)} reached",
         ]
     )
 
