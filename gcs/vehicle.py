@@ -98,6 +98,13 @@ class Vehicle:
                 float(mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE),
                 1e6 / rate_hz,
             )
+        # HOME_POSITION is in no stream group: asked once (4.0 answers GET_HOME_POSITION),
+        # not waited for; the flight picture's distance from home reads it when it comes
+        self.link.send(
+            self.link.mav.command_long_encode(
+                self.info.system_id, self.info.component_id, mavlink.MAV_CMD_GET_HOME_POSITION, 0, *[0.0] * 7
+            )
+        )
 
     def close(self) -> None:
         self.telemetry.close()

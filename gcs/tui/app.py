@@ -105,6 +105,8 @@ class VantageApp(App):
         self._tabbed: TabbedContent | None = None
         self._polls = 0
         self._modes: dict[int, str] = {}  # each vehicle's last mode, for the log
+        self.procedure_title = ""  # the procedure's last state, as its notes gave it
+        self._lost_title = ""
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -207,7 +209,19 @@ class VantageApp(App):
     def on_note(self, note: Note) -> None:
         self.log_event(note.text)
         if note.title is not None:
-            self.sub_title = note.title
+            self.procedure_title = note.title
+            self.sub_title = self.link_lost_title or note.title
+
+    @property
+    def link_lost_title(self) -> str:
+        """While the link is lost, the title says so first: the procedure's last state is
+        what the GCS last heard, not what the vehicle is doing now."""
+        return self._lost_title
+
+    def on_link_banner_link_changed(self, message: LinkBanner.LinkChanged) -> None:
+        last = f" (last heard: {self.procedure_title})" if self.procedure_title else ""
+        self._lost_title = f"LINK LOST{last}" if message.lost else ""
+        self.sub_title = self._lost_title or self.procedure_title
 
     # --- the keys' actions -----------------------------------------------------------------
     def action_tab(self, tab: str) -> None:

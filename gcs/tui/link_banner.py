@@ -10,39 +10,60 @@ named with its fault, since the vehicle's failsafe counts it as the GCS gone.
 
 from __future__ import annotations
 
+from textual.message import Message
 from textual.widgets import Static
 
 LOST_AFTER_S = 1.5  # no message at all: half a second past a heartbeat-only link's period
 CHECK_S = 0.25
 
 
-def banner_text(vehicle) -> str:
-    """'' while all is well, else the one line the banner shows."""
+def lost_text(vehicle) -> str:
+    """'' while packets come, else the banner's "LINK LOST" line."""
     if vehicle is None:
         return ""
-    lines = []
     age = vehicle.state.link.packet_age_s
-    if age > LOST_AFTER_S:
-        failsafe = vehicle.failsafe
-        then = f"; the vehicle's failsafe: {failsafe.describe()}" if failsafe is not None else ""
-        lines.append(f"LINK LOST {age:.1f} s ago (vehicle {vehicle.info.system_id}){then}")
+    if age <= LOST_AFTER_S:
+        return ""
+    failsafe = vehicle.failsafe
+    then = f"; the vehicle's failsafe: {failsafe.describe()}" if failsafe is not None else ""
+    return f"LINK LOST {age:.1f} s ago (vehicle {vehicle.info.system_id}){then}"
+
+
+def banner_text(vehicle) -> str:
+    """'' while all is well, else the lines the banner shows."""
+    if vehicle is None:
+        return ""
+    lines = [lost_text(vehicle)]
     health = vehicle.link.heartbeat_health()
     if health is not None and health.stalled:
         lines.append(health.describe())
-    return "\n".join(lines)
+    return "\n".join(line for line in lines if line)
 
 
 class LinkBanner(Static):
+    class LinkChanged(Message):
+        """The link was lost (``lost``) or is back: the app's title says it."""
+
+        def __init__(self, lost: bool) -> None:
+            super().__init__()
+            self.lost = lost
+
     def __init__(self, vehicle_of, **kwargs) -> None:
         """``vehicle_of()``: the vehicle commands go to (None: nothing to watch)."""
         super().__init__("", **kwargs)
         self._vehicle_of = vehicle_of
+        self._lost = False
 
     def on_mount(self) -> None:
         self.display = False
         self.set_interval(CHECK_S, self.check)
 
     def check(self) -> None:
-        text = banner_text(self._vehicle_of())
+        vehicle = self._vehicle_of()
+        text = banner_text(vehicle)
         self.display = bool(text)
         self.update(text)
+        lost = bool(lost_text(vehicle))
+        if lost != self._lost:
+            self.post_message(self.LinkChanged(lost))
+        self._lost = lost

@@ -35,6 +35,7 @@ def test_a_cut_link_is_a_banner_within_three_seconds_naming_the_failsafe(singapo
             text = str(banner.render())
             assert "LINK LOST" in text and "vehicle 1" in text and "failsafe" in text
             assert shown_after_s < 2.0  # 1.5 s without a packet, a quarter-second check
+            assert app.sub_title.startswith("LINK LOST")  # the title no longer says the last state
             # the GCS heartbeat failing is named too
             session.link.conn.write = lambda _buf: (_ for _ in ()).throw(OSError("no route to host"))
             await until(pilot, lambda: "NOT SENT" in str(banner.render()), 5, "the heartbeat's fault")
