@@ -162,7 +162,7 @@ class VantageApp(App):
         if action == "leave_field":
             return self.typing()
         ours = action_of(action, parameters)
-        if ours is None or self.screen is not self.screen_stack[0]:
+        if ours is None or not self.screen_stack or self.screen is not self.screen_stack[0]:
             return True
         if self.typing():
             return False
@@ -170,16 +170,21 @@ class VantageApp(App):
 
     def action_leave_field(self) -> None:
         self.set_focus(None)
-        self.refresh_bindings()
+        self._keys_changed()
 
     def on_descendant_focus(self, _event) -> None:
-        self.refresh_bindings()
+        self._keys_changed()
 
     def on_descendant_blur(self, _event) -> None:
-        self.refresh_bindings()
+        self._keys_changed()
 
     def on_tabbed_content_tab_activated(self, _event) -> None:
-        self.refresh_bindings()
+        self._keys_changed()
+
+    def _keys_changed(self) -> None:
+        """The footer asks ``check_action`` again (not while the app closes: no screen)."""
+        if self.screen_stack:
+            self.refresh_bindings()
 
     def get_system_commands(self, screen):
         """The command palette (ctrl+p) lists every Vantage action beside Textual's own."""
