@@ -48,8 +48,9 @@ def open_connection(
     component_id: int = GCS_COMPONENT_ID,
     role: UrlRole = UrlRole.MASTER,
 ):
-    """A pymavlink connection for ``url`` in ``role``; one clear error for a malformed one."""
-    url = resolved(url, role)
+    """A pymavlink connection for ``url`` in ``role``; one clear error, naming the URL as
+    the operator wrote it, for a malformed one."""
+    given, url = url, resolved(url, role)
     device, baud = url, 57600
     if url.startswith("serial:"):
         device = url[len("serial:") :]
@@ -59,24 +60,24 @@ def open_connection(
             try:
                 baud = int(baud_text)
             except ValueError:
-                raise InputError(f"connection {url!r}: baud rate {baud_text!r} is not a number") from None
+                raise InputError(f"connection {given!r}: baud rate {baud_text!r} is not a number") from None
         if not device.startswith("/") and not device.upper().startswith("COM"):
             raise InputError(
-                f"connection {url!r} not understood; use udpin:HOST:PORT, udpout:HOST:PORT, "
+                f"connection {given!r} not understood; use udpin:HOST:PORT, udpout:HOST:PORT, "
                 "tcp:HOST:PORT, tcpin:HOST:PORT or a serial device such as /dev/ttyUSB0,57600"
             )
     else:
         hostport = url.split(":", 1)[1]
         host, _, port = hostport.rpartition(":")
         if not host or not port.isdigit():
-            raise InputError(f"connection {url!r}: expected HOST:PORT after the scheme")
+            raise InputError(f"connection {given!r}: expected HOST:PORT after the scheme")
         if not 0 < int(port) <= 65535:
-            raise InputError(f"connection {url!r}: port {port} is not within 1..65535")
+            raise InputError(f"connection {given!r}: port {port} is not within 1..65535")
     try:
         return mavutil.mavlink_connection(
             device, baud=baud, source_system=system_id, source_component=component_id, autoreconnect=True
         )
     except (OSError, ValueError) as exc:
-        raise InputError(f"connection {url!r} could not be opened: {exc}") from None
+        raise InputError(f"connection {given!r} could not be opened: {exc}") from None
     except ImportError as exc:  # pymavlink imports pyserial only for a serial device
-        raise InputError(f"connection {url!r}: serial links need pyserial ({exc})") from None
+        raise InputError(f"connection {given!r}: serial links need pyserial ({exc})") from None
