@@ -320,10 +320,12 @@ class Link:
                 self.rx_bad_signature += 1
             return
         self.rx_messages += 1
-        if self.tlog is not None:
-            self.tlog.record(msg.get_msgbuf())
-        if self.forwarder is not None:
-            self.forwarder.from_vehicle(bytes(msg.get_msgbuf()))
+        if self.tlog is not None or self.forwarder is not None:
+            packet = bytes(msg.get_msgbuf())
+            if self.tlog is not None:
+                self.tlog.record(packet)
+            if self.forwarder is not None:
+                self.forwarder.from_vehicle(packet)
         if getattr(msg, "target_system", 0) not in (0, self.system_id):
             self.rx_for_others += 1
             return  # addressed to another ground station sharing the link: not ours

@@ -34,3 +34,12 @@ def enum_description(enum: str, value: int) -> str:
         return f"unknown {enum} {value}"
     text = (entry.description or "").strip().rstrip(".")
     return f"{entry.name}: {text}" if text else entry.name
+
+
+def message_id(packet: bytes) -> int | None:
+    """The message id of a raw MAVLink 1 or 2 packet (None for anything else)."""
+    if len(packet) >= 10 and packet[0] == 0xFD:
+        return int.from_bytes(packet[7:10], "little")
+    if len(packet) >= 6 and packet[0] == 0xFE:
+        return packet[5]
+    return None

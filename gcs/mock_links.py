@@ -17,7 +17,9 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavutil
+from gcs.mavlink import GCS_COMPONENT_ID, GCS_SYSTEM_ID, mavutil, message_id
+
+__all__ = ["FaultModel", "UdpRelay", "free_udp_port", "memory_link_pair", "message_id"]
 
 
 @dataclass(frozen=True)
@@ -40,15 +42,6 @@ class FaultModel:
         for name in ("drop", "duplicate", "reorder", "corrupt"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"fault probability {name} must be within 0..1")
-
-
-def message_id(packet: bytes) -> int | None:
-    """The message id of a raw MAVLink 1 or 2 packet (None for anything else)."""
-    if len(packet) >= 10 and packet[0] == 0xFD:
-        return int.from_bytes(packet[7:10], "little")
-    if len(packet) >= 6 and packet[0] == 0xFE:
-        return packet[5]
-    return None
 
 
 class _Scheduler:

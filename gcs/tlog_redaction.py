@@ -8,23 +8,17 @@ given) and without its signature, which the changed payload would no longer matc
 
 from __future__ import annotations
 
-from gcs.mavlink import mavlink
+from gcs.mavlink import mavlink, message_id
 
 SETUP_SIGNING_ID = mavlink.MAVLINK_MSG_ID_SETUP_SIGNING  # 256: MAVLink 2 only
 NOTE = b"Vantage: SETUP_SIGNING logged with its key zeroed"
-
-
-def _message_id(packet: bytes) -> int | None:
-    if len(packet) >= 10 and packet[0] == 0xFD:
-        return int.from_bytes(packet[7:10], "little")
-    return None  # MAVLink 1 cannot carry message 256
 
 
 def redact_signing_key(packet: bytes) -> bytes | None:
     """The packet with its key zeroed if it is a SETUP_SIGNING, else None (keep it as it is).
     A SETUP_SIGNING that cannot be parsed is recorded as an empty SETUP_SIGNING: never as
     it came."""
-    if _message_id(packet) != SETUP_SIGNING_ID:
+    if message_id(packet) != SETUP_SIGNING_ID:  # MAVLink 1 cannot carry message 256
         return None
     parser = mavlink.MAVLink(None)
     parser.robust_parsing = True

@@ -215,13 +215,9 @@ class VantageApp(App):
         self.log_event(note.text)
         if note.title is not None:
             self.procedure_title = note.title
-            self.sub_title = self.link_lost_title or note.title
-
-    @property
-    def link_lost_title(self) -> str:
-        """While the link is lost, the title says so first: the procedure's last state is
-        what the GCS last heard, not what the vehicle is doing now."""
-        return self._lost_title
+            # while the link is lost the title says so first: the procedure's last state is
+            # what the GCS last heard, not what the vehicle is doing now
+            self.sub_title = self._lost_title or note.title
 
     def on_link_banner_link_changed(self, message: LinkBanner.LinkChanged) -> None:
         last = f" (last heard: {self.procedure_title})" if self.procedure_title else ""

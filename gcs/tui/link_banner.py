@@ -29,11 +29,12 @@ def lost_text(vehicle) -> str:
     return f"LINK LOST {age:.1f} s ago (vehicle {vehicle.info.system_id}){then}"
 
 
-def banner_text(vehicle) -> str:
-    """'' while all is well, else the lines the banner shows."""
+def banner_text(vehicle, lost: str | None = None) -> str:
+    """'' while all is well, else the lines the banner shows (``lost``: ``lost_text``,
+    where the caller has it already)."""
     if vehicle is None:
         return ""
-    lines = [lost_text(vehicle)]
+    lines = [lost_text(vehicle) if lost is None else lost]
     health = vehicle.link.heartbeat_health()
     if health is not None and health.stalled:
         lines.append(health.describe())
@@ -60,10 +61,11 @@ class LinkBanner(Static):
 
     def check(self) -> None:
         vehicle = self._vehicle_of()
-        text = banner_text(vehicle)
+        lost_line = lost_text(vehicle)
+        text = banner_text(vehicle, lost_line)
         self.display = bool(text)
         self.update(text)
-        lost = bool(lost_text(vehicle))
+        lost = bool(lost_line)
         if lost != self._lost:
             self.post_message(self.LinkChanged(lost))
         self._lost = lost

@@ -113,7 +113,8 @@ def test_one_lock_keeps_the_reader_out_of_a_write():
     reader.start()
     try:
         with pytest.raises(RuntimeError, match="Set changed size"):
-            for _ in range(2000):
+            deadline = time.monotonic() + 10.0  # a loaded machine lets the reader in less often
+            while time.monotonic() < deadline:
                 raw.write(b"x")
     finally:
         stop.set()
