@@ -1,6 +1,6 @@
 """The banner an operator cannot miss: a lost link, or a GCS heartbeat that stopped.
 
-It is empty (and takes no room) while all is well. Four times a second it reads the
+It is empty (and takes no room) while all is well. Ten times a second it reads the
 commanded vehicle's link: no packet for ``LOST_AFTER_S`` (its streams run at 4 Hz or more,
 its heartbeat at 1 Hz) is "LINK LOST" with the age of the last one and what the vehicle's
 own failsafe will do (``Vehicle.failsafe``, read once on connecting), shown within 2 s of
@@ -14,7 +14,7 @@ from textual.message import Message
 from textual.widgets import Static
 
 LOST_AFTER_S = 1.5  # no message at all: half a second past a heartbeat-only link's period
-CHECK_S = 0.25
+CHECK_S = 0.1  # a check is one attribute read; the banner's lag is this plus the UI loop's
 
 
 def lost_text(vehicle) -> str:
@@ -54,6 +54,7 @@ class LinkBanner(Static):
         super().__init__("", **kwargs)
         self._vehicle_of = vehicle_of
         self._lost = False
+        self.lost_at_age_s: float | None = None  # the last packet's age when "LINK LOST" went up
 
     def on_mount(self) -> None:
         self.display = False
@@ -67,5 +68,6 @@ class LinkBanner(Static):
         self.update(text)
         lost = bool(lost_line)
         if lost != self._lost:
+            self.lost_at_age_s = vehicle.state.link.packet_age_s if lost else None
             self.post_message(self.LinkChanged(lost))
         self._lost = lost

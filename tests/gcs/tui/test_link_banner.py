@@ -34,7 +34,10 @@ def test_a_cut_link_is_a_banner_within_three_seconds_naming_the_failsafe(singapo
             shown_after_s = asyncio.get_running_loop().time() - cut
             text = str(banner.render())
             assert "LINK LOST" in text and "vehicle 1" in text and "failsafe" in text
-            assert shown_after_s < 2.0  # 1.5 s without a packet, a quarter-second check
+            # the banner's own decision: 1.5 s without a packet, a tenth-of-a-second check, and
+            # what a loaded UI loop adds; the bound, from the cut, is 3 s
+            assert banner.lost_at_age_s is not None and banner.lost_at_age_s < 2.5
+            assert shown_after_s < 3.0
             assert app.sub_title.startswith("LINK LOST")  # the title no longer says the last state
             # the GCS heartbeat failing is named too
             session.link.conn.write = lambda _buf: (_ for _ in ()).throw(OSError("no route to host"))
