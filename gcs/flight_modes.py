@@ -68,6 +68,39 @@ def modes(autopilot: str, mav_type: int) -> dict[str, FlightMode]:
     return out
 
 
+# ArduPilot's modes by the release that added them (pymavlink's table holds today's list);
+# ArduCopter's mode.h and ArduPlane's defines.h by release tag. AUTOROTATE flies only on
+# a traditional helicopter. Never selectable: numbers long removed (POSITION, OF_LOITER)
+# and ArduPlane's INITIALISING (its state at boot).
+Version = tuple[int, int, int]
+ARDUCOPTER_SINCE: dict[str, Version] = {
+    "ZIGZAG": (4, 0, 0), "SYSTEMID": (4, 0, 0), "AUTOROTATE": (4, 1, 0), "AUTO_RTL": (4, 1, 0),
+    "TURTLE": (4, 2, 0), "RATE_ACRO": (4, 6, 0),
+}  # fmt: skip
+ARDUPLANE_SINCE: dict[str, Version] = {
+    "TAKEOFF": (4, 0, 0), "QACRO": (4, 0, 0), "THERMAL": (4, 1, 0), "LOITERALTQLAND": (4, 3, 0),
+    "AUTOLAND": (4, 6, 0),
+}  # fmt: skip
+NEVER_SELECTABLE = frozenset({"POSITION", "OF_LOITER", "INITIALISING"})
+HELI_ONLY = frozenset({"AUTOROTATE"})
+
+
+def selectable_modes(autopilot: str, mav_type: int, version: Version | None) -> list[str]:
+    """The modes an operator may pick on this firmware, sorted: the release's own list
+    where ``version`` is known (AUTOPILOT_VERSION), else every mode pymavlink knows of.
+    QGroundControl does the same from its per-release tables."""
+    names = set(modes(autopilot, mav_type))
+    if autopilot == Autopilot.PX4:
+        return sorted(names)
+    since = ARDUPLANE_SINCE if is_plane(mav_type) else ARDUCOPTER_SINCE
+    names -= NEVER_SELECTABLE
+    if mav_type != mavlink.MAV_TYPE_HELICOPTER:
+        names -= HELI_ONLY
+    if version is not None:
+        names = {n for n in names if version >= since.get(n, (0, 0, 0))}
+    return sorted(names)
+
+
 def mode_named(autopilot: str, mav_type: int, name: str) -> FlightMode:
     table = modes(autopilot, mav_type)
     mode = table.get(name.upper())

@@ -75,6 +75,9 @@ class VehicleState:
     groundspeed_m_s: float = math.nan
     climb_m_s: float = math.nan
     home_lat_lon_deg: tuple[float, float] | None = None
+    # NAV_CONTROLLER_OUTPUT: how far the waypoint or guided target is (0: none)
+    target_distance_m: float = math.nan
+    target_alt_error_m: float = math.nan
 
 
 class Telemetry:
@@ -214,6 +217,8 @@ class Telemetry:
             s = replace(s, ekf_flags=int(msg.flags))
         elif kind == "VFR_HUD":
             s = replace(s, groundspeed_m_s=float(msg.groundspeed), climb_m_s=float(msg.climb))
+        elif kind == "NAV_CONTROLLER_OUTPUT":
+            s = replace(s, target_distance_m=float(msg.wp_dist), target_alt_error_m=float(msg.alt_error))
         elif kind == "HOME_POSITION":
             s = replace(s, home_lat_lon_deg=(msg.latitude / 1e7, msg.longitude / 1e7))
         elif kind == "GIMBAL_DEVICE_ATTITUDE_STATUS":

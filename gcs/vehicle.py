@@ -44,6 +44,9 @@ class Vehicle:
         self.scans = ScanCapture(link, info.system_id, self.commands, self.ftp)
         self.capture_scan = self.scans.capture  # a LiDAR scan triggered, announced, downloaded
         self.failsafe: GcsFailsafe | None = None  # the last gcs_failsafe() read
+        # what the last mode command this GCS had accepted asked for (flight_modes'
+        # behaviours): a vehicle left in RTL by our own command is not in a failsafe
+        self.commanded_behaviour: str | None = None
 
     @classmethod
     def connect(
@@ -131,7 +134,9 @@ class Vehicle:
         return self.commands.takeoff(altitude_m)
 
     def land(self) -> CommandAck:
-        return self.commands.land()
+        ack = self.commands.land()
+        self.commanded_behaviour = flight_modes.LAND
+        return ack
 
     @property
     def autopilot(self) -> Autopilot:
@@ -165,6 +170,14 @@ class Vehicle:
                     )
         return self.set_behaviour(flight_modes.LAND)
 
+    def firmware(self) -> tuple[int, int, int] | None:
+        """The autopilot's release (AUTOPILOT_VERSION), asked once; None if it does not say."""
+        from gcs.firmware_support import firmware_version
+
+        if self.missions.firmware is None:
+            self.missions.firmware = firmware_version(self.link, self.info)
+        return self.missions.firmware
+
     def set_roi(self, lat_deg: float, lon_deg: float, alt_amsl_m: float) -> CommandAck:
         """Point the camera at a location (DO_SET_ROI_LOCATION), in the vehicle's own lat/lon."""
         return self.commands.set_roi(lat_deg, lon_deg, alt_amsl_m)
@@ -172,7 +185,9 @@ class Vehicle:
     def set_mode(self, name: str) -> CommandAck:
         """Switch to a flight mode by its name on this vehicle's autopilot (GUIDED, LOITER, ...)."""
         mode = flight_modes.mode_named(self.info.autopilot_name, self.info.mav_type, name)
-        return self.commands.set_mode(mode)
+        ack = self.commands.set_mode(mode)
+        self.commanded_behaviour = mode.behaviour
+        return ack
 
     def set_behaviour(self, behaviour: str) -> CommandAck:
         """Switch to the mode this autopilot uses to hold, guide, return, land (``flight_modes``)."""
@@ -189,7 +204,9 @@ class Vehicle:
         return self.failsafe
 
     def return_to_launch(self) -> CommandAck:
-        return self.commands.return_to_launch()
+        ack = self.commands.return_to_launch()
+        self.commanded_behaviour = flight_modes.RTL
+        return ack
 
     def mission_start(self) -> CommandAck:
         return self.commands.mission_start()

@@ -34,7 +34,8 @@ DISTRICT = ((1.2836, 103.8510), (1.2836, 103.8520), (1.2846, 103.8520), (1.2846,
 
 def perch_and_stare(city, spec, out: Path, quiet: bool, sitl: bool = False) -> dict:
     from gcs.cmd.demo_copters import simulated_copter, sitl_copter
-    from gcs.cmd.run import print_transition, write_outputs
+    from gcs.cmd.run import print_transition
+    from gcs.procedure_record import write_procedure_record
     from missions.procedures.state import Outcome
 
     target = spec.target(city)
@@ -57,7 +58,7 @@ def perch_and_stare(city, spec, out: Path, quiet: bool, sitl: bool = False) -> d
         judged = c.judge(result.zone_centre_map_m) if result.outcome == Outcome.PERCHING else {}
         drift = c.drift()
         flown_by = c.flown_by
-    files = write_outputs(out, proc, result, city)
+    files = write_procedure_record(out, proc, result, city)
     summary = {
         "outcome": result.outcome,
         "reason": result.reason,

@@ -10,15 +10,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from gcs.cmd.args import wait_seconds
 from gcs.cmd.connection import add_link_options, add_target_option, link_options
 from gcs.cmd.map_args import load_map
-from gcs.cmd.output import dumps, print_json
+from gcs.cmd.output import print_json
 from gcs.cmd.stop_signals import stop_signals_as_ctrl_c
-from missions.procedures.perch_and_stare import ApprovalRequest, PerchAndStare, ProcedureResult
-from planning.atomic_file import writable_folder, write_text_atomic
+from gcs.procedure_record import write_procedure_record
+from missions.procedures.perch_and_stare import ApprovalRequest
+from planning.atomic_file import writable_folder
 
 
 def terminal_approval(request: ApprovalRequest) -> bool:
@@ -41,25 +41,6 @@ def terminal_approval(request: ApprovalRequest) -> bool:
 
 def print_transition(t) -> None:
     print(f"  {t.t_s:7.1f} s  {t.state:<11} {t.reason}", flush=True)
-
-
-def write_outputs(
-    out_dir: Path, proc: PerchAndStare, result: ProcedureResult, city, tlog: Path | None = None
-) -> dict[str, str]:
-    """The result as JSON (naming the session's telemetry log) and a picture of the last
-    landing check, in ``out_dir``."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    files = {"result": str(out_dir / "procedure.json")}
-    record = {**result.as_dict(), "tlog": str(tlog) if tlog else None}
-    write_text_atomic(out_dir / "procedure.json", dumps(record) + "\n", private=True)
-    if tlog is not None:
-        files["tlog"] = str(tlog)
-    if proc.last_check is not None:
-        from perception.picture import draw_landing_report
-
-        xyz, report = proc.last_check
-        files["landing_png"] = str(draw_landing_report(xyz, report, city, out_dir / "landing.png"))
-    return files
 
 
 def run(args: argparse.Namespace) -> int:
@@ -89,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
             on_transition=None if args.json else print_transition,
         )
         result = proc.run()
-    files = write_outputs(out_dir, proc, result, city, tlog)
+    files = write_procedure_record(out_dir, proc, result, city, tlog)
     if args.json:
         print_json({**result.as_dict(), "files": files})
     else:

@@ -19,9 +19,7 @@ def add_tlog_options(p: argparse.ArgumentParser) -> None:
         " else ~/.local/state/vantage/tlogs)",
     )
     g.add_argument("--no-tlog", action="store_true", help="record no telemetry log")
-    p.add_argument(
-        "--tlog-append", action="store_true", help="add this session to an existing --tlog FILE"
-    )
+    p.add_argument("--tlog-append", action="store_true", help="add this session to an existing --tlog FILE")
 
 
 def session_tlog(args: argparse.Namespace, command: str) -> Path | None:

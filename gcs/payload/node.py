@@ -136,6 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     except (VantageError, OSError) as exc:  # a bad procedure, no SITL on that port: one line
         print(f"payload: {exc}", file=sys.stderr)
         return int(getattr(exc, "exit_code", ExitCode.NO_VEHICLE))
+
     def end(*_args) -> None:
         # raised, not only flagged: a signal that lands while pymavlink sleeps between its
         # TCP reconnect tries (SITL gone first) would otherwise wait out 1 s tries

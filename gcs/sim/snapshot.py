@@ -10,6 +10,7 @@ import numpy as np
 
 from gcs import flight_modes as fm
 from gcs.mavlink import mavlink
+from gcs.sim.kinematics import Goal, GoalKind
 
 M = mavlink
 
@@ -34,6 +35,7 @@ class VehicleSnapshot:
     gimbal_earth_yaw_deg: float
     photos_taken: int
     scans_taken: int
+    target_m: np.ndarray | None = None  # where the autopilot flies to (map frame), if anywhere
 
     @property
     def boot_ms(self) -> int:
@@ -83,4 +85,12 @@ class VehicleSnapshot:
             gimbal_earth_yaw_deg=v.gimbal.earth_yaw_deg(k.heading_deg),
             photos_taken=v.photos.taken,
             scans_taken=v.lidar.count,
+            target_m=_target_of(v.goal),
         )
+
+
+def _target_of(goal: Goal) -> np.ndarray | None:
+    """The goal's point, where the vehicle navigates to one (not idle on the ground)."""
+    if goal.target_m is None or goal.kind == GoalKind.IDLE:
+        return None
+    return np.asarray(goal.target_m, float).copy()

@@ -35,7 +35,15 @@ DEFAULT_RATES_HZ = {
     M.MAVLINK_MSG_ID_MISSION_CURRENT: 2.0,
     M.MAVLINK_MSG_ID_GIMBAL_DEVICE_ATTITUDE_STATUS: 5.0,
     M.MAVLINK_MSG_ID_HOME_POSITION: 0.2,
+    M.MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT: 2.0,
+    M.MAVLINK_MSG_ID_EKF_STATUS_REPORT: 1.0,
 }
+# what the EKF estimates with GPS, and without it (odometry only: relative position)
+EKF_ALWAYS = (
+    M.ESTIMATOR_ATTITUDE | M.ESTIMATOR_VELOCITY_HORIZ | M.ESTIMATOR_VELOCITY_VERT
+    | M.ESTIMATOR_POS_HORIZ_REL | M.ESTIMATOR_POS_VERT_ABS | M.ESTIMATOR_PRED_POS_HORIZ_REL
+)  # fmt: skip
+EKF_WITH_GPS = M.ESTIMATOR_POS_HORIZ_ABS | M.ESTIMATOR_PRED_POS_HORIZ_ABS
 
 
 class Streams:
@@ -81,6 +89,8 @@ class Streams:
             M.MAVLINK_MSG_ID_HOME_POSITION: self._home,
             M.MAVLINK_MSG_ID_GPS_GLOBAL_ORIGIN: self._origin,
             M.MAVLINK_MSG_ID_AUTOPILOT_VERSION: self._version,
+            M.MAVLINK_MSG_ID_NAV_CONTROLLER_OUTPUT: self._nav_controller,
+            M.MAVLINK_MSG_ID_EKF_STATUS_REPORT: self._ekf_status,
         }
 
     def tick(self, now: float) -> None:
@@ -222,6 +232,21 @@ class Streams:
                 s.ground_speed_m_s, s.ground_speed_m_s, heading, throttle, rel, s.velocity_m_s[2]
             )
         )
+
+    def _nav_controller(self, s: VehicleSnapshot) -> None:
+        """The distance to where it flies, as ArduPilot reports it: horizontal metres to the
+        waypoint (0 with none) and the altitude still to go."""
+        dist, alt_error, bearing = 0, 0.0, 0
+        if s.target_m is not None:
+            east, north, up = s.target_m - s.position_m
+            dist, alt_error = min(round(math.hypot(east, north)), 65535), float(up)
+            bearing = round(math.degrees(math.atan2(east, north)))
+        self.send(self.mav.nav_controller_output_encode(0.0, 0.0, 0, bearing, dist, alt_error, 0.0, 0.0))
+
+    def _ekf_status(self, s: VehicleSnapshot) -> None:
+        """ArduPilot's EKF_STATUS_REPORT: GPS-denied, the horizontal position is relative only."""
+        flags = EKF_ALWAYS | (0 if self.estimate.gps_denied else EKF_WITH_GPS)
+        self.send(self.mav.ekf_status_report_encode(flags, 0.1, 0.1, 0.1, 0.0, 0.1))
 
     def _gps_raw(self, s: VehicleSnapshot) -> None:
         e = self.estimate

@@ -75,6 +75,7 @@ class SimVehicle:
     ) -> None:
         """Long because it wires the vehicle's parts (link, estimate, flight model, protocol
         servers, payloads, streams, mode logic) in the order each needs the others."""
+        self.goal = Goal(GoalKind.IDLE)
         self.conn = conn
         self.config = cfg = config or SimConfig()
         self.sysid = conn.mav.srcSystem
@@ -91,9 +92,7 @@ class SimVehicle:
         home = np.array([hx, hy, self.world.surface_m(hx, hy)])
         self.estimate = Estimate(frame, home, cfg.gps_denied, cfg.drift)
         self.kin = Kinematics(home.copy(), heading_deg=0.0)
-        self.gate = (
-            SigningGate(conn, signing_key, cfg.accepts_unsigned) if signing_key is not None else None
-        )
+        self.gate = SigningGate(conn, signing_key, cfg.accepts_unsigned) if signing_key is not None else None
         self._own_dir = None
         if cfg.files_dir is None:
             self._own_dir = tempfile.TemporaryDirectory(prefix=f"vantage-sim-{self.sysid}-")
@@ -325,6 +324,7 @@ class SimVehicle:
         if k.crashed:
             return
         goal = self.modes.goal(self.sim_time_s) if self.armed else Goal(GoalKind.IDLE)
+        self.goal = goal  # what NAV_CONTROLLER_OUTPUT reports the distance to
         flying = self.armed and not (k.on_ground and goal.kind == GoalKind.IDLE)
         before = k.position_m.copy()
         surface_before = self.world.surface_m(before[0], before[1])

@@ -252,13 +252,25 @@ ESCAPE_HELP = "esc leaves a text field (no single key works while one has focus)
 CANVAS_KEYS = "arrows + -  pan and zoom the map (mouse wheel zooms, a click moves the cursor)"
 
 
-def help_text(width: int = 42) -> str:
-    """Every action's key and help, in two columns (the list is longer than a screen)."""
-    lines = [f"{a.key_label:<3} {a.help}" for a in ACTIONS]
-    half = (len(lines) + 1) // 2
-    left, right = lines[:half], lines[half:]
-    rows = [f"{a:<{width}}  {b}" for a, b in zip(left, [*right, ""], strict=False)]
-    return "\n".join(["[b]Vantage keys[/]", *rows, CANVAS_KEYS, ESCAPE_HELP, "ctrl+p  the command palette"])
+# the keys of the question windows, which bind their own (``gcs.tui.modals``)
+MODAL_KEYS = (
+    "in the approval window: a approves the descent, x or esc aborts (the vehicle holds)",
+    "in a question: y yes, n or esc no",
+)
+
+
+def where(a: Action) -> str:
+    """The tabs a key works on, for the help ('' for every tab)."""
+    return "" if a.tabs == EVERY_TAB else "  [dim](" + ", ".join(sorted(a.tabs)) + ")[/]"
+
+
+def help_text() -> str:
+    """Every action's key, its help and the tabs it works on, one per line (the screen
+    scrolls: a line is never cut), then the map's own keys and the question windows'."""
+    lines = [f"{a.key_label:<3} {a.help}{where(a)}" for a in ACTIONS]
+    return "\n".join(
+        ["[b]Vantage keys[/]", *lines, CANVAS_KEYS, *MODAL_KEYS, ESCAPE_HELP, "ctrl+p  the command palette"]
+    )
 
 
 def action_of(name: str, parameters: tuple) -> Action | None:

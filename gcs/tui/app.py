@@ -39,7 +39,7 @@ from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.map_layers import MapScene
 from gcs.tui.map_tab import MapTab
 from gcs.tui.mission_pane import MissionPane, Transfer
-from gcs.tui.modals import ConfirmScreen, ConnectScreen
+from gcs.tui.modals import ConfirmScreen, ConnectScreen, HelpScreen
 from gcs.tui.note import Note
 from gcs.tui.params_pane import ParamsPane
 from gcs.tui.plan_pane import PlanPane
@@ -250,7 +250,7 @@ class VantageApp(App):
         self.query_one(MapTab).toggle(name)
 
     def action_help(self) -> None:
-        self.push_screen(_HelpScreen())
+        self.push_screen(HelpScreen(help_text()))
 
     def action_map(self, verb: str) -> None:
         tab = self.query_one(MapTab)
@@ -325,10 +325,22 @@ class VantageApp(App):
 
             def run(yes: bool) -> None:
                 if yes:
-                    pane.run(self.spec, self.vehicle, self.out_dir / "scans", target, self._home())
+                    vehicle = self.vehicle
+                    tlog = vehicle.link.tlog.path if getattr(vehicle.link, "tlog", None) else None
+                    pane.run(
+                        self.spec, vehicle, self.out_dir, target, self._home(), tlog, self._truth_of(vehicle)
+                    )
                     self.log_event("[b]perch and stare started[/]")
 
             self.push_screen(question, run)
+
+    def _truth_of(self, vehicle):
+        """Where ``vehicle`` truly is (map frame), where a simulator flies it; else None."""
+        for sess in self.sessions:
+            sim = getattr(sess, "sim", None)
+            if sess.vehicle is vehicle and sim is not None:
+                return lambda: tuple(float(v) for v in sim.true_position_m)
+        return None
 
     def _no_vehicle(self) -> bool:
         if self.vehicle is None:
@@ -433,13 +445,6 @@ class VantageApp(App):
                     st, procedure.frame if flying else FrameEstimate.nominal(self._home())
                 )
         tabs.first().canvas.redraw()
-
-
-class _HelpScreen(ConfirmScreen):
-    BINDINGS: ClassVar[list[BindingType]] = [Binding("escape,question_mark,q,n,y", "answer(False)", "Close")]
-
-    def __init__(self) -> None:
-        super().__init__(help_text())
 
 
 def run_tui(

@@ -46,6 +46,34 @@ def distance_m(a: tuple[float, float] | None, b: tuple[float, float]) -> float:
     return 2 * EARTH_RADIUS_M * math.asin(math.sqrt(h))
 
 
+TARGETED = ("auto", "guided", "rtl", "land")  # behaviours that fly to a point
+
+
+def target_text(state) -> str:
+    """Distance to the waypoint or guided target the autopilot reports ('-' with none)."""
+    if state.behaviour not in TARGETED or not math.isfinite(state.target_distance_m):
+        return "-"
+    return f"{state.target_distance_m:.0f} m (alt {state.target_alt_error_m:+.1f} m)"
+
+
+def nav_source_text(state) -> str:
+    """The position source the EKF uses, as its flags and the GPS show it: GPS, relative
+    only (GPS-denied: optical flow, vision, the procedure's own frame), or none."""
+    flags = state.ekf_flags
+    if flags < 0:
+        return "-"
+    gps_ok = state.gps_fix not in ("", "NO_GPS", "NO_FIX", "2D_FIX")
+    if flags & mavlink.ESTIMATOR_POS_HORIZ_ABS and gps_ok:
+        return "GPS"
+    if flags & mavlink.ESTIMATOR_POS_HORIZ_ABS:
+        return "absolute, not GPS (external navigation or beacons)"
+    if flags & mavlink.ESTIMATOR_POS_HORIZ_REL:
+        return "[yellow]relative only (GPS-denied: odometry)[/]"
+    if flags & mavlink.ESTIMATOR_CONST_POS_MODE:
+        return "[b red]none (the EKF holds a constant position)[/]"
+    return "[b red]none[/]"
+
+
 def flight_lines(state) -> list[str]:
     fix = state.gps_fix.replace("_", " ").lower() or "-"
     gps_bad = state.gps_fix in ("", "NO_GPS", "NO_FIX", "2D_FIX")
@@ -58,4 +86,5 @@ def flight_lines(state) -> list[str]:
         f"gps {fix} sats {sats} hdop {number(state.hdop)}  ekf {ekf_text(state.ekf_flags)}",
         f"speed {number(state.groundspeed_m_s)} m/s climb {number(state.climb_m_s)} m/s"
         f"  home {number(home, '.0f', ' m')}",
+        f"target {target_text(state)}  source {nav_source_text(state)}",
     ]

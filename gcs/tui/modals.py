@@ -93,20 +93,41 @@ class ApprovalScreen(ModalScreen[bool]):
         self.dismiss(event.button.id == "approve")
 
 
+class HelpScreen(ModalScreen[None]):
+    """Every key, scrolling where the terminal is short; escape, ? or q closes it."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [Binding("escape,question_mark,q", "close", "Close")]
+
+    def __init__(self, text: str) -> None:
+        super().__init__()
+        self.text = text
+
+    def compose(self) -> ComposeResult:
+        from textual.containers import VerticalScroll
+
+        with VerticalScroll(id="help-dialog"):
+            yield Static(self.text, id="help-text")
+
+    def action_close(self) -> None:
+        self.dismiss(None)
+
+
 class ModeScreen(ModalScreen[str | None]):
     """Pick a flight mode by name from the vehicle's own autopilot's list (enter picks)."""
 
     BINDINGS: ClassVar[list[BindingType]] = [Binding("escape", "pick(None)", "Cancel")]
 
-    def __init__(self, names: list[str]) -> None:
+    def __init__(self, names: list[str], release: str = "") -> None:
+        """``release``: whose list it is ("ardupilotmega 4.0.7")."""
         super().__init__()
-        self.names = names
+        self.names, self.release = names, release
 
     def compose(self) -> ComposeResult:
         from textual.widgets import OptionList
 
         with Vertical(id="dialog"):
-            yield Label("Flight mode (enter picks, escape cancels)", id="question")
+            of = f" of {self.release}" if self.release else ""
+            yield Label(f"Flight mode{of} (enter picks, escape cancels)", id="question")
             yield OptionList(*self.names, id="modes")
 
     def on_option_list_option_selected(self, event) -> None:

@@ -1,4 +1,5 @@
-"""One vehicle's panel: mode, armed, position, altitude, attitude, GPS and EKF, speeds and
+"""One vehicle's panel: mode, armed, position, altitude, attitude, GPS and EKF (and the
+position source in use), speeds, the distance to its target and
 distance from home (``flight_picture``), battery, link quality and mission progress,
 refreshed from the GCS's ``Telemetry`` twice a second."""
 
@@ -15,7 +16,6 @@ from gcs.tui.flight_picture import number as _f
 def describe(state) -> str:
     n, e, d = state.local_ned_m
     link = state.link
-    nav = "GPS" if math.isfinite(state.lat_deg) else "no global position (odometry)"
     armed = "[b red]ARMED[/]" if state.armed else "[green]disarmed[/]"
     return "\n".join(
         [
@@ -25,7 +25,6 @@ def describe(state) -> str:
             f"local N {_f(n)} E {_f(e)} D {_f(d)} m",
             f"alt {_f(state.alt_rel_m)} m rel, heading {_f(state.heading_deg, '.0f')} deg",
             f"lat/lon {_f(state.lat_deg, '.6f')}, {_f(state.lon_deg, '.6f')}",
-            f"nav {nav}",
             *flight_lines(state),
             f"battery {_f(state.battery_pct, '.0f', ' %')} {_f(state.battery_v, '.1f', ' V')}",
             f"link hb {_f(link.heartbeat_age_s, '.1f', ' s')} loss {link.loss_fraction:.0%} "

@@ -157,11 +157,18 @@ class VehicleTab(Horizontal):
         """Ask first, then send ``command`` to the first vehicle (the app checks there is one)."""
         self.app.push_screen(ConfirmScreen(command.question), lambda yes: yes and self._command(command))
 
+    @work(thread=True, exclusive=True, group="mode-list")
     def pick_mode(self) -> None:
-        """Choose a mode from the autopilot's own list; confirm; set it."""
+        """Choose a mode from the firmware's own list (its release asked once, in this
+        worker: up to 1.5 s on a first ask); confirm; set it."""
         from gcs import flight_modes
 
-        names = sorted(flight_modes.modes(self.vehicle.autopilot, self.vehicle.info.mav_type))
+        v = self.vehicle
+        version = v.firmware() if hasattr(v, "firmware") else None
+        names = flight_modes.selectable_modes(v.autopilot, v.info.mav_type, version)
+        release = (
+            f"{v.autopilot} {'.'.join(map(str, version))}" if version else f"{v.autopilot} (release unknown)"
+        )
 
         def picked(name: str | None) -> None:
             if name:
@@ -169,7 +176,7 @@ class VehicleTab(Horizontal):
                     ConfirmScreen(f"Switch to {name}?"), lambda yes: yes and self._command(name)
                 )
 
-        self.app.push_screen(ModeScreen(names), picked)
+        self.app.call_from_thread(self.app.push_screen, ModeScreen(names, release), picked)
 
     @work(thread=True, group="command")
     def _command(self, what: Command | str) -> None:

@@ -54,6 +54,7 @@ class FlightWatch:
         self.landing = False
         self.hold_commanded = False
         self.leaving_hold = False  # guided again, until a heartbeat shows it
+        self.waiting_for = ""  # what the last poll was for: the TUI says it when a stage runs long
         self._in_our_mode = False  # seen flying in a mode of the procedure's since take-off
         self._seen_armed = False  # telemetry has shown the arming (a disarm before it is stale state)
         self._texts_before_flight: frozenset[str] = frozenset()  # status texts older than the take-off
@@ -81,6 +82,7 @@ class FlightWatch:
     def state(self, what: str):
         """The vehicle's state, unless the run must end: an abort, a lost link, a disarm in
         the air (raises)."""
+        self.waiting_for = what
         if self.cancelled.is_set():
             raise Cancelled(f"cancelled while {what}")
         st = self.vehicle.state

@@ -320,7 +320,8 @@ class PerchAndStare:
             failed.append("the vehicle is already armed (the procedure starts on the ground)")
         if st.link.heartbeat_age_s > p.link_timeout_s:
             failed.append(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s")
-        if st.behaviour in ("rtl", "land"):
+        ours = st.behaviour == getattr(self.vehicle, "commanded_behaviour", None)
+        if st.behaviour in ("rtl", "land") and not ours:
             failed.append(
                 f"the vehicle is in {st.mode} (a failsafe, or another operator's command): clear it first"
             )
@@ -336,6 +337,8 @@ class PerchAndStare:
                 )
         if failed:
             raise PreflightFailed("pre-flight: " + "; ".join(failed))
+        if st.behaviour in ("rtl", "land"):  # disarmed, and left there by this GCS's command
+            self.journal.go(State.PLANNING, f"the vehicle is in {st.mode} from this GCS's own command")
         self.journal.go(
             State.PLANNING, "pre-flight checks passed (multicopter, disarmed, link, mode, battery, home)"
         )
@@ -469,6 +472,16 @@ class PerchAndStare:
         self._target_sent_at = 0.0
         self._hold_target()
         self._wait_at(target_local, what, timeout_s, self._hold_target, yaw_deg, tolerance_m)
+
+    def target_offset_m(self) -> float | None:
+        """How far the vehicle is from the guided target it was last sent (its own frame,
+        metres; None before one): what a long ``settling`` waits on, to the decimetre."""
+        if self._target is None:
+            return None
+        n, e, d, _ = self._target
+        here = np.asarray(self.vehicle.state.local_ned_m, float)
+        offset = float(np.linalg.norm(here - np.array([n, e, d])))
+        return offset if math.isfinite(offset) else None
 
     def _hold_target(self) -> None:
         """Send the last guided target again (a setpoint may be lost; PX4's OFFBOARD also

@@ -20,6 +20,9 @@ class ScanFilesLike(Protocol):
 
 
 class VehicleLike(Protocol):
+    # the behaviour the GCS's own last mode command asked for (None: none yet); optional
+    commanded_behaviour: str | None
+
     @property
     def state(self) -> Any: ...  # local_ned_m, velocity_ned_m_s, armed, landed_state, mode, link
 

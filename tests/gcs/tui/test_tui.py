@@ -5,6 +5,7 @@ GPS-denied copter approved by a key press, or aborted by one."""
 from __future__ import annotations
 
 import asyncio
+import json
 
 import numpy as np
 import pytest
@@ -147,11 +148,36 @@ def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, 
                 await pilot.press(key)
                 await until(pilot, lambda: landing(app).result is not None, 90, "the procedure's end")
                 assert landing(app).result.outcome == outcome, landing(app).result.reason
+                # the record, as ``vantage run`` writes it, and the outcome with its numbers
+                record = json.loads((tmp_path / "procedure.json").read_text())
+                assert record["outcome"] == outcome and record["state_s"] and record["log"]
+                assert any(f"saved in {tmp_path / 'scans'}" in e for e in app.events)
+                shown = str(app.query_one("#verdict").render())
+                assert "r_pa" in shown and "stages (s):" in shown and "procedure.json" in shown
                 if outcome == "perching":
                     centre = np.asarray(landing(app).result.zone_centre_map_m)
-                    assert np.hypot(*(session.sim.true_position_m[:2] - centre[:2])) < 0.3
+                    error_m = np.hypot(*(session.sim.true_position_m[:2] - centre[:2]))
+                    assert error_m < 0.3
+                    assert f"landed error {error_m:.2f} m (the simulator's truth)" in shown
+                    assert "roughness" in shown and "landing" in record["state_s"]
+                    assert (tmp_path / "landing.png").is_file()
                 else:
                     assert session.sim.mode.name == "BRAKE" and not session.sim.kin.on_ground
+                    # the operator brings it home, and the procedure can run again
+                    await pilot.press("v", "R")
+                    await pilot.pause(0.2)
+                    await pilot.press("y")
+                    await until(pilot, lambda: not session.sim.armed, 60, "the RTL's landing and disarm")
+                    await until(pilot, lambda: not session.vehicle.state.armed, 5, "the disarm heard")
+                    await pilot.press("l", "r")
+                    await pilot.pause(0.3)
+                    await pilot.press("y")
+                    await until(pilot, lambda: session.sim.armed, 30, "the second run's arming")
+                    await until(pilot, lambda: "waiting for" in landing(app).stage_line()[0], 10, "the stage line")
+                    await pilot.press("x")
+                    await until(pilot, lambda: landing(app).result is not None, 30, "the second run's end")
+                    log = [t.state for t in landing(app).result.log]
+                    assert "arming" in log, landing(app).result.reason
                 assert app.query_one("#cloud").xyz is not None  # the scan was shown
                 assert any("approval" in e for e in app.events)
                 assert any("vehicle 1:" in e for e in app.events)  # its status texts reached the log
@@ -326,9 +352,11 @@ def test_every_key_runs_an_action_the_app_has_and_help_and_palette_list_it(singa
                 assert callable(getattr(app, f"action_{name}", None)), a
             await pilot.press("question_mark")
             await pilot.pause(0.1)
-            shown = str(app.screen.query_one("#question").render())
+            shown = str(app.screen.query_one("#help-text").render())
             for a in ACTIONS:
                 assert f"{a.key_label:<3} {a.help}" in shown, a
+            assert "a approves the descent" in shown  # the approval window's own keys
+            assert not app.screen.query("Button")  # help asks nothing
             await pilot.press("escape")
             titles = {c.title for c in app.get_system_commands(app.screen)}
             assert {a.palette for a in ACTIONS if a.palette} <= titles
