@@ -7,12 +7,12 @@ from __future__ import annotations
 import asyncio
 import math
 
+from gcs.flight_modes import selectable_modes
 from gcs.mavlink import mavlink
 from gcs.telemetry import VehicleState
 from gcs.tui.app import VantageApp
-from gcs.tui.modals import ModeScreen
-from gcs.flight_modes import selectable_modes
 from gcs.tui.flight_picture import distance_m, ekf_text, flight_lines, nav_source_text, target_text
+from gcs.tui.modals import ModeScreen
 from tests.gcs.tui.test_tui import SIZE, SPEC, simulated_copter, until
 
 GOOD_EKF = (

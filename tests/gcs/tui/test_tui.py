@@ -173,7 +173,8 @@ def test_perch_and_stare_on_the_simulator_decided_by_a_key(singapore, tmp_path, 
                     await pilot.pause(0.3)
                     await pilot.press("y")
                     await until(pilot, lambda: session.sim.armed, 30, "the second run's arming")
-                    await until(pilot, lambda: "waiting for" in landing(app).stage_line()[0], 10, "the stage line")
+                    waits = lambda: "waiting for" in landing(app).stage_line()[0]  # noqa: E731
+                    await until(pilot, waits, 10, "the stage line")
                     await pilot.press("x")
                     await until(pilot, lambda: landing(app).result is not None, 30, "the second run's end")
                     log = [t.state for t in landing(app).result.log]
