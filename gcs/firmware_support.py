@@ -53,6 +53,20 @@ def refused_on_upload(version: Version, plane: bool) -> frozenset[int]:
     return frozenset(out)
 
 
+def mission_protocols(autopilot, version: Version | None, plane: bool) -> tuple[str, str]:
+    """The gimbal and camera protocols (``missions.builders``' ``GimbalProtocol`` and
+    ``CameraProtocol`` values) a mission for this firmware should use: the newest it takes
+    by ``ARDUPILOT_REQUIRES``. PX4, and a release not known, get v2 (the upload's own
+    check then names what to plan with instead)."""
+    if Autopilot(autopilot) is not Autopilot.ARDUPILOT or version is None:
+        return "v2", "v2"
+    gimbal = "v2"
+    if version < ARDUPILOT_REQUIRES[mavlink.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW].since:
+        gimbal = "roi" if plane and version < PLANE_MOUNT_SINCE else "v1"
+    camera = "v2" if version >= ARDUPILOT_REQUIRES[mavlink.MAV_CMD_IMAGE_START_CAPTURE].since else "v1"
+    return gimbal, camera
+
+
 def decode_version(flight_sw_version: int) -> Version:
     """AUTOPILOT_VERSION.flight_sw_version: major, minor, patch in its top three bytes."""
     v = int(flight_sw_version)

@@ -167,34 +167,36 @@ def same_items(
     got: list[MissionItem],
     conventions: Conventions | str,
     mission_type: int = mavlink.MAV_MISSION_TYPE_MISSION,
+    sent_word: str = "sent",
 ) -> str | None:
     """None if the vehicle holds what was sent (within its rounding), else what differs.
+    ``sent_word``: what ``sent`` is, in the answer ("planned", for a plan never uploaded).
 
     On an autopilot that keeps its home at seq 0 of the flight plan, seq 0 is not compared:
     the vehicle returns its own home there whatever it was sent. Nor is the frame of a
     command that has no position (``gcs.command_frames``)."""
     conv = _as_conventions(conventions)
     if len(sent) != len(got):
-        return f"vehicle holds {len(got)} items, {len(sent)} were sent"
+        return f"vehicle holds {len(got)} items, {len(sent)} were {sent_word}"
     rounding = conv.stores_rounded
     skip_home = conv.home_at_seq0 and mission_type == mavlink.MAV_MISSION_TYPE_MISSION
     for seq, (a, b) in enumerate(zip(sent, got, strict=True)):
         if seq == 0 and skip_home:
             continue
         if a.command != b.command:
-            return f"item {seq}: command {a.name} sent, {b.name} stored"
+            return f"item {seq}: command {a.name} {sent_word}, {b.name} stored"
         # a command without a position (RTL, DO_, CONDITION_) has a frame the vehicle
         # ignores and stores as it likes (gcs.command_frames): not a difference
         frame_differs = a.frame != b.frame and has_position(a.command)
         if frame_differs and not (rounding and a.frame == mavlink.MAV_FRAME_MISSION):
-            return f"item {seq}: frame {a.frame} sent, {b.frame} stored"
+            return f"item {seq}: frame {a.frame} {sent_word}, {b.frame} stored"
         if (a.x, a.y) != (b.x, b.y) and (a.is_global or not rounding):
-            return f"item {seq}: position ({a.x}, {a.y}) sent, ({b.x}, {b.y}) stored"
+            return f"item {seq}: position ({a.x}, {a.y}) {sent_word}, ({b.x}, {b.y}) stored"
         if not _close(a.z, b.z, conv.z_tolerance_m()) and not conv.drops_z(a.command):
-            return f"item {seq}: z {a.z} sent, {b.z} stored"
+            return f"item {seq}: z {a.z} {sent_word}, {b.z} stored"
         for k, (pa, pb) in enumerate(zip(a.params(), b.params(), strict=True), 1):
             if not _close(pa, pb, conv.param_tolerance(pa)):
-                return f"item {seq}: param{k} {pa} sent, {pb} stored"
+                return f"item {seq}: param{k} {pa} {sent_word}, {pb} stored"
     return None
 
 

@@ -115,7 +115,7 @@ class VantageApp(App):
             with TabPane("Map m", id="map"):
                 yield MapTab(self.city, self.scene, self.sessions, id="map-tab")
             with TabPane("Plan p", id="plan"):
-                yield PlanPane(self.city, id="plan-pane")
+                yield PlanPane(self.city, lambda: self.vehicle, id="plan-pane")
             with TabPane("Vehicle v", id="vehicle"):
                 yield VehicleTab(
                     self.sessions, self.signing_key, self.record_tlog, self.link_inbox, id="vehicle-row"

@@ -82,11 +82,15 @@ class MissionPane(Vertical):
                 text = f"uploaded {r.items} items, {verified} in {r.seconds:.1f} s"
             elif what == Transfer.DOWNLOAD:
                 got = vehicle.missions.download(progress=progress)
+                # what the vehicle holds, then how it compares with the plan (never with an
+                # upload: a refused one sent nothing, and the vehicle kept what it had)
                 text = f"vehicle holds {len(got.items)} items"
                 if self.planned is not None:
                     c = vehicle.missions.conventions
-                    diff = same_items(wire_items(self.planned, c), wire_items(got, c), c)
-                    text += ": " + ("same as the plan" if diff is None else diff)
+                    diff = same_items(wire_items(self.planned, c), wire_items(got, c), c, sent_word="planned")
+                    if len(got.items) != len(self.planned.items):
+                        diff = f"{len(self.planned.items)} items planned"
+                    text += ": same as the plan" if diff is None else f"; not the plan ({diff})"
                 self.app.call_from_thread(self.show, got, "on the vehicle")
             else:
                 vehicle.missions.clear()

@@ -10,14 +10,18 @@ from textual import work
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.message import Message
-from textual.widgets import DataTable, Input, Label, ProgressBar, Static
+from textual.widgets import DataTable, Input, Label, ProgressBar, Select, Static
 
 from gcs.tui.note import Note
 from gcs.tui.params_form import ParamsForm
+from missions.builders import CameraProtocol, GimbalProtocol
 from planning.coverage.params import CoverageParams
 from planning.coverage.stage import Stage
 from planning.errors import VantageError
 from planning.perch.params import PerchParams
+
+AUTO = "auto"
+AUTO_LABEL = "auto (the vehicle's release)"
 
 
 class PlanPane(Horizontal):
@@ -31,9 +35,12 @@ class PlanPane(Horizontal):
             super().__init__()
             self.plan = plan
 
-    def __init__(self, city, **kwargs) -> None:
+    def __init__(self, city, vehicle_of=lambda: None, **kwargs) -> None:
+        """``vehicle_of()``: the connected vehicle, whose release "auto" protocols follow."""
         super().__init__(**kwargs)
         self.city = city
+        self._vehicle_of = vehicle_of
+        self._uavs_asked = 0
         self.perch_plan = None
         self.coverage_plan = None
         self.coverage_area = None
@@ -49,6 +56,13 @@ class PlanPane(Horizontal):
                 yield Input("2", id="uavs", type="integer")
                 yield Label("Ray workers (0: here)")
                 yield Input("0", id="workers", type="integer")
+            with Horizontal(id="protocol-form"):
+                yield Label("gimbal")
+                yield Select([(AUTO_LABEL, AUTO)] + [(g.value, g.value) for g in GimbalProtocol],
+                             value=AUTO, allow_blank=False, id="gimbal")  # fmt: skip
+                yield Label("camera")
+                yield Select([(AUTO_LABEL, AUTO)] + [(c.value, c.value) for c in CameraProtocol],
+                             value=AUTO, allow_blank=False, id="camera")  # fmt: skip
             yield Label("[b]perch[/] (thesis table 3.1)")
             yield ParamsForm(PerchParams, "perch", id="perch-params", classes="params")
             yield Label("[b]coverage[/] (thesis ch. 2)")
@@ -115,7 +129,7 @@ class PlanPane(Horizontal):
         except (ValueError, VantageError) as exc:
             self._refused(exc)
             return
-        self.coverage_params, self.coverage_area = params, area
+        self.coverage_params, self.coverage_area, self._uavs_asked = params, area, uavs
         self.query_one("#progress", ProgressBar).update(total=len(Stage), progress=0)
         self.status("planning coverage of the view...")
         self._plan_coverage(area, interval, uavs, params, workers)
@@ -176,20 +190,45 @@ class PlanPane(Horizontal):
         for i, u in enumerate(plan.uavs, 1):
             ok = "within limits" if u.loop.check.ok else "LIMITS NOT MET"
             table.add_row(str(i), "UAV loop", f"{len(u.vantage_points)} photos", f"{u.length_m:.0f} m, {ok}")
-        self.status(
-            f"coverage {plan.coverage_fraction:.1%} of {int(plan.reachable.sum())} points, "
-            f"{plan.timing_s.get('total', 0):.1f} s"
-        )
+        self.status(coverage_status(plan, self._uavs_asked, self.protocols()))
+        for key, note in plan.notes.items():
+            self.post_message(Note(f"coverage {key}: {note}"))
         self.post_message(self.CoveragePlanned(plan))
 
+    def protocols(self) -> tuple[GimbalProtocol, CameraProtocol, str]:
+        """The gimbal and camera protocols the missions use, and why: the fields' values,
+        or with "auto" the newest the connected vehicle's release takes (v2 without one)."""
+        from gcs.firmware_support import mission_protocols
+
+        gimbal, camera = (str(self.query_one(f"#{f}", Select).value) for f in ("gimbal", "camera"))
+        why = "as set"
+        if AUTO in (gimbal, camera):
+            v = self._vehicle_of()
+            version = getattr(getattr(v, "missions", None), "firmware", None)
+            if v is None or version is None:
+                auto, why = ("v2", "v2"), "no vehicle's release known: v2 (PX4, ArduPilot 4.4 and later)"
+            else:
+                from gcs import flight_modes
+
+                plane = flight_modes.is_plane(v.info.mav_type)
+                auto = mission_protocols(v.autopilot, version, plane)
+                why = f"for vehicle {v.info.system_id}'s {v.autopilot} {'.'.join(map(str, version))}"
+            gimbal = auto[0] if gimbal == AUTO else gimbal
+            camera = auto[1] if camera == AUTO else camera
+        return GimbalProtocol(gimbal), CameraProtocol(camera), why
+
     def coverage_missions(self) -> list[dict]:
-        """The last coverage plan's missions and fences, one per UAV."""
+        """The last coverage plan's missions and fences, one per UAV, with ``protocols()``."""
         from missions.builders import coverage_missions
 
         if self.coverage_plan is None or not self.coverage_plan.uavs:
             return []
         turn = self.coverage_params.uav.turn_radius_min_m
-        return coverage_missions(self.coverage_plan, self.city.frame, self.coverage_area, [], turn).per_uav
+        gimbal, camera, _why = self.protocols()
+        built = coverage_missions(
+            self.coverage_plan, self.city.frame, self.coverage_area, [], turn, gimbal=gimbal, camera=camera
+        )
+        return built.per_uav
 
     def coverage_views(self) -> tuple[np.ndarray, np.ndarray]:
         """The last plan's vantage points and their view directions (15 m), for the map."""
@@ -229,3 +268,22 @@ class PlanPane(Horizontal):
             self.post_message(
                 Note(f"upload UAV {r['uav']} {r['type']}: {r['items']} items, verified {r['verified']}")
             )
+
+
+FEW_POINTS = 20  # a view this sparse is a zoomed-in corner, not an area worth a plan
+
+
+def coverage_status(plan, uavs_asked: int, protocols) -> str:
+    """What the plan covers, of how many points, how many of the UAVs asked for fly (a
+    vantage set smaller than the fleet leaves some on the ground), with which protocols."""
+    n = int(plan.reachable.sum())
+    points = f"{n} surface point{'s' if n != 1 else ''}"
+    text = f"coverage {plan.coverage_fraction:.1%} of {points}"
+    if n < FEW_POINTS:
+        text += " [yellow](the view holds few: zoom out or lower the interval)[/]"
+    flying = len(plan.uavs)
+    text += f"; {flying} of {uavs_asked} UAVs fly" if flying < uavs_asked else f"; {flying} UAVs"
+    if flying < uavs_asked:
+        text += f" [yellow]({plan.notes.get('uavs', 'fewer vantage points than UAVs')})[/]"
+    gimbal, camera, why = protocols
+    return text + f"; gimbal {gimbal}, camera {camera} ({why}); {plan.timing_s.get('total', 0):.1f} s"

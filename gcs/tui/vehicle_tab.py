@@ -128,6 +128,8 @@ class VehicleTab(Horizontal):
     def read_failsafe(self, vehicle) -> None:
         """What the vehicle does by itself if the link goes: the banner names it (read once,
         from its parameters, off the UI thread)."""
+        with contextlib.suppress(Exception):  # the release, for the mode list and the Plan tab
+            vehicle.firmware()
         try:
             failsafe = vehicle.gcs_failsafe()
         except Exception as exc:

@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 
+from gcs.mavlink import mavlink
 from gcs.sim.config import SimConfig
 from gcs.sim.copter import CopterParams
 from gcs.sim.estimate import DriftParams
@@ -102,6 +103,14 @@ def test_coverage_of_the_view_is_planned_and_uploaded_to_two_simulated_planes(si
             plan = plans(app).coverage_plan
             assert len(plan.uavs) == 2 and plan.coverage_fraction > 0.8
             assert app.query_one("#results").row_count == 2 and len(app.scene.paths_m) == 2
+            status = str(app.query_one("#plan-status").render())
+            assert "; 2 UAVs" in status and "gimbal v2, camera v2 (no vehicle's release known" in status
+            # the protocol fields build the missions an older release takes
+            app.query_one("#gimbal").value, app.query_one("#camera").value = "v1", "v1"
+            commands = {it.command for it in plans(app).coverage_missions()[0]["mission"].items}
+            assert {mavlink.MAV_CMD_DO_MOUNT_CONTROL, mavlink.MAV_CMD_DO_DIGICAM_CONTROL} <= commands
+            assert mavlink.MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW not in commands
+            app.query_one("#gimbal").value, app.query_one("#camera").value = "auto", "auto"
             await pilot.press("u")  # starts two simulated planes: asked first
             assert len(plans(app).uploads) == 0
             await pilot.press("y")
@@ -208,6 +217,13 @@ def test_mission_tab_uploads_downloads_and_compares_with_the_plan(singapore, tmp
                 await pilot.press("y")
                 await until(pilot, lambda: any("mission clear" in e for e in app.events), 20, "the clear")
                 assert session.sim.missions.missions[0] == []
+                # a download after it says what the vehicle holds against the plan, not an upload
+                await pilot.press("D")
+                holds = lambda: [e for e in app.events if "mission download" in e]  # noqa: E731
+                await until(pilot, lambda: len(holds()) == 2, 20, "the second download")
+                planned = len(app.query_one(MissionPane).planned.items)
+                assert f"vehicle holds 0 items; not the plan ({planned} items planned)" in holds()[-1]
+                assert "sent" not in holds()[-1]
 
     asyncio.run(go())
 
