@@ -150,7 +150,8 @@ class UdpRelay:
     their ``FaultModel``. ``stop()`` closes the sockets and joins the threads. With
     ``back_sends=True`` the vehicle is the one that sends first (ArduPilot SITL's
     ``--uartA udpclient:HOST:PORT``): the relay listens on ``back`` and answers whoever
-    sent there.
+    sent there. ``tap(data)``, if given, sees each datagram from the client as it arrives
+    (before its faults): what the vehicle side is sent, for a test to time.
     """
 
     def __init__(
@@ -160,7 +161,9 @@ class UdpRelay:
         faults_back: FaultModel | None = None,
         host: str = "127.0.0.1",
         back_sends: bool = False,
+        tap=None,
     ) -> None:
+        self.tap = tap
         self.back: tuple[str, int] | None = None if back_sends else back
         self.front = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.front.bind((host, 0))
@@ -204,6 +207,8 @@ class UdpRelay:
                 continue
             if from_client:
                 self.client = addr
+                if self.tap is not None:
+                    self.tap(data)
             elif self.back is None:
                 self.back = addr
             sched.push(data)

@@ -153,19 +153,24 @@ class PlanPane(Horizontal):
 
     @work(thread=True, exclusive=True, group="plan")
     def _plan_coverage(self, area, interval, uavs, params, workers: int = 0) -> None:
-        from planning.coverage.planner import plan_coverage
+        """In a child process (``child_process``): the plan's C libraries hold the GIL for
+        seconds, which in this process would stall the GCS heartbeat."""
+        from textual.worker import get_current_worker
+
+        from gcs.tui.child_process import run_in_child
+        from planning.coverage.planner import plan_coverage_on
+
+        worker = get_current_worker()
 
         def progress(stage: Stage, done: int, total: int) -> None:
             self.app.call_from_thread(self._stage, stage, done, total)
 
-        try:
-            if workers:
-                from planning.coverage.ray_tiles import RayTiles
+        def ended() -> bool:
+            return worker.is_cancelled or not self.app.is_running
 
-                with RayTiles(workers) as engine:
-                    plan = plan_coverage(self.city, area, interval, uavs, params, progress, engine)
-            else:
-                plan = plan_coverage(self.city, area, interval, uavs, params, progress=progress)
+        try:
+            args = (workers, self.city, area, interval, uavs, params)
+            plan = run_in_child(plan_coverage_on, args, progress, stop_when=ended)
         except Exception as exc:
             self.app.call_from_thread(self._fail, str(exc))
             return

@@ -137,6 +137,25 @@ def plan_coverage(
     return replace(plan, candidates=found.candidates, tiles=tiles)
 
 
+def plan_coverage_on(
+    workers: int,
+    city: City,
+    area: shapely.Polygon,
+    interval_m: float,
+    uavs: int = 1,
+    params: CoverageParams | None = None,
+    progress: Progress | None = None,
+) -> CoveragePlan:
+    """``plan_coverage`` in this process (``workers`` 0), or in tiles on a local Ray
+    runtime of ``workers``: one call a child process can run whole (``gcs.tui.child_process``)."""
+    if not workers:
+        return plan_coverage(city, area, interval_m, uavs, params, progress)
+    from planning.coverage.ray_tiles import RayTiles
+
+    with RayTiles(workers) as engine:
+        return plan_coverage(city, area, interval_m, uavs, params, progress, engine)
+
+
 def fly_vantage_set(
     city: City,
     surface: SurfacePoints,
