@@ -10,6 +10,7 @@ new value; the fetch is ``gcs.params.ParamClient.fetch_all``, the same one
 from __future__ import annotations
 
 import fnmatch
+import time
 
 from textual import work
 from textual.app import ComposeResult
@@ -20,6 +21,8 @@ from textual.widgets import DataTable, Input, ProgressBar, Static
 from gcs.param_file import format_value
 from gcs.params import ParamClient, ParamValue
 from gcs.tui.modals import ConfirmScreen, ValueScreen
+
+PROGRESS_EVERY_S = 0.1
 
 
 class ParamsPane(Vertical):
@@ -53,12 +56,21 @@ class ParamsPane(Vertical):
 
     @work(thread=True, exclusive=True, group="params")
     def _fetch(self) -> None:
+        """The bar is moved ten times a second at most: ``call_from_thread`` waits for the UI,
+        and once per PARAM_VALUE it had made ArduCopter SITL's 1197-parameter fetch take
+        5.5 s in the TUI; throttled, 0.6 s (measured in one run)."""
         client = ParamClient(self.vehicle.link, self.vehicle.info)
         bar = self.query_one("#params-progress", ProgressBar)
+        shown_at = [0.0]
+
+        def progress(n: int, total: int) -> None:
+            now = time.monotonic()
+            if n == total or now - shown_at[0] >= PROGRESS_EVERY_S:
+                shown_at[0] = now
+                self.app.call_from_thread(bar.update, total=total, progress=n)
+
         try:
-            params = client.fetch_all(
-                progress=lambda n, total: self.app.call_from_thread(bar.update, total=total, progress=n)
-            )
+            params = client.fetch_all(progress=progress)
         except Exception as exc:
             self.app.call_from_thread(self.status, f"[red]parameter list failed:[/] {exc}")
             return

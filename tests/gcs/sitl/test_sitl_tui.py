@@ -95,8 +95,9 @@ def test_a_tui_session_flies_perch_and_stare_on_sitl_and_keeps_its_record(rig, c
     assert record["outcome"] == "perching" and record["tlog"] is None  # this session kept none
     assert (tmp_path / "landing.png").is_file() and list((tmp_path / "scans").iterdir())
     assert "r_pa" in shown and "stages (s):" in shown and "roughness" in shown
-    # the landing stage is within its budget of the vehicle's time (5x the wall's here):
-    # the 53 s hover the operator saw was 1 Hz heartbeats tripping FS_GCS at speed-up 5
+    # the landing stage is within its budget of the vehicle's time (5x the wall's here). The
+    # operator's 53 s hover came with 1 Hz heartbeats, 5 s of SITL's time apart at speed-up
+    # 5: its FS_GCS trips; this test with 1 Hz ends "switched to RTL while landing"
     assert result.state_s[State.LANDING] * rig.config.speedup < BUDGETS[State.LANDING].expected_s
     assert not any("has taken" in e for e in app.events), [e for e in app.events if "has taken" in e]
     crossing = rig.roof_crossing(result.zone_centre_map_m[2])
