@@ -16,7 +16,6 @@ cut closer to it than the loop does.
 
 from __future__ import annotations
 
-import enum
 import itertools
 from dataclasses import dataclass
 
@@ -27,21 +26,10 @@ from missions import items as mi
 from missions.hazard_fence import HazardCircle, closest_approach_m, hazard_circles
 from missions.items import Mission
 from missions.mavlink_enums import mavlink
+from missions.payload_protocols import CameraProtocol, GimbalProtocol
 from planning.coverage.hazard import horizontal_distance_m
 from planning.coverage.plan import CoveragePlan, UavPlan
 from planning.geo import LocalFrame
-
-
-class GimbalProtocol(enum.StrEnum):
-    V2 = "v2"  # DO_GIMBAL_MANAGER_PITCHYAW: PX4, ArduPilot 4.3 and later
-    V1 = "v1"  # DO_MOUNT_CONTROL: ArduCopter, ArduPlane 4.1 and later
-    ROI = "roi"  # DO_SET_ROI at the photo's target point: every ArduPilot, ArduPlane 4.0 too
-
-
-class CameraProtocol(enum.StrEnum):
-    V2 = "v2"  # IMAGE_START_CAPTURE: PX4, ArduPilot 4.4 and later
-    V1 = "v1"  # DO_DIGICAM_CONTROL: every ArduPilot
-
 
 MIN_LEG_SAMPLES = 6  # loop samples (under a metre apart): legs are not split shorter
 

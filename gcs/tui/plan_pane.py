@@ -14,7 +14,7 @@ from textual.widgets import DataTable, Input, Label, ProgressBar, Select, Static
 
 from gcs.tui.note import Note
 from gcs.tui.params_form import ParamsForm
-from missions.builders import CameraProtocol, GimbalProtocol
+from missions.payload_protocols import CameraProtocol, GimbalProtocol
 from planning.coverage.params import CoverageParams
 from planning.coverage.stage import Stage
 from planning.errors import VantageError
