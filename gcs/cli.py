@@ -8,55 +8,78 @@ A bug ends as one line too, exit 1, its traceback in a crash log.
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
+from dataclasses import dataclass
 
 from planning.errors import ExitCode, VantageError
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from gcs.cmd import (
-        demo,
-        ftp,
-        keygen,
-        land_check,
-        map_info,
-        mission,
-        param,
-        plan_coverage,
-        plan_perch,
-        replay,
-        run,
-        signing,
-        sim,
-        sitl_rig,
-        tui,
-    )
+@dataclass(frozen=True)
+class Command:
+    """One command of ``vantage``: its one-line help (written here alone) and the modules
+    whose ``add_parser`` define it. A group (``map``, ``plan``, ``mission``) holds
+    actions of its own, each module adding its ``add_parser(sub)``; any other command's
+    module gets ``add_parser(sub, help)``."""
 
+    name: str
+    help: str
+    modules: tuple[str, ...]
+    group: str | None = None  # the group's action's dest
+    metavar: str = "ACTION"
+
+
+COMMANDS = (
+    Command("map", "inspect map files", ("map_info",), "map_command"),
+    Command("plan", "plan perch-and-stare or coverage missions", ("plan_perch", "plan_coverage"),
+            "plan_command", "PLANNER"),
+    Command("mission", "upload, download, clear and show missions", ("mission",), "mission_command"),
+    Command("land-check", "localize the landing zone in a LiDAR scan and vet it", ("land_check",)),
+    Command("ftp", "list and fetch files on the vehicle (MAVLink FTP)", ("ftp",)),
+    Command("param", "show, get, set, save and load the vehicle's parameters", ("param",)),
+    Command("keygen", "write a new MAVLink 2 signing key (mode 0600)", ("keygen",)),
+    Command("signing", "give a vehicle a MAVLink 2 signing key", ("signing",)),
+    Command("sim", "run a simulated copter or plane (ArduPilot or PX4 conventions)", ("sim",)),
+    Command("run", "fly a perch-and-stare procedure file (headless)", ("run",)),
+    Command("sitl-rig", "ArduCopter SITL with the LiDAR payload, for a procedure (Ctrl-C ends)",
+            ("sitl_rig",)),
+    Command("replay", "play a telemetry log (.tlog) back to a URL, e.g. for the TUI or QGC", ("replay",)),
+    Command("tui", "the operator's terminal UI (Textual)", ("tui",)),
+    Command("demo", "run the main job on the bundled defaults (simulated vehicles)", ("demo",)),
+)  # fmt: skip
+EVERY_COMMAND = "*"
+
+
+def build_parser(selected: str | None = EVERY_COMMAND) -> argparse.ArgumentParser:
+    """The parser, with only the ``selected`` command's options defined (None: none, for
+    ``vantage --help``; ``EVERY_COMMAND``: all). A command's module imports what it runs
+    on (pymavlink, Open3D, OR-Tools, Textual), so the others are not imported: ``vantage
+    --help`` starts in a tenth of a second instead of seconds."""
     parser = argparse.ArgumentParser(
         prog="vantage", description="Vantage ground station for urban surveillance UAVs"
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    map_parser = sub.add_parser("map", help="inspect map files")
-    map_info.add_parser(map_parser.add_subparsers(dest="map_command", required=True, metavar="ACTION"))
-    plan_parser = sub.add_parser("plan", help="plan perch-and-stare or coverage missions")
-    planners = plan_parser.add_subparsers(dest="plan_command", required=True, metavar="PLANNER")
-    plan_perch.add_parser(planners)
-    plan_coverage.add_parser(planners)
-    mission_parser = sub.add_parser("mission", help="upload, download, clear and show missions")
-    mission.add_parser(mission_parser.add_subparsers(dest="mission_command", required=True, metavar="ACTION"))
-    land_check.add_parser(sub)
-    ftp.add_parser(sub)
-    param.add_parser(sub)
-    keygen.add_parser(sub)
-    signing.add_parser(sub)
-    sim.add_parser(sub)
-    run.add_parser(sub)
-    sitl_rig.add_parser(sub)
-    replay.add_parser(sub)
-    tui.add_parser(sub)
-    demo.add_parser(sub)
+    for c in COMMANDS:
+        if selected not in (EVERY_COMMAND, c.name):
+            sub.add_parser(c.name, help=c.help)
+            continue
+        modules = [importlib.import_module(f"gcs.cmd.{m}") for m in c.modules]
+        if c.group is None:
+            modules[0].add_parser(sub, c.help)
+            continue
+        group = sub.add_parser(c.name, help=c.help)
+        actions = group.add_subparsers(dest=c.group, required=True, metavar=c.metavar)
+        for module in modules:
+            module.add_parser(actions)
     return parser
+
+
+def selected_command(argv: list[str]) -> str | None:
+    """The command ``argv`` names (its first word; the top level has only -h before it)."""
+    names = {c.name for c in COMMANDS}
+    first = next((a for a in argv if not a.startswith("-")), None)
+    return first if first in names else None
 
 
 # flags whose values often start with "-" (negative local coordinates), which argparse
@@ -78,8 +101,8 @@ def _join_negative_values(argv: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
+    argv = _join_negative_values(list(sys.argv[1:] if argv is None else argv))
+    args = build_parser(selected_command(argv)).parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except VantageError as exc:

@@ -222,8 +222,8 @@ def print_summary(perch: dict, cover: dict, out: Path) -> None:
     print(f"files in {out}/: demo.json, procedure.json, perch.png, landing.png, coverage.png, coverage.json")
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("demo", help="run the main job on the bundled defaults (simulated vehicles)")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("demo", help=help)
     p.add_argument(
         "--sitl",
         action="store_true",

@@ -40,8 +40,8 @@ def run_get(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("ftp", help="list and fetch files on the vehicle (MAVLink FTP)")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("ftp", help=help)
     actions = p.add_subparsers(dest="ftp_command", required=True, metavar="ACTION")
     ls = actions.add_parser("ls", help="list a directory")
     ls.add_argument("path", nargs="?", default="/")

@@ -20,7 +20,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("keygen", help="write a new MAVLink 2 signing key (mode 0600)")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("keygen", help=help)
     p.add_argument("file")
     p.set_defaults(func=run)

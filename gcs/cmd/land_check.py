@@ -119,8 +119,8 @@ def _sensor(text: str) -> ScanGeometry:
     return ScanGeometry(tuple(xyz_yaw[:3]), xyz_yaw[3] if len(xyz_yaw) == 4 else None)
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("land-check", help="localize the landing zone in a LiDAR scan and vet it")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("land-check", help=help)
     p.add_argument(
         "cloud",
         nargs="*",

@@ -116,8 +116,8 @@ def run_load(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("param", help="show, get, set, save and load the vehicle's parameters")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("param", help=help)
     actions = p.add_subparsers(dest="param_command", required=True, metavar="ACTION")
     show = actions.add_parser("show", help="every parameter, or those matching a pattern (FS_*)")
     show.add_argument("pattern", nargs="?", default="*")

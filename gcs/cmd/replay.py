@@ -24,8 +24,8 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("replay", help="play a telemetry log (.tlog) back to a URL, e.g. for the TUI or QGC")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("replay", help=help)
     p.add_argument("tlog")
     p.add_argument(
         "--out",

@@ -82,8 +82,8 @@ def run(args: argparse.Namespace) -> int:
     return result.outcome.exit_code
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("run", help="fly a perch-and-stare procedure file (headless)")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("run", help=help)
     p.add_argument("procedure", help="procedure TOML (see data/procedures/)")
     p.add_argument("--connect", default="udp:127.0.0.1:14550", help="the vehicle (default: SITL's port)")
     p.add_argument("--yes", action="store_true", help="approve the descent in advance")

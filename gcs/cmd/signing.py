@@ -52,8 +52,8 @@ def run_setup(args: argparse.Namespace) -> int:
     return 0
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("signing", help="give a vehicle a MAVLink 2 signing key")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("signing", help=help)
     actions = p.add_subparsers(dest="signing_command", required=True, metavar="ACTION")
     s = actions.add_parser("setup", help="send SETUP_SIGNING and check that the vehicle signs with the key")
     s.add_argument("--connect", required=True, metavar="URL")

@@ -16,9 +16,10 @@ import time
 
 from gcs.cmd.args import floats, integer_within, number_within
 from gcs.cmd.output import print_json
+from gcs.cmd.stop_signals import STOP_SIGNALS
 from missions.airframe import Airframe
 from missions.autopilot import FLOWN, Autopilot
-from planning.errors import InputError
+from planning.errors import ExitCode, InputError
 
 
 def _city(path: str):
@@ -65,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     conn = open_connection(args.connect, system_id=args.sysid, component_id=1, role=UrlRole.VEHICLE)
     sim = SimVehicle(conn, city, config, signing_key=key)
     stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in STOP_SIGNALS:  # Ctrl-C, SIGTERM, a closed terminal: stopped, exit 130 (the table)
         signal.signal(sig, lambda *_: stop.set())
     lat, lon, _alt = sim.estimate.map_frame.to_geodetic(sim.estimate.home_m)
     if not args.json:
@@ -102,11 +103,11 @@ def run(args: argparse.Namespace) -> int:
             + (f"; CRASHED: {sim.kin.crashed}" if sim.kin.crashed else "")
             + (f"; signing {summary['signing']}" if key is not None else "")
         )
-    return 0
+    return ExitCode.CANCELLED if stop.is_set() else ExitCode.OK
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("sim", help="run a simulated copter or plane (ArduPilot or PX4 conventions)")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("sim", help=help)
     p.add_argument("--vehicle", choices=[a.value for a in Airframe], default=Airframe.COPTER.value)
     p.add_argument("--connect", default="udpout:127.0.0.1:14550", help="where the vehicle talks (as SITL)")
     p.add_argument("--autopilot", type=Autopilot, choices=FLOWN, default=Autopilot.ARDUPILOT)

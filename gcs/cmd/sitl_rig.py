@@ -49,13 +49,11 @@ def run(args: argparse.Namespace) -> int:
     return ExitCode.OK
 
 
-def add_parser(sub) -> None:
+def add_parser(sub, help: str) -> None:
     from gcs.payload.rig import RigConfig
 
     d = RigConfig()
-    p = sub.add_parser(
-        "sitl-rig", help="ArduCopter SITL with the LiDAR payload, for a procedure (Ctrl-C ends)"
-    )
+    p = sub.add_parser("sitl-rig", help=help)
     p.add_argument("procedure", help="procedure TOML: the map the payload scans and the home SITL starts at")
     p.add_argument("--speedup", type=number_within(1, 10, "x real time"), default=d.speedup)
     east, north = d.drift_offset_m

@@ -36,8 +36,8 @@ def run(args: argparse.Namespace) -> int:
     )
 
 
-def add_parser(sub) -> None:
-    p = sub.add_parser("tui", help="the operator's terminal UI (Textual)")
+def add_parser(sub, help: str) -> None:
+    p = sub.add_parser("tui", help=help)
     p.add_argument("--map", help="map file (default: the procedure's, the bundled Singapore CBD)")
     p.add_argument("--connect", metavar="URL", help="a vehicle, e.g. udp:127.0.0.1:14550 (SITL)")
     p.add_argument("--sim", action="store_true", help="start a simulated GPS-denied copter in-process")

@@ -51,7 +51,7 @@ def test_a_bug_is_one_line_and_a_crash_log(tmp_path, monkeypatch, capsys):
 
     monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path))
     parser = cli.build_parser()
-    monkeypatch.setattr(cli, "build_parser", lambda: parser)
+    monkeypatch.setattr(cli, "build_parser", lambda _selected=None: parser)
     args = parser.parse_args(["map", "info", "x.geojson"])
     monkeypatch.setattr(parser, "parse_args", lambda argv: args)
     args.func = broken

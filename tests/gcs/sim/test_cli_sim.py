@@ -16,6 +16,7 @@ from gcs.link import Link
 from gcs.mock_links import free_udp_port
 from gcs.signing import write_signing_key
 from gcs.vehicle import Vehicle
+from planning.errors import ExitCode
 from tests.conftest import REPO
 from tests.gcs.sim.conftest import wait_until
 
@@ -77,7 +78,7 @@ def test_two_simulators_with_their_own_ids_and_a_signed_arm(tmp_path):
     finally:
         outputs = [stop(p) for p in procs]
     for (out, err), proc in zip(outputs, procs, strict=True):
-        assert proc.returncode == 0, err
+        assert proc.returncode == ExitCode.CANCELLED, err  # stopped by SIGTERM: 130, as the table says
         summary = json.loads(out)
         assert summary["signing"]["accepted"] >= 2 and summary["crashed"] is None
 
