@@ -24,13 +24,15 @@ from planning.errors import ExitCode, VantageError
 
 
 class CommandError(VantageError):
-    """The vehicle refused a command, or never acknowledged it."""
+    """The vehicle refused a command, or never acknowledged it. ``reason``: what the
+    vehicle said about it in a STATUSTEXT (ArduPilot's "Takeoff: switch to GUIDED first"
+    comes beside a bare MAV_RESULT_FAILED), also at the end of the message."""
 
     exit_code = ExitCode.COMMAND_REFUSED
 
-    def __init__(self, message: str, result: int | None = None) -> None:
-        super().__init__(message)
-        self.result = result
+    def __init__(self, message: str, result: int | None = None, reason: str | None = None) -> None:
+        super().__init__(f"{message} (the vehicle: {reason})" if reason else message)
+        self.result, self.reason = result, reason
 
     @property
     def may_pass(self) -> bool:
@@ -49,6 +51,26 @@ class CommandAck:
     @property
     def result_name(self) -> str:
         return enum_name("MAV_RESULT", self.result)
+
+
+REASON_GRACE_S = 0.2  # a refusal's STATUSTEXT may come just after its ACK
+
+
+def _text_within(sub, sysid: int, wait_s: float) -> str | None:
+    """The first STATUSTEXT from ``sysid`` within ``wait_s`` (None if none comes)."""
+    deadline = time.monotonic() + wait_s
+    while (left := deadline - time.monotonic()) > 0:
+        msg = sub.get(left)
+        text = msg is not None and msg.get_type() == "STATUSTEXT" and msg.get_srcSystem() == sysid
+        if text and _is_a_warning(msg):
+            return msg.text
+    return None
+
+
+def _is_a_warning(msg) -> bool:
+    """A refusal's text is a warning or worse (ArduPilot's "PreArm: ..." is critical); an
+    info line that happens to come meanwhile ("EKF3 IMU0 is using GPS") is not a reason."""
+    return msg.severity <= mavlink.MAV_SEVERITY_WARNING
 
 
 def command_name(command: int) -> str:
@@ -71,7 +93,11 @@ class CommandClient:
         self.timeout_s, self.retries, self.in_progress_timeout_s = timeout_s, retries, in_progress_timeout_s
 
     def _wait(self, sub, command: int, send: Callable[[int], None], progress) -> CommandAck:
+        """Until the ACK; ``sub`` carries COMMAND_ACK and STATUSTEXT, and the vehicle's last
+        text since the command was sent (or within ``REASON_GRACE_S`` after a refusal) is
+        the refusal's reason."""
         attempt = 0
+        texts: list[str] = []
         send(attempt)
         deadline = time.monotonic() + self.timeout_s
         while True:
@@ -89,7 +115,13 @@ class CommandClient:
                 send(attempt)
                 deadline = time.monotonic() + self.timeout_s
                 continue
-            if msg.get_srcSystem() != self.sysid or msg.command != command:
+            if msg.get_srcSystem() != self.sysid:
+                continue
+            if msg.get_type() == "STATUSTEXT":
+                if _is_a_warning(msg):
+                    texts.append(msg.text)
+                continue
+            if msg.command != command:
                 continue
             if getattr(msg, "target_system", 0) not in (0, self.link.mav.srcSystem):
                 continue
@@ -106,7 +138,8 @@ class CommandClient:
                 deadline = time.monotonic() + self.in_progress_timeout_s
                 continue
             if msg.result != mavlink.MAV_RESULT_ACCEPTED:
-                raise CommandError(f"{command_name(command)}: {ack.result_name}", msg.result)
+                reason = texts[-1] if texts else _text_within(sub, self.sysid, REASON_GRACE_S)
+                raise CommandError(f"{command_name(command)}: {ack.result_name}", msg.result, reason)
             return ack
 
     def long(self, command: int, *params: float, progress=None, component: int | None = None) -> CommandAck:
@@ -115,7 +148,7 @@ class CommandClient:
         p = self._params([float(v) for v in params] + [0.0] * (7 - len(params)))
         if len(p) != 7:
             raise ValueError("COMMAND_LONG takes at most 7 parameters")
-        sub = self.link.subscribe({"COMMAND_ACK"})
+        sub = self.link.subscribe({"COMMAND_ACK", "STATUSTEXT"})
         try:
 
             def send(confirmation: int) -> None:
@@ -145,7 +178,7 @@ class CommandClient:
         z: float = 0.0,
         progress=None,
     ) -> CommandAck:
-        sub = self.link.subscribe({"COMMAND_ACK"})
+        sub = self.link.subscribe({"COMMAND_ACK", "STATUSTEXT"})
         try:
             q1, q2, q3, q4, qz = self._params([p1, p2, p3, p4, z])
 

@@ -52,6 +52,7 @@ from gcs.transfer_errors import (
     VerificationFailed,
 )
 from missions.items import Mission, MissionItem, deg_e7
+from planning.errors import InputError
 
 DEFAULT_TIMEOUT_S = 1.5
 ITEM_TIMEOUT_S = 0.25
@@ -266,8 +267,16 @@ class MissionClient:
         verify: bool = True,
         progress: Progress | None = None,
         cancel: threading.Event | None = None,
+        allow_empty: bool = False,
     ) -> TransferResult:
-        """Upload ``mission`` (replacing the vehicle's one of the same type); raises on failure."""
+        """Upload ``mission`` (replacing the vehicle's one of the same type); raises on failure.
+        An empty one would clear the vehicle's: refused (``InputError``) unless ``allow_empty``
+        (the CLI's ``--allow-empty``); ``clear()`` says so outright."""
+        if not len(mission.items) and not allow_empty:
+            raise InputError(
+                f"an empty {mission.type_name} would clear the vehicle's {mission.type_name}: nothing was"
+                " sent (pass allow_empty=True, or call clear(), to clear it on purpose)"
+            )
         return self._run(lambda: self._upload(mission, verify, progress, cancel))
 
     def _upload(self, mission: Mission, verify: bool, progress, cancel) -> TransferResult:

@@ -245,8 +245,9 @@ class Vehicle:
             )
         )
 
-    def upload(self, mission: Mission, progress=None):
-        return self.missions.upload(mission, progress=progress)
+    def upload(self, mission: Mission, progress=None, allow_empty: bool = False):
+        """Upload and verify ``mission``; an empty one is refused unless ``allow_empty``."""
+        return self.missions.upload(mission, progress=progress, allow_empty=allow_empty)
 
     def download_file(self, remote: str, local_dir: str | Path, progress=None) -> Path:
         return self.ftp.download(remote, local_dir, progress=progress)

@@ -57,7 +57,12 @@ def run_upload(args: argparse.Namespace) -> int:
                 client.check_supported(missions[kind])
             for kind in kinds:
                 try:
-                    r = client.upload(missions[kind], verify=not args.no_verify, progress=progress)
+                    r = client.upload(
+                        missions[kind],
+                        verify=not args.no_verify,
+                        progress=progress,
+                        allow_empty=args.allow_empty,
+                    )
                 except TransferError as exc:
                     totals["retries"] += exc.retries
                     raise

@@ -135,3 +135,16 @@ def test_a_command_to_a_dead_autopilot_is_a_clear_error(fresh_sitl_copter):
         fresh_sitl_copter.stop()
         with pytest.raises(CommandError, match="no COMMAND_ACK"):
             v.set_mode("GUIDED")
+
+
+def test_a_refusal_carries_the_autopilots_own_reason(sitl_copter):
+    """ArduCopter answers a bare MAV_RESULT_FAILED; its reason comes as a STATUSTEXT beside it."""
+    with _connect(sitl_copter) as v:
+        v.set_mode("LAND")
+        try:
+            with pytest.raises(CommandError) as refused:
+                v.arm()
+        finally:
+            v.set_mode("STABILIZE")
+    assert refused.value.reason == "PreArm: Mode not armable"
+    assert "MAV_RESULT_FAILED (the vehicle: PreArm: Mode not armable)" in str(refused.value)
