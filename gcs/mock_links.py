@@ -183,6 +183,11 @@ class UdpRelay:
         for t in self._threads:
             t.start()
 
+    @property
+    def faults(self) -> FaultModel:
+        """The faults on the way to the back (the vehicle's side)."""
+        return self._to_back.faults
+
     def set_faults(self, faults: FaultModel, faults_back: FaultModel | None = None) -> None:
         """New faults from now on (``FaultModel(drop=1.0)``: the link goes dark both ways)."""
         self._to_back.faults = faults

@@ -63,10 +63,10 @@ class SitlDied(SitlError):
 
 
 def sitl_dir() -> Path | None:
-    """Where the SITL binaries are, or None (``$VANTAGE_SITL_DIR`` wins over ``../shared/sitl``)."""
+    """Where the SITL binaries are, or None: ``$VANTAGE_SITL_DIR`` where it is set (and
+    only there: the operator named it), else ``../shared/sitl`` beside a checkout."""
     env = os.environ.get("VANTAGE_SITL_DIR")
-    candidates = [Path(env)] if env else []
-    candidates += [SHARED_SITL]
+    candidates = [Path(env)] if env else [SHARED_SITL]
     for d in candidates:
         if any((d / SITL_BINARY[v]).is_file() for v in Airframe):
             return d

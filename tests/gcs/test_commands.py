@@ -85,12 +85,9 @@ def test_a_refusal_that_may_pass_is_told_from_one_for_good():
     assert not CommandError("no COMMAND_ACK").may_pass
 
 
-def test_a_refusal_names_the_vehicles_reason():
-    from gcs.sim.config import SimConfig
-    from gcs.sim.in_process import start_simulated
-
-    with start_simulated(None, SimConfig(speedup=10)) as s:
-        with pytest.raises(CommandError) as refused:
-            s.vehicle.takeoff(10.0)  # disarmed
-        assert refused.value.reason == "Takeoff: not armed"
-        assert str(refused.value).endswith("MAV_RESULT_FAILED (the vehicle: Takeoff: not armed)")
+def test_a_refusal_names_the_vehicles_reason(vantage_sim):
+    s = vantage_sim()  # the package's own pytest plugin
+    with pytest.raises(CommandError) as refused:
+        s.vehicle.takeoff(10.0)  # disarmed
+    assert refused.value.reason == "Takeoff: not armed"
+    assert str(refused.value).endswith("MAV_RESULT_FAILED (the vehicle: Takeoff: not armed)")
