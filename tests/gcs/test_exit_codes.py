@@ -1,4 +1,4 @@
-"""One meaning per exit code, the same in the code and in the README's table."""
+"""One meaning per exit code, the same in the code and in the table of docs/exit-codes.md."""
 
 from __future__ import annotations
 
@@ -13,12 +13,12 @@ import perception
 import planning
 from planning.errors import ExitCode, VantageError
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+EXIT_CODES_PAGE = Path(__file__).resolve().parents[2] / "docs" / "exit-codes.md"
 
 
-def _readme_codes() -> dict[int, str]:
-    text = README.read_text(encoding="utf-8")
-    table = text[text.index("**Exit codes**") :].split("\n\n")[1]
+def _documented_codes() -> dict[int, str]:
+    text = EXIT_CODES_PAGE.read_text(encoding="utf-8")
+    table = text[text.index("| code | meaning |") :].split("\n\n")[0]
     return {int(m[1]): m[2] for m in re.finditer(r"^\| (\d+) \| (.+) \|$", table, re.M)}
 
 
@@ -28,8 +28,8 @@ def _all_subclasses(cls):
         yield from _all_subclasses(sub)
 
 
-def test_the_readme_table_lists_every_exit_code_and_no_other():
-    assert set(_readme_codes()) == {int(c) for c in ExitCode}
+def test_the_docs_table_lists_every_exit_code_and_no_other():
+    assert set(_documented_codes()) == {int(c) for c in ExitCode}
 
 
 def test_every_error_type_exits_with_a_code_of_the_table():
