@@ -1,7 +1,7 @@
 """The ``vantage`` command line: one entry point, subcommands in ``gcs.cmd``.
 
 Every error a user can cause ends as one line on stderr and a non-zero exit code, one
-meaning per code (``planning.errors.ExitCode``, the README's table); never a traceback.
+meaning per code (``planning.errors.ExitCode``, docs/exit-codes.md); never a traceback.
 A bug ends as one line too, exit 1, its traceback in a crash log.
 """
 

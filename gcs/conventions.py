@@ -5,7 +5,7 @@ scattered through the protocols; so does Vantage. ``Autopilot`` names the firmwa
 (from the HEARTBEAT's ``autopilot`` field); ``Conventions`` holds what the mission
 protocol must know about it. Each line of ``Conventions`` was checked against a real
 autopilot: ArduCopter and ArduPlane 4.0.7 SITL (``gcs.sitl``) and MAVSDK's vehicle-side
-server (PX4's conventions); the README's "checked against SITL" table lists them.
+server (PX4's conventions); docs/sitl.md's "checked against SITL" table lists them.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ import enum
 
 
 class ExitCode(enum.IntEnum):
-    """What the shell sees when a ``vantage`` command ends: the README's exit-code table,
+    """What the shell sees when a ``vantage`` command ends: the table of docs/exit-codes.md,
     one meaning per code, the same for every command (a test holds the two together)."""
 
     OK = 0  # done and verified: perched, uploaded and read back, landing zone feasible
