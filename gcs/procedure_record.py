@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from gcs.cmd.output import dumps
+from gcs.json_text import dumps
 from planning.atomic_file import write_text_atomic
 
 RESULT_FILE = "procedure.json"

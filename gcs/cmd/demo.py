@@ -22,8 +22,9 @@ from pathlib import Path
 
 import shapely
 
-from gcs.cmd.output import dumps, print_json
+from gcs.cmd.output import print_json
 from gcs.defaults import DATA_DIR
+from gcs.json_text import dumps
 from planning.atomic_file import writable_folder, write_text_atomic
 from planning.errors import ExitCode
 

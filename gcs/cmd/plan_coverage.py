@@ -17,9 +17,10 @@ import shapely
 
 from gcs.cmd.args import floats, integer_within, number_within, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
-from gcs.cmd.output import dumps, print_json, stdout_to_stderr
+from gcs.cmd.output import print_json, stdout_to_stderr
 from gcs.cmd.progress import ProgressPrinter
 from gcs.conventions import Autopilot
+from gcs.json_text import dumps
 from missions.airframe import Airframe
 from planning.atomic_file import check_writable, writable_folder, write_text_atomic
 from planning.city.model import Hazard

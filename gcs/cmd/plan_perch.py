@@ -8,8 +8,9 @@ from pathlib import Path
 
 from gcs.cmd.args import floats, points
 from gcs.cmd.map_args import add_map_crs_options, load_map
-from gcs.cmd.output import dumps, print_json
+from gcs.cmd.output import print_json
 from gcs.defaults import DEFAULT_MAP
+from gcs.json_text import dumps
 from planning.atomic_file import check_writable, write_text_atomic
 from planning.city.model import City
 from planning.params import load_params

@@ -18,6 +18,7 @@ from typing import ClassVar
 
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding, BindingType
+from textual.css.query import NoMatches
 from textual.widgets import Footer, Header, Input, RichLog, TabbedContent, TabPane, TextArea
 
 from gcs.conventions import Autopilot
@@ -416,7 +417,12 @@ class VantageApp(App):
 
     def _poll_vehicles(self) -> None:
         """Status texts into the log, and every vehicle onto the map (through the best
-        frame estimate known: the procedure's match for the copter flying it)."""
+        frame estimate known: the procedure's match for the copter flying it). While the
+        app shuts down its widgets go one by one: a poll that finds one gone stops there."""
+        with contextlib.suppress(NoMatches):
+            self._poll_vehicles_now()
+
+    def _poll_vehicles_now(self) -> None:
         from missions.procedures.frame_estimate import FrameEstimate
 
         tabs, landing = self.query(MapTab), self.query(LandingPane)

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from gcs.cmd.output import dumps
+from gcs.json_text import dumps
 from perception.landing import ZoneVerdict
 
 
