@@ -36,7 +36,8 @@ from missions.airframe import Airframe
 from planning.errors import ExitCode, VantageError
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED_SITL = REPO.parent / "shared" / "sitl"
+# beside a checkout (its pyproject.toml there); an installed package has no such neighbour
+SHARED_SITL = REPO.parent / "shared" / "sitl" if (REPO / "pyproject.toml").is_file() else None
 SINGAPORE_HOME = (1.2865, 103.8543, 10.0, 0.0)  # lat, lon, alt AMSL m, heading deg (run-sitl's)
 
 
@@ -66,7 +67,7 @@ def sitl_dir() -> Path | None:
     """Where the SITL binaries are, or None: ``$VANTAGE_SITL_DIR`` where it is set (and
     only there: the operator named it), else ``../shared/sitl`` beside a checkout."""
     env = os.environ.get("VANTAGE_SITL_DIR")
-    candidates = [Path(env)] if env else [SHARED_SITL]
+    candidates = [Path(env)] if env else [d for d in (SHARED_SITL,) if d is not None]
     for d in candidates:
         if any((d / SITL_BINARY[v]).is_file() for v in Airframe):
             return d
@@ -87,10 +88,9 @@ def missing_reason(vehicle: Airframe | str) -> str | None:
     vehicle = Airframe(vehicle)
     if find_binary(vehicle) is not None:
         return None
-    where = os.environ.get("VANTAGE_SITL_DIR") or str(SHARED_SITL)
-    return (
-        f"no ArduPilot SITL {SITL_BINARY[vehicle]} binary in {where} (set VANTAGE_SITL_DIR to a SITL build)"
-    )
+    where = os.environ.get("VANTAGE_SITL_DIR") or SHARED_SITL
+    looked = f"in {where}" if where else "(no VANTAGE_SITL_DIR, and no ../shared/sitl beside a checkout)"
+    return f"no ArduPilot SITL {SITL_BINARY[vehicle]} binary {looked} (set VANTAGE_SITL_DIR to a SITL build)"
 
 
 def _instance_ports(instance: int) -> tuple[list[int], list[int]]:

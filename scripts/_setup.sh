@@ -1,6 +1,6 @@
 # Sourced by scripts/demo and scripts/test: make .venv ready, idempotently.
 #  - system library libusb-1.0-0 (Open3D's wheel loads it): installed when root, else the command to run
-#  - .venv with the package and its dev and cluster extras, reinstalled only when pyproject.toml changed
+#  - .venv with the package and its dev and cluster extras, reinstalled only when pyproject.toml or setup.py changed
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -41,7 +41,7 @@ if [ ! -x .venv/bin/python ]; then
     fi
 fi
 
-stamp=$(cat pyproject.toml | "$PYTHON_BIN" -c 'import hashlib,sys; print(hashlib.sha256(sys.stdin.buffer.read()).hexdigest())')
+stamp=$(cat pyproject.toml setup.py | "$PYTHON_BIN" -c 'import hashlib,sys; print(hashlib.sha256(sys.stdin.buffer.read()).hexdigest())')
 if [ "$(cat .venv/.setup-stamp 2>/dev/null || true)" != "$stamp" ]; then
     echo "vantage setup: installing the package and its dependencies into .venv (first run takes a few minutes)" >&2
     .venv/bin/python -m pip install --quiet --upgrade pip
