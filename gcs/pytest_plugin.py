@@ -144,7 +144,8 @@ def start_sitl(airframe: str = "copter", speedup: float = 5.0) -> SitlSession:
     return SitlSession(vehicle, sitl, sitl.serial1_url)
 
 
-def _factory(start):
+def _sessions_of(start):
+    """A fixture's body: yields the factory, then stops every session it started."""
     sessions: list = []
 
     def make(*args, **kwargs):
@@ -152,7 +153,9 @@ def _factory(start):
         sessions.append(session)
         return session
 
-    return make, sessions
+    yield make
+    for s in reversed(sessions):
+        s.close()
 
 
 @pytest.fixture
@@ -160,20 +163,14 @@ def vantage_sim():
     """``vantage_sim(airframe="copter"|"plane", autopilot="ardupilot"|"px4", loss=0.0,
     seed=0, speedup=10.0, gps_denied=False, city=None, faults=None, **SimConfig fields)``:
     a started ``SimSession``; every one is stopped after the test."""
-    make, sessions = _factory(start_sim)
-    yield make
-    for s in reversed(sessions):
-        s.close()
+    yield from _sessions_of(start_sim)
 
 
 @pytest.fixture
 def vantage_sitl():
     """``vantage_sitl(airframe="copter"|"plane", speedup=5.0)``: a started ``SitlSession``
     (skipped, with the reason, without SITL); every one is stopped after the test."""
-    make, sessions = _factory(start_sitl)
-    yield make
-    for s in reversed(sessions):
-        s.close()
+    yield from _sessions_of(start_sitl)
 
 
 @pytest.fixture

@@ -9,14 +9,14 @@ from __future__ import annotations
 import asyncio
 import json
 import math
-import threading
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from gcs.mavlink import mavlink
-from gcs.mock_links import FaultModel, UdpRelay
 from gcs.tui.app import VantageApp
 from gcs.tui.landing_pane import LandingPane
 from gcs.tui.link_banner import LinkBanner
@@ -33,6 +33,7 @@ from planning.city.load import load_city
 from tests.conftest import require_sitl
 from tests.gcs.tui.test_tui import SIZE, until
 
+REPO = Path(__file__).resolve().parents[3]
 PROCEDURE = "data/procedures/parliament_house.toml"
 SPEC = load_procedure(PROCEDURE)
 HEARTBEAT_HZ = 5.0  # the rig's hint: 1 Hz of SITL's own time at speed-up 5
@@ -106,35 +107,43 @@ def test_a_tui_session_flies_perch_and_stare_on_sitl_and_keeps_its_record(rig, c
 
 
 class HeartbeatTap:
-    """The GCS's heartbeats as the vehicle's side of the link receives them, timed."""
+    """``heartbeat_tap`` in a process of its own: the hop the TUI connects through, timing
+    the GCS heartbeats where the vehicle's side receives them."""
 
-    def __init__(self, gcs_system_id: int = 255) -> None:
-        self.parser = mavlink.MAVLink(None)
-        self.parser.robust_parsing = True
-        self.gcs_system_id = gcs_system_id
-        self.times: list[float] = []
-        self.lock = threading.Lock()
+    def __init__(self, sitl_port: int) -> None:
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "tests.gcs.sitl.heartbeat_tap", str(sitl_port)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+            cwd=REPO,
+        )
+        self.port = int(self.proc.stdout.readline())
 
-    def __call__(self, data: bytes) -> None:
-        now = time.monotonic()
-        for msg in self.parser.parse_buffer(data) or []:
-            if msg.get_type() == "HEARTBEAT" and msg.get_srcSystem() == self.gcs_system_id:
-                with self.lock:
-                    self.times.append(now)
+    def cut(self) -> float:
+        """Drop everything from now on; the tap's monotonic time of the cut."""
+        self.proc.stdin.write("cut\n")
+        self.proc.stdin.flush()
+        return float(self.proc.stdout.readline())
 
-    def since(self, t0: float) -> list[float]:
-        with self.lock:
-            return [t for t in self.times if t >= t0]
+    def times(self) -> list[float]:
+        """End the tap; every heartbeat's arrival (its monotonic clock, the same as ours)."""
+        out, _ = self.proc.communicate(timeout=20)
+        return json.loads(out.strip().splitlines()[-1])
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
 
 
 def test_a_busy_tui_keeps_its_heartbeats_and_a_cut_link_mid_flight_is_a_banner_within_2_s(
     rig, city, tmp_path
 ):
-    port = int(rig.url.rsplit(":", 1)[1])
-    tap = HeartbeatTap()
+    tap = HeartbeatTap(int(rig.url.rsplit(":", 1)[1]))
     inbox = LinkInbox()
-    with UdpRelay(("127.0.0.1", port), FaultModel(), back_sends=True, tap=tap) as relay:
-        session = _connect(f"udpout:127.0.0.1:{relay.front_port}", inbox)
+    try:
+        session = _connect(f"udpout:127.0.0.1:{tap.port}", inbox)
 
         async def go():
             app = VantageApp(city, SPEC, session, out_dir=tmp_path, link_inbox=inbox)
@@ -149,8 +158,7 @@ def test_a_busy_tui_keeps_its_heartbeats_and_a_cut_link_mid_flight_is_a_banner_w
                 plans = app.query_one(PlanPane)
                 busy_from = time.monotonic()
                 await until(pilot, lambda: plans.coverage_plan is not None, 240, "the coverage plan")
-                busy_s = time.monotonic() - busy_from
-                beats = tap.since(busy_from)
+                busy_to = time.monotonic()
                 # take off by the keys, asked first, and cut the link in the air
                 await pilot.press("v", "A")
                 await _answer(pilot, app)
@@ -160,16 +168,19 @@ def test_a_busy_tui_keeps_its_heartbeats_and_a_cut_link_mid_flight_is_a_banner_w
                 await until(pilot, lambda: session.vehicle.state.alt_rel_m > 5, 60, "the climb")
                 banner = app.query_one(LinkBanner)
                 assert not banner.display
-                relay.set_faults(FaultModel(drop=1.0))
-                cut = time.monotonic()
+                cut = tap.cut()
                 await until(pilot, lambda: banner.display, 5, "the banner")
                 shown_after_s = time.monotonic() - cut
-                return app, busy_s, beats, shown_after_s, str(banner.render())
+                return app, busy_from, busy_to, shown_after_s, str(banner.render())
 
         try:
-            app, busy_s, beats, shown_after_s, text = asyncio.run(go())
+            app, busy_from, busy_to, shown_after_s, text = asyncio.run(go())
         finally:
             session.close()
+        beats = [t for t in tap.times() if busy_from <= t <= busy_to]
+    finally:
+        tap.stop()
+    busy_s = busy_to - busy_from
     gaps = np.diff(beats)
     period = 1 / HEARTBEAT_HZ
     worst = np.sort(gaps)[-3:].round(3).tolist()
@@ -179,7 +190,7 @@ def test_a_busy_tui_keeps_its_heartbeats_and_a_cut_link_mid_flight_is_a_banner_w
     assert busy_s > 5, f"the plan took {busy_s:.1f} s: not a busy UI"
     # the rate held over the plan, and no gap near the vehicle's failsafe: FS_GCS_TIMEOUT 5 s of
     # SITL's time is 1 s of the wall's at speed-up 5 (the plan in the UI's own process had
-    # left a 2.16 s gap; in its child the longest are 0.3-0.5 s, the relay's own thread included)
+    # left a 2.16 s gap; in its child the longest are 0.2-0.5 s, timed in a process of its own)
     assert len(beats) >= 0.95 * busy_s * HEARTBEAT_HZ, (len(beats), busy_s)
     assert gaps.max() < 4 * period, f"longest gap {gaps.max():.2f} s at {HEARTBEAT_HZ:g} Hz"
     assert shown_after_s < 2.0, f"the banner came {shown_after_s:.2f} s after the cut"
