@@ -31,7 +31,8 @@ def main() -> None:
     city = load_city(spec.map_path)
     home = spec.home_map_m(city)
     drift = DriftParams(6.0, 8.0, seed=1)  # its own frame: up to 6 m and 8 degrees off the map
-    config = SimConfig(gps_denied=True, speedup=20.0, drift=drift, home_map_m=(float(home[0]), float(home[1])))
+    start = (float(home[0]), float(home[1]))
+    config = SimConfig(gps_denied=True, speedup=20.0, drift=drift, home_map_m=start)
     with start_simulated(city, config) as session:
         procedure = spec.build(
             session.vehicle,
