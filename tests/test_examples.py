@@ -53,3 +53,10 @@ def test_the_lossy_link_test_a_user_writes_passes_with_the_installed_plugin(tmp_
     )
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
     assert "5 passed" in run.stdout
+
+
+def test_land_check_a_cloud(tmp_path):
+    out = run_example("land_check_cloud.py", tmp_path, "--out", "landing.png")
+    assert "LAND: zone 0: flat and smooth" in out and (tmp_path / "landing.png").is_file()
+    yaw = float(out.split("yaw ")[1].split(" deg")[0])
+    assert abs(yaw - 4.0) < 1.0  # the match recovered the vehicle frame's turn
