@@ -549,12 +549,17 @@ class MissionClient:
         give_up_s: float | None = None,
     ):
         """Send ``request`` until a message ``accept`` takes arrives, re-sending after each
-        timeout; ``TransferTimeout`` after ``give_up_s`` (the stall timeout) without it."""
+        timeout; ``TransferTimeout`` after ``give_up_s`` (the stall timeout) without it.
+        A refusal counts as the vehicle's answer only when it could be a reply to what was
+        sent and comes ``REJECTIONS_TO_FAIL`` times, the request sent again after each, as
+        in an upload: ArduPilot answers an upload's late repeat of its last item with
+        MAV_MISSION_ERROR, which can arrive while the verifying download opens (a fresh
+        CI run's demo failed "vehicle refused MISSION_COUNT" on it, through 2 % loss)."""
         est = self.rtt
         give_up_s = self.stall_timeout_s if give_up_s is None else give_up_s
         self.link.send(request)
-        sent_at = time.monotonic()
-        sends = 1
+        sent_at = last_send_at = time.monotonic()
+        sends, rejections = 1, 0
         while True:
             self._check_going_on(cancel, mission_type, "transfer")
             msg = sub.get(self._timeout(opening))
@@ -567,12 +572,21 @@ class MissionClient:
                 self._retries += 1
                 est.on_timeout()
                 self.link.send(request)
+                last_send_at = time.monotonic()
                 sends += 1
                 continue
             if not self._ours(msg, mission_type):
                 continue
             if msg.get_type() == "MISSION_ACK" and not accept(msg):
                 if msg.type in (mavlink.MAV_MISSION_ACCEPTED, mavlink.MAV_MISSION_INVALID_SEQUENCE):
+                    continue
+                if not _is_reply(est, last_send_at):
+                    continue
+                rejections += 1
+                if rejections < REJECTIONS_TO_FAIL and msg.type != mavlink.MAV_MISSION_UNSUPPORTED:
+                    self.link.send(request)
+                    last_send_at = time.monotonic()
+                    sends += 1
                     continue
                 raise TransferRejected(
                     f"vehicle refused {what}: {enum_description('MAV_MISSION_RESULT', msg.type)}", msg.type

@@ -232,3 +232,23 @@ def test_download_resumes_after_the_vehicle_goes_silent(memory_vehicle, monkeypa
 
     back = client.download(progress=silence_once)
     assert silenced and same_items(list(back.items), list(mission.items), "px4") is None
+
+
+def test_a_stray_mission_error_while_a_download_opens_is_not_the_vehicles_refusal(singapore):
+    """ArduPilot answers an upload's late repeat of its last item with MAV_MISSION_ERROR;
+    one arriving while the verifying download opens must not read as the download refused
+    (a fresh CI run's demo failed "vehicle refused MISSION_COUNT" so, through 2 % loss)."""
+    from gcs.mavlink import mavlink
+    from gcs.sim.config import SimConfig
+    from gcs.sim.in_process import start_simulated
+
+    with start_simulated(None, SimConfig(speedup=10), FaultModel(delay_s=0.05)) as s:
+        s.vehicle.upload(flight_plan(5))
+
+        def stray() -> None:  # from the vehicle's side, before its answer to the list request
+            time.sleep(0.01)
+            s.sim.conn.mav.mission_ack_send(255, 0, mavlink.MAV_MISSION_ERROR, 0)
+
+        threading.Thread(target=stray, daemon=True).start()
+        got = s.vehicle.missions.download()
+        assert len(got.items) == 5
