@@ -6,7 +6,7 @@ solver held it for its whole 2 s time limit in a coverage plan's sequencing, and
 ArduCopter SITL saw no GCS heartbeat for 2.2 s (``tests/gcs/sitl/test_sitl_tui.py``).
 A thread cannot fix that; a process can. The child is spawned (never forked from a
 process with live link threads), gets its arguments pickled, and sends its progress and
-its result (or its exception) back over a queue. ``cancel()`` or the caller's exit ends it.
+its result (or its exception) back over a queue; the caller's ``stop_when()`` or exit ends it.
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ import multiprocessing
 import os
 import queue
 import sys
-import threading
 from collections.abc import Callable
 
 from planning.errors import VantageError
@@ -71,7 +70,6 @@ class ChildRun:
     def __init__(self, fn: Callable, args: tuple, progress: Callable | None = None) -> None:
         ctx = multiprocessing.get_context("spawn")
         self._progress = progress
-        self._cancelled = threading.Event()
         with _stderr_with_a_descriptor():  # the queue's lock starts the resource tracker
             self._q = ctx.Queue()
             self._proc = ctx.Process(
@@ -79,18 +77,15 @@ class ChildRun:
             )
             self._proc.start()
 
-    def cancel(self) -> None:
-        self._cancelled.set()
-
     def result(self, stop_when: Callable[[], bool] = lambda: False):
         """The child's return value; its exception is raised here, as is ``ChildDied``
-        (also when ``cancel()`` was called or ``stop_when()`` holds: the child is ended)."""
+        (also when ``stop_when()`` holds: the child is ended)."""
         try:
             while True:
                 try:
                     kind, payload = self._q.get(timeout=POLL_S)
                 except queue.Empty:
-                    if self._cancelled.is_set() or stop_when():
+                    if stop_when():
                         raise ChildDied("cancelled") from None
                     if not self._proc.is_alive():
                         raise ChildDied(

@@ -47,6 +47,7 @@ def distance_m(a: tuple[float, float] | None, b: tuple[float, float]) -> float:
 
 
 TARGETED = ("auto", "guided", "rtl", "land")  # behaviours that fly to a point
+NO_POSITION_FIX = ("", "NO_GPS", "NO_FIX", "2D_FIX")  # GPS_RAW_INT fixes that give no 3D position
 
 
 def target_text(state) -> str:
@@ -62,7 +63,7 @@ def nav_source_text(state) -> str:
     flags = state.ekf_flags
     if flags < 0:
         return "-"
-    gps_ok = state.gps_fix not in ("", "NO_GPS", "NO_FIX", "2D_FIX")
+    gps_ok = state.gps_fix not in NO_POSITION_FIX
     if flags & mavlink.ESTIMATOR_POS_HORIZ_ABS and gps_ok:
         return "GPS"
     if flags & mavlink.ESTIMATOR_POS_HORIZ_ABS:
@@ -76,7 +77,7 @@ def nav_source_text(state) -> str:
 
 def flight_lines(state) -> list[str]:
     fix = state.gps_fix.replace("_", " ").lower() or "-"
-    gps_bad = state.gps_fix in ("", "NO_GPS", "NO_FIX", "2D_FIX")
+    gps_bad = state.gps_fix in NO_POSITION_FIX
     fix = f"[b red]{fix}[/]" if gps_bad and state.gps_fix else fix
     home = distance_m(state.home_lat_lon_deg, (state.lat_deg, state.lon_deg))
     roll, pitch, yaw = (number(v, ".0f") for v in (state.roll_deg, state.pitch_deg, state.yaw_deg))

@@ -34,7 +34,6 @@ class LandingPane(Horizontal):
         self.city = city
         self.procedure = None
         self.result = None  # the last run's ProcedureResult, once it has ended
-        self.files: dict[str, str] = {}  # what the last run's record wrote, by kind
         self._stage: tuple[State, float, int] | None = None  # state, wall and vehicle clock at entry
         self._stage_said = False  # its overtime has been said
 
@@ -56,7 +55,7 @@ class LandingPane(Horizontal):
         The scans and the record go to ``out_dir``; ``tlog``: the session's telemetry log,
         named in the record; ``truth()``: where the vehicle truly is in the map frame (a
         simulator's), for the landed error."""
-        self.result, self.files, self._stage = None, {}, None
+        self.result, self._stage = None, None
         out_dir = Path(out_dir)
         self.procedure = spec.build(
             vehicle,
@@ -128,7 +127,7 @@ class LandingPane(Horizontal):
         self.query_one("#stage", Static).update(line)
 
     def _finished(self, result, files: dict[str, str], truth_map_m) -> None:
-        self.result, self.files = result, files
+        self.result = result
         self.query_one("#stage", Static).update("")
         text = outcome_text(result, files, truth_map_m)
         self.query_one("#verdict", Static).update(text)
