@@ -239,7 +239,7 @@ ACTIONS: tuple[Action, ...] = (
         flies=True,
     ),
     Action("question_mark", "help", "Help", "this help", show=True),
-    Action("q", "quit", "Quit", "quit", show=True),
+    Action("q", "quit", "Quit", "quit (asks first while a vehicle is connected)", show=True),
     *(
         Action(key, f"layer('{name}')", label, f"layer: {label}", None, False, M)
         for name, key, label in LAYERS

@@ -250,6 +250,18 @@ class VantageApp(App):
     def action_layer(self, name: str) -> None:
         self.query_one(MapTab).toggle(name)
 
+    async def action_quit(self) -> None:
+        """Quitting stops this GCS's heartbeat, which the vehicle's failsafe counts as the
+        GCS gone: with a vehicle connected it is asked first, naming what that does."""
+        if not self.sessions:
+            self.exit()
+            return
+        v = self.vehicle
+        failsafe = getattr(v, "failsafe", None)
+        then = f" Vehicle {v.info.system_id}'s failsafe: {failsafe.describe()}." if failsafe else ""
+        question = ConfirmScreen(f"Quit? The GCS heartbeat stops.{then}")
+        self.push_screen(question, lambda yes: yes and self.exit())
+
     def action_help(self) -> None:
         self.push_screen(HelpScreen(help_text()))
 

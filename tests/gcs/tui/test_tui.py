@@ -19,7 +19,7 @@ from gcs.tui.app import VantageApp
 from gcs.tui.landing_pane import LandingPane
 from gcs.tui.map_canvas import MapCanvas
 from gcs.tui.mission_pane import MissionPane
-from gcs.tui.modals import ApprovalScreen
+from gcs.tui.modals import ApprovalScreen, ConfirmScreen
 from gcs.tui.plan_pane import PlanPane
 from missions.procedures.procedure_file import load_procedure
 from tests.conftest import DATA
@@ -377,5 +377,23 @@ def test_every_key_runs_an_action_the_app_has_and_help_and_palette_list_it(singa
             await pilot.press("escape")
             titles = {c.title for c in app.get_system_commands(app.screen)}
             assert {a.palette for a in ACTIONS if a.palette} <= titles
+
+    asyncio.run(go())
+
+
+def test_quitting_with_a_vehicle_connected_asks_first(singapore, tmp_path):
+    async def go():
+        with simulated_copter(singapore) as session:
+            app = VantageApp(singapore, SPEC, session, out_dir=tmp_path)
+            async with app.run_test(size=SIZE) as pilot:
+                await until(pilot, lambda: session.vehicle.failsafe is not None, 10, "the failsafe read")
+                await pilot.press("q")  # the heartbeat would stop: the vehicle's failsafe is named
+                await until(pilot, lambda: isinstance(app.screen, ConfirmScreen), 5, "the question")
+                assert "GCS heartbeat stops" in app.screen.question and "failsafe" in app.screen.question
+                await pilot.press("n")
+                await pilot.pause(0.2)
+                assert app.is_running and not isinstance(app.screen, ConfirmScreen)
+                await pilot.press("q", "y")
+                await until(pilot, lambda: not app.is_running, 5, "the app's exit")
 
     asyncio.run(go())
