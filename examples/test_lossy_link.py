@@ -15,7 +15,10 @@ import threading
 import pytest
 
 from gcs.commands import CommandError
+from gcs.mode_name import ModeName
+from missions.autopilot import Autopilot
 from missions.items import Mission, takeoff, waypoint
+from missions.landed_state import LandedState
 from planning.errors import InputError
 
 HOME = (1.2841, 103.8515, 12.0)
@@ -44,9 +47,11 @@ def test_arm_take_off_and_a_refusal_that_names_the_vehicles_reason(vantage_sim, 
         s.vehicle.takeoff(10.0)  # not armed yet
     assert refused.value.reason and refused.value.reason in str(refused.value)
     s.vehicle.set_mode("GUIDED")
+    wait_until(lambda: s.vehicle.state.mode is ModeName.GUIDED, 5, "GUIDED in the heartbeat", s.vehicle)
     s.vehicle.arm()
     s.vehicle.takeoff(10.0)
     wait_until(lambda: s.vehicle.state.alt_rel_m > 8.0, 30, "the climb to 10 m", s.vehicle)
+    assert s.vehicle.state.landed_state is LandedState.IN_AIR
     assert s.sim.true_position_m[2] > 8.0  # where it really is (the map frame: ground at 0)
 
 
@@ -61,7 +66,7 @@ def test_a_nan_waypoint_is_refused_before_anything_is_sent(vantage_sim):
 
 def test_a_px4_plane_connects(vantage_sim):
     s = vantage_sim(airframe="plane", autopilot="px4")
-    assert s.vehicle.autopilot == "px4" and s.vehicle.state.mav_type.endswith("FIXED_WING")
+    assert s.vehicle.state.autopilot is Autopilot.PX4 and s.vehicle.state.mav_type.endswith("FIXED_WING")
     assert s.url.startswith("udpout:127.0.0.1:")  # where another program joins it
 
 

@@ -16,9 +16,11 @@ from functools import cache
 
 from gcs.conventions import Autopilot
 from gcs.mavlink import mavlink, mavutil
+from missions.behaviour import Behaviour
 from planning.errors import InputError
 
-AUTO, GUIDED, HOLD, RTL, LAND, TAKEOFF = "auto", "guided", "hold", "rtl", "land", "takeoff"
+AUTO, GUIDED, HOLD = Behaviour.AUTO, Behaviour.GUIDED, Behaviour.HOLD
+RTL, LAND, TAKEOFF = Behaviour.RTL, Behaviour.LAND, Behaviour.TAKEOFF
 
 _ARDUPILOT_BEHAVIOUR = {
     "AUTO": AUTO,
@@ -45,7 +47,7 @@ class FlightMode:
     custom_mode: int  # as in HEARTBEAT.custom_mode
     main_mode: int  # DO_SET_MODE param2
     sub_mode: int  # DO_SET_MODE param3 (PX4)
-    behaviour: str
+    behaviour: Behaviour
 
 
 def is_plane(mav_type: int) -> bool:
@@ -128,7 +130,7 @@ def mode_for_command(autopilot: str, mav_type: int, main_mode: int, sub_mode: in
     return None
 
 
-def standard_mode_name(autopilot: str, mav_type: int, behaviour: str) -> str:
+def standard_mode_name(autopilot: str, mav_type: int, behaviour: Behaviour | str) -> str:
     """The mode an autopilot uses for a behaviour; ArduPlane has no land mode, it lands from
     a mission. A hold is PX4's Hold (LOITER) and ArduPlane's LOITER circle; on ArduCopter
     it is BRAKE, which holds position whatever the sticks say: its LOITER is a pilot mode

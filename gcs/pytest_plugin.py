@@ -58,7 +58,7 @@ class SimSession:
 def _ready(vehicle) -> bool:
     st = vehicle.state
     located = math.isfinite(st.lat_deg) or all(map(math.isfinite, st.local_ned_m))
-    return bool(st.mode) and located
+    return st.autopilot is not None and located
 
 
 def start_sim(

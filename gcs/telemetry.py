@@ -21,6 +21,9 @@ from gcs.conventions import Autopilot
 from gcs.flight_modes import mode_of
 from gcs.link import Link
 from gcs.mavlink import enum_name, mavlink
+from gcs.mode_name import ModeName
+from missions.behaviour import Behaviour
+from missions.landed_state import LandedState
 
 
 @dataclass(frozen=True)
@@ -55,13 +58,14 @@ class VehicleState:
     battery_v: float = math.nan
     battery_pct: float = math.nan
     armed: bool = False
-    mode: str = ""
-    # what the mode does (gcs.flight_modes: auto, guided, hold, rtl, land, takeoff; "" unknown)
-    behaviour: str = ""
-    custom_mode: int = 0
-    autopilot: str = ""
-    mav_type: str = ""
-    landed_state: str = "UNDEFINED"
+    # the firmware's name for its mode (UNKNOWN, falsy, until a HEARTBEAT names one)
+    mode: ModeName = ModeName.UNKNOWN
+    # what the mode does, whatever the firmware calls it
+    behaviour: Behaviour = Behaviour.UNKNOWN
+    custom_mode: int = 0  # HEARTBEAT.custom_mode, the number behind ``mode``
+    autopilot: Autopilot | None = None  # None until the first HEARTBEAT
+    mav_type: str = ""  # MAV_TYPE's name, e.g. MAV_TYPE_QUADROTOR
+    landed_state: LandedState = LandedState.UNDEFINED
     mission_current: int = -1
     mission_reached: tuple[int, ...] = ()
     gimbal_quaternion: tuple[float, float, float, float] | None = None
@@ -78,6 +82,14 @@ class VehicleState:
     # NAV_CONTROLLER_OUTPUT: how far the waypoint or guided target is (0: none)
     target_distance_m: float = math.nan
     target_alt_error_m: float = math.nan
+
+    @property
+    def mode_label(self) -> str:
+        """The mode for a person: its name, ``mode N`` for a number no table holds, ``-``
+        before the first HEARTBEAT."""
+        if self.mode:
+            return str(self.mode)
+        return f"mode {self.custom_mode}" if self.autopilot is not None else "-"
 
 
 class Telemetry:
@@ -164,9 +176,9 @@ class Telemetry:
                 s,
                 armed=bool(msg.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED),
                 custom_mode=msg.custom_mode,
-                mode=mode.name if mode is not None else f"mode {msg.custom_mode}",
-                behaviour=mode.behaviour if mode is not None else "",
-                autopilot=enum_name("MAV_AUTOPILOT", msg.autopilot),
+                mode=ModeName.of(mode.name) if mode is not None else ModeName.UNKNOWN,
+                behaviour=mode.behaviour if mode is not None else Behaviour.UNKNOWN,
+                autopilot=autopilot,
                 mav_type=enum_name("MAV_TYPE", msg.type),
             )
         elif kind == "GLOBAL_POSITION_INT":
@@ -194,10 +206,7 @@ class Telemetry:
             pct = float(msg.battery_remaining) if msg.battery_remaining >= 0 else math.nan
             s = replace(s, battery_v=volts, battery_pct=pct)
         elif kind == "EXTENDED_SYS_STATE":
-            s = replace(
-                s,
-                landed_state=enum_name("MAV_LANDED_STATE", msg.landed_state).replace("MAV_LANDED_STATE_", ""),
-            )
+            s = replace(s, landed_state=LandedState.from_wire(msg.landed_state))
         elif kind == "MISSION_CURRENT":
             s = replace(s, mission_current=msg.seq)
         elif kind == "MISSION_ITEM_REACHED":

@@ -25,6 +25,7 @@ from gcs.mavlink import mavlink
 from gcs.mission_transfer import MissionClient
 from gcs.scan_capture import ScanCapture
 from gcs.telemetry import Telemetry, VehicleState
+from missions.behaviour import Behaviour
 from missions.items import Mission
 
 STREAM_REQUEST_TRIES = 8
@@ -46,7 +47,7 @@ class Vehicle:
         self.failsafe: GcsFailsafe | None = None  # the last gcs_failsafe() read
         # what the last mode command this GCS had accepted asked for (flight_modes'
         # behaviours): a vehicle left in RTL by our own command is not in a failsafe
-        self.commanded_behaviour: str | None = None
+        self.commanded_behaviour: Behaviour | None = None
 
     @classmethod
     def connect(
@@ -189,7 +190,7 @@ class Vehicle:
         self.commanded_behaviour = mode.behaviour
         return ack
 
-    def set_behaviour(self, behaviour: str) -> CommandAck:
+    def set_behaviour(self, behaviour: Behaviour | str) -> CommandAck:
         """Switch to the mode this autopilot uses to hold, guide, return, land (``flight_modes``)."""
         name = flight_modes.standard_mode_name(self.info.autopilot_name, self.info.mav_type, behaviour)
         return self.set_mode(name)

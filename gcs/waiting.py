@@ -17,7 +17,7 @@ def describe_state(st) -> str:
     """One line of a ``VehicleState``: what a timed-out wait says it last saw."""
     n, e, d = st.local_ned_m
     return (
-        f"mode {st.mode or '-'}, {'armed' if st.armed else 'disarmed'}, {st.landed_state.lower()},"
+        f"mode {st.mode_label}, {'armed' if st.armed else 'disarmed'}, {st.landed_state.lower()},"
         f" local N {n:.1f} E {e:.1f} D {d:.1f} m, lat/lon {st.lat_deg:.6f}, {st.lon_deg:.6f},"
         f" heartbeat {st.link.heartbeat_age_s:.1f} s ago, last text {st.status_texts[-1:] or '-'}"
     )

@@ -60,3 +60,14 @@ def test_land_check_a_cloud(tmp_path):
     assert "LAND: zone 0: flat and smooth" in out and (tmp_path / "landing.png").is_file()
     yaw = float(out.split("yaw ")[1].split(" deg")[0])
     assert abs(yaw - 4.0) < 1.0  # the match recovered the vehicle frame's turn
+
+
+def test_a_scripted_perch_and_stare_on_real_sitl(tmp_path):
+    from tests.conftest import require_sitl
+
+    require_sitl("copter")
+    out = run_example("perch_and_stare_sitl.py", tmp_path, "--out", "run")
+    assert "PERCHING: perched on perch 1" in out, out
+    error_m = float(out.split("came down through the roof's height ")[1].split(" m")[0])
+    assert error_m < 0.3  # by SITL's truth, after a frame 5 m and 5 degrees off the map
+    assert (tmp_path / "run" / "procedure.json").is_file()

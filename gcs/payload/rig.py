@@ -27,7 +27,6 @@ import numpy as np
 from gcs.sitl import Sitl, SitlDied, SitlError
 from missions.airframe import Airframe
 
-REPO = Path(__file__).resolve().parents[2]
 GCS_FAILSAFE_RTL = 1  # FS_GCS_ENABLE 1: RTL when the GCS's heartbeats stop for FS_GCS_TIMEOUT (5 s)
 
 
@@ -122,7 +121,7 @@ class SitlRig:
         args += ["--drift-ramp-s", f"{config.drift_ramp_s:g}", "--seed", str(config.seed)]
         log = (sitl.workdir / "payload.log").open("wb")
         payload = subprocess.Popen(
-            args, cwd=REPO, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL
+            args, cwd=sitl.workdir, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL
         )
         log.close()
         rig = cls(sitl, payload, config, record)

@@ -453,10 +453,11 @@ class VantageApp(App):
                 self.log_event(f"[{style}]vehicle {st.system_id}: {t}[/]")
             self._texts_seen[st.system_id] = len(texts)
             before = self._modes.get(st.system_id)
-            if st.mode and st.mode != before:
+            mode = st.mode_label
+            if st.autopilot is not None and mode != before:
                 if before is not None:  # the autopilot's own changes too (a failsafe's RTL, LAND)
-                    self.log_event(f"[b]vehicle {st.system_id}: mode {before} -> {st.mode}[/]")
-                self._modes[st.system_id] = st.mode
+                    self.log_event(f"[b]vehicle {st.system_id}: mode {before} -> {mode}[/]")
+                self._modes[st.system_id] = mode
             if self.spec is not None:
                 flying = procedure is not None and sess.vehicle is self.vehicle
                 tabs.first().show_vehicle(

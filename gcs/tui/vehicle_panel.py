@@ -17,11 +17,11 @@ def describe(state) -> str:
     n, e, d = state.local_ned_m
     link = state.link
     armed = "[b red]ARMED[/]" if state.armed else "[green]disarmed[/]"
+    autopilot = state.autopilot or "-"
     return "\n".join(
         [
-            f"[b]vehicle {state.system_id}[/] {state.autopilot.replace('MAV_AUTOPILOT_', '').lower()} "
-            f"{state.mav_type.replace('MAV_TYPE_', '').lower()}",
-            f"mode {state.mode or '-'}  {armed}  {state.landed_state.lower().replace('_', ' ')}",
+            f"[b]vehicle {state.system_id}[/] {autopilot} {state.mav_type.replace('MAV_TYPE_', '').lower()}",
+            f"mode {state.mode_label}  {armed}  {state.landed_state.lower().replace('_', ' ')}",
             f"local N {_f(n)} E {_f(e)} D {_f(d)} m",
             f"alt {_f(state.alt_rel_m)} m rel, heading {_f(state.heading_deg, '.0f')} deg",
             f"lat/lon {_f(state.lat_deg, '.6f')}, {_f(state.lon_deg, '.6f')}",

@@ -21,6 +21,7 @@ from gcs.tui.modals import ConfirmScreen, ModeScreen
 from gcs.tui.note import Note
 from gcs.tui.vehicle_panel import VehiclePanel
 from missions.autopilot import Autopilot
+from missions.behaviour import Behaviour
 
 TAKEOFF_ALT_M = 10.0
 
@@ -187,7 +188,7 @@ class VehicleTab(Horizontal):
         try:
             if what == Command.ARM:
                 if v.autopilot == Autopilot.ARDUPILOT:
-                    v.set_behaviour("guided")
+                    v.set_behaviour(Behaviour.GUIDED)
                 v.arm()
             elif what == Command.TAKEOFF:
                 v.takeoff(TAKEOFF_ALT_M)
@@ -196,7 +197,7 @@ class VehicleTab(Horizontal):
             elif what == Command.RTL:
                 v.return_to_launch()
             elif what == Command.LAND:
-                v.set_behaviour("land")
+                v.set_behaviour(Behaviour.LAND)
             else:
                 v.set_mode(what)
             self.post_message(Note(f"{what}: accepted"))

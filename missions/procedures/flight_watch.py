@@ -8,12 +8,13 @@ from __future__ import annotations
 import threading
 
 from missions.autopilot import Autopilot
+from missions.behaviour import Behaviour
 from missions.procedures.clock import Clock
 from missions.procedures.vehicle_protocol import VehicleLike
 from planning.errors import ExitCode, VantageError
 
 # what the procedure flies in; PX4 also loiters on its own when a mission ends
-PROCEDURE_BEHAVIOURS = {"auto", "guided", "land", "takeoff"}
+PROCEDURE_BEHAVIOURS = {Behaviour.AUTO, Behaviour.GUIDED, Behaviour.LAND, Behaviour.TAKEOFF}
 PX4_OWN_MODES = {"LOITER"}
 POLL_S = 0.05
 
@@ -103,7 +104,7 @@ class FlightWatch:
                 raise VehicleDown(f"the vehicle reported a crash while {what}: {crash[-1]}")
         return st
 
-    def _check_mode(self, mode: str, behaviour: str, what: str) -> None:
+    def _check_mode(self, mode: str, behaviour: Behaviour, what: str) -> None:
         """A switch from one of the procedure's modes to another (an RC switch, the TUI of
         another GCS, a failsafe's RTL) hands the vehicle to whoever made it. Only a change
         away from a mode seen since take-off counts: the heartbeat can still show the
@@ -114,7 +115,7 @@ class FlightWatch:
         )
         if ours:
             self.leaving_hold = False
-        ours = ours or (behaviour == "hold" and (self.hold_commanded or self.leaving_hold))
+        ours = ours or (behaviour == Behaviour.HOLD and (self.hold_commanded or self.leaving_hold))
         if ours:
             self._in_our_mode = True
         elif behaviour and self._in_our_mode:

@@ -30,6 +30,8 @@ import numpy as np
 import shapely
 
 from missions.autopilot import Autopilot
+from missions.behaviour import Behaviour
+from missions.landed_state import LandedState
 from missions.procedures.clock import SYSTEM_CLOCK, Clock
 from missions.procedures.flight_watch import (
     Cancelled,
@@ -57,6 +59,7 @@ from planning.perch.planner import plan_perch
 from planning.perch.result import Perch
 
 ARRIVED_SPEED_M_S = 0.3
+ON_GROUND_STATES = (LandedState.ON_GROUND, LandedState.UNDEFINED)
 SETTLED_SPEED_M_S = 0.1  # still, over the zone, before the landing command
 SETPOINT_RESEND_S = 0.2  # PX4 leaves OFFBOARD when setpoints come slower than 2 Hz
 ORIGIN_RESEND_S = 1.0
@@ -256,7 +259,7 @@ class PerchAndStare:
         self.result.outcome, self.result.reason = outcome, reason
         action = State.RTL if self.params.on_abort == AbortAction.RTL else State.HOLD
         st = self.vehicle.state
-        if not st.armed and st.landed_state in ("ON_GROUND", "UNDEFINED"):
+        if not st.armed and st.landed_state in ON_GROUND_STATES:
             return
         try:
             self.vehicle.return_to_launch() if action == State.RTL else self.vehicle.hold()
@@ -321,7 +324,7 @@ class PerchAndStare:
         if st.link.heartbeat_age_s > p.link_timeout_s:
             failed.append(f"no heartbeat for {st.link.heartbeat_age_s:.1f} s")
         ours = st.behaviour == getattr(self.vehicle, "commanded_behaviour", None)
-        if st.behaviour in ("rtl", "land") and not ours:
+        if st.behaviour in (Behaviour.RTL, Behaviour.LAND) and not ours:
             failed.append(
                 f"the vehicle is in {st.mode} (a failsafe, or another operator's command): clear it first"
             )
@@ -337,7 +340,7 @@ class PerchAndStare:
                 )
         if failed:
             raise PreflightFailed("pre-flight: " + "; ".join(failed))
-        if st.behaviour in ("rtl", "land"):  # disarmed, and left there by this GCS's command
+        if st.behaviour in (Behaviour.RTL, Behaviour.LAND):  # disarmed, and left there by this GCS's command
             self.journal.go(State.PLANNING, f"the vehicle is in {st.mode} from this GCS's own command")
         self.journal.go(
             State.PLANNING, "pre-flight checks passed (multicopter, disarmed, link, mode, battery, home)"
@@ -396,7 +399,7 @@ class PerchAndStare:
 
     def _flying(self) -> bool:
         st = self.vehicle.state
-        return st.armed and st.landed_state not in ("ON_GROUND", "UNDEFINED")
+        return st.armed and st.landed_state not in ON_GROUND_STATES
 
     # --- flying ----------------------------------------------------------------------------
     def _fly_mission(self, leg) -> None:
@@ -405,7 +408,7 @@ class PerchAndStare:
         self.vehicle.upload(leg.mission)  # a failed transfer raises, the vehicle's mission kept
         self.journal.go(State.ARMING, "mission verified on the vehicle")
         if self.vehicle.autopilot == Autopilot.ARDUPILOT:
-            self.vehicle.set_behaviour("guided")  # ArduCopter does not arm in AUTO
+            self.vehicle.set_behaviour(Behaviour.GUIDED)  # ArduCopter does not arm in AUTO
         self._arm()
         self.vehicle.mission_start()
         self.journal.go(State.TAKEOFF, "armed, mission started")
@@ -452,7 +455,7 @@ class PerchAndStare:
         for _ in range(3):
             self.vehicle.goto_local(hold_local[1], hold_local[0], -hold_local[2])
             self.clock.sleep(SETPOINT_RESEND_S / 2)
-        self.vehicle.set_behaviour("guided")
+        self.vehicle.set_behaviour(Behaviour.GUIDED)
         self.watch.leaving_hold, self.watch.hold_commanded = self.watch.hold_commanded, False
 
     def _hold_here(self) -> None:
@@ -666,7 +669,7 @@ class PerchAndStare:
         self.watch.landing = True
         self.vehicle.land_local(centre[1], centre[0])
         st = self.watch.wait(
-            "landing", lambda s: s.landed_state == "ON_GROUND" and not s.armed, p.descent_timeout_s
+            "landing", lambda s: s.landed_state == LandedState.ON_GROUND and not s.armed, p.descent_timeout_s
         )
         landed = local_enu(st)
         self.result.landed_local_m = np.round(landed, 3).tolist()

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from missions.autopilot import Autopilot
+from missions.behaviour import Behaviour
 
 
 class ScanFilesLike(Protocol):
@@ -21,17 +22,17 @@ class ScanFilesLike(Protocol):
 
 class VehicleLike(Protocol):
     # the behaviour the GCS's own last mode command asked for (None: none yet); optional
-    commanded_behaviour: str | None
+    commanded_behaviour: Behaviour | None
 
     @property
-    def state(self) -> Any: ...  # local_ned_m, velocity_ned_m_s, armed, landed_state, mode, link
+    def state(self) -> Any: ...  # gcs.telemetry.VehicleState: local_ned_m, armed, landed_state, mode, link
 
     @property
     def autopilot(self) -> Autopilot: ...
 
     def upload(self, mission, progress=None) -> Any: ...  # raises on failure; ok, verified
 
-    def set_behaviour(self, behaviour: str) -> Any: ...  # hold, guided, rtl, land, auto
+    def set_behaviour(self, behaviour: Behaviour) -> Any: ...
 
     def arm(self, force: bool = False) -> Any: ...
 

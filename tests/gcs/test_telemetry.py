@@ -9,7 +9,11 @@ import pytest
 from gcs.link import Link
 from gcs.mavlink import mavlink
 from gcs.mock_links import FaultModel, memory_link_pair
-from gcs.telemetry import Telemetry
+from gcs.mode_name import ModeName
+from gcs.telemetry import Telemetry, VehicleState
+from missions.autopilot import Autopilot
+from missions.behaviour import Behaviour
+from missions.landed_state import LandedState
 
 
 def _wait(pred, timeout_s=3.0):
@@ -41,12 +45,27 @@ def test_state_follows_the_vehicles_messages():
         m.statustext_send(mavlink.MAV_SEVERITY_WARNING, b"low battery")
         assert _wait(lambda: tel.snapshot().status_texts)
         s = tel.snapshot()
-        assert s.armed and s.mav_type == "MAV_TYPE_QUADROTOR" and s.autopilot.endswith("ARDUPILOTMEGA")
+        assert s.armed and s.mav_type == "MAV_TYPE_QUADROTOR" and s.autopilot is Autopilot.ARDUPILOT
         assert s.lat_deg == pytest.approx(1.2841) and s.alt_rel_m == pytest.approx(30.0)
         assert s.heading_deg == pytest.approx(90.0) and s.yaw_deg == pytest.approx(200.535, abs=0.01)
         assert s.battery_v == pytest.approx(15.8) and s.battery_pct == 76
-        assert s.landed_state == "IN_AIR" and s.mission_current == 3 and s.mission_reached == (2,)
+        assert s.mode is ModeName.GUIDED and s.behaviour is Behaviour.GUIDED and s.mode_label == "GUIDED"
+        assert s.landed_state is LandedState.IN_AIR and s.mission_current == 3 and s.mission_reached == (2,)
         assert s.status_texts == ("WARNING: low battery",) and s.link.heartbeat_age_s < 2
+
+
+def test_a_mode_number_no_table_holds_reads_unknown_with_its_number():
+    assert VehicleState(1).mode_label == "-"  # nothing heard yet
+    gcs_conn, vehicle = memory_link_pair()
+    with Link(gcs_conn, heartbeat_hz=0) as link, Telemetry(link, 1) as tel:
+        vehicle.mav.heartbeat_send(mavlink.MAV_TYPE_QUADROTOR, mavlink.MAV_AUTOPILOT_PX4, 0, 7, 3)
+        vehicle.mav.extended_sys_state_send(0, mavlink.MAV_LANDED_STATE_IN_AIR)
+        assert _wait(lambda: tel.snapshot().landed_state is LandedState.IN_AIR)
+        s = tel.snapshot()
+        assert s.mode is ModeName.UNKNOWN and not s.mode and s.behaviour is Behaviour.UNKNOWN
+        assert s.mode_label == "mode 7" and s.custom_mode == 7 and s.autopilot is Autopilot.PX4
+        vehicle.mav.extended_sys_state_send(0, 250)  # a landed state MAVLink does not define
+        assert _wait(lambda: tel.snapshot().landed_state is LandedState.UNDEFINED)
 
 
 def test_packet_loss_is_measured_from_sequence_gaps():

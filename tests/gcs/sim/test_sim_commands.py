@@ -10,6 +10,7 @@ import pytest
 import shapely
 
 from gcs.commands import CommandError
+from gcs.conventions import Autopilot
 from gcs.sim.config import SimConfig
 from gcs.sim.in_process import start_simulated
 from tests.gcs.sim.conftest import wait_until
@@ -103,7 +104,7 @@ def test_land_at_a_local_point_on_a_roof_and_point_the_gimbal(singapore):
 def test_px4_conventions_takeoff_hold_reposition_rtl(singapore):
     with start_simulated(singapore, SimConfig(autopilot="px4", speedup=20)) as s:
         v, sim = s.vehicle, s.sim
-        wait_until(lambda: v.state.autopilot == "MAV_AUTOPILOT_PX4", 3, "a PX4 heartbeat")
+        wait_until(lambda: v.state.autopilot is Autopilot.PX4, 3, "a PX4 heartbeat")
         v.arm()
         v.takeoff(60)  # PX4: TAKEOFF mode, then it holds (LOITER)
         wait_until(lambda: v.state.mode == "LOITER" and v.state.alt_rel_m > 59, 40, "take-off then hold")
