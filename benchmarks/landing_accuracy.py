@@ -50,7 +50,7 @@ from benchmarks.airborne_patches import DELFT_MAPS, DELFT_OVERHANG_M, AirborneSc
 from gcs.sim.lidar import Drift, simulate_scan
 from missions.procedures.perch_and_stare import roof_band_m
 from perception.localizability import predict_localization
-from perception.params import ContourParams, FilterParams
+from perception.params import BandReference, ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams, localize
 from perception.scan_geometry import ScanGeometry
 from planning.city import load_city
@@ -216,7 +216,10 @@ def run_trial(kind, rng, scenes, matchers, spots="corners", second_look=False, s
     out = {}
     for name in matchers:
         params = LandingCheckParams(
-            filters=FilterParams(altitude_min_m=band[0], altitude_max_m=band[1]),
+            # the procedure's band, from the map's roof in the vehicle's frame
+            filters=FilterParams(
+                altitude_min_m=band[0], altitude_max_m=band[1], altitude_reference=BandReference.FRAME
+            ),
             contour=ContourParams(map_overhang_m=DELFT_OVERHANG_M if kind == "delft" else 0.0),
             matcher=name,
         )
@@ -300,14 +303,15 @@ def airborne_trial(scene, rng, params):
     return m.accepted, err_m, err_deg, dt, len(patch.xyz_vehicle)
 
 
-def airborne(trials: int, first_seed: int, overhang_m: float = DELFT_OVERHANG_M) -> None:
-    params = LandingCheckParams(
-        filters=FilterParams(altitude_min_m=2.0, altitude_max_m=20.0),
-        contour=ContourParams(map_overhang_m=overhang_m),
-    )
+def airborne(trials: int, first_seed: int, overhang_m: float | None = None) -> None:
+    """The default parameters, as a user has them (``overhang_m``: the eaves given as a prior)."""
+    params = LandingCheckParams()
+    if overhang_m is not None:
+        params = LandingCheckParams(contour=ContourParams(map_overhang_m=overhang_m))
+    told = "the defaults" if overhang_m is None else f"[contour] map_overhang_m {overhang_m:g}"
     print(
         f"\nreal airborne patches (AHN3 Delft, no sensor position), "
-        f"seeds {first_seed}-{first_seed + trials - 1}, [contour] map_overhang_m {overhang_m:g}:"
+        f"seeds {first_seed}-{first_seed + trials - 1}, {told}:"
     )
     print(
         f"{'map':<15} {'trials':>6} {'accepted':>8} {'<=0.5m,2deg':>11} {'wrong':>6} {'pos p50':>7} "
@@ -368,8 +372,9 @@ def main() -> None:
     ap.add_argument(
         "--airborne-overhang-m",
         type=float,
-        default=DELFT_OVERHANG_M,
-        help=f"the eaves the airborne patches' maps are pushed out by (default {DELFT_OVERHANG_M} m)",
+        default=None,
+        help=f"the eaves the airborne patches' maps are pushed out by, as a prior (default: none; "
+        f"the Delft strip's measured median is {DELFT_OVERHANG_M} m)",
     )
     args = ap.parse_args()
     if args.airborne_trials:

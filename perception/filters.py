@@ -43,8 +43,10 @@ def _o3d_cloud(xyz: np.ndarray):
     return pcd
 
 
-def altitude_mask(xyz: np.ndarray, p: FilterParams) -> np.ndarray:
-    return (xyz[:, 2] > p.altitude_min_m) & (xyz[:, 2] < p.altitude_max_m)
+def altitude_mask(xyz: np.ndarray, p: FilterParams, ground_z_m: float = 0.0) -> np.ndarray:
+    """The points in the band: ``ground_z_m`` is what it is measured from (0: the frame's z)."""
+    z = xyz[:, 2] - ground_z_m
+    return (z > p.altitude_min_m) & (z < p.altitude_max_m)
 
 
 def voxel_index(xyz: np.ndarray, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -101,7 +103,8 @@ def grid_clusters(xyz: np.ndarray, cell_m: float) -> np.ndarray:
 def filter_roofs(
     xyz: np.ndarray, p: FilterParams = FilterParams(), in_band: np.ndarray | None = None
 ) -> FilterResult:
-    """``in_band``: ``altitude_mask(xyz, p)``, when the caller has it already."""
+    """``in_band``: ``altitude_mask(xyz, p, ground)``, when the caller has it already
+    (without it, the band is in the cloud's frame)."""
     n = len(xyz)
     alt = altitude_mask(xyz, p) if in_band is None else in_band
     idx = np.flatnonzero(alt)

@@ -2,26 +2,43 @@
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 from planning.errors import InputError
 from planning.param_bounds import Bounded, within
 
 
+class BandReference(enum.StrEnum):
+    """What the altitude band is measured from."""
+
+    # the ground the scan's own lowest returns show (perception.scan_ground): for a cloud
+    # whose heights are in a datum the check does not know (NAP, ellipsoidal, a frame whose
+    # zero is the take-off point). The map's roofs are taken in the same band above its ground
+    SCAN_GROUND = "scan_ground"
+    # the cloud's own z, as given: for a caller that knows where the roofs are in it (the
+    # procedure sets the band from the map's roof height in the vehicle's frame)
+    FRAME = "frame"
+
+
 @dataclass(frozen=True)
 class FilterParams(Bounded):
-    """Sec. 4.3: altitude band 5-20 m, 16-neighbour PCA normals, clusters >= 80 points.
+    """Sec. 4.3: an altitude band, 16-neighbour PCA normals, clusters >= 80 points.
 
-    One default departs from the thesis: the slope limit is 70 degrees, not 45. Walls
-    (90 degrees) still go; the steep pitched roofs of real cities stay whole, so their
-    outline is the footprint's and not a ragged remainder. Measured with
-    ``benchmarks/landing_accuracy.py`` (100 trials, both sides in one run): Delft
-    patches localized 6/20 at 45 degrees and 9/20 at 70, the other scenes unchanged.
+    Three defaults depart from the thesis. The band is 2-20 m above the ground the scan
+    shows, not 5-20 m in the cloud's frame: a cloud's heights may be in any datum, and the
+    row houses, annexes and sheds of an old town have roofs from 2 m up (on the Delft
+    strip's airborne patches, 30 draws: 5-20 m in the frame accepted 25, 3 of them off by
+    over 2 degrees; 2-20 m accepted 28, none wrong). The slope limit is 70 degrees, not 45.
+    Walls (90 degrees) still go; the steep pitched roofs of real cities stay whole, so
+    their outline is the footprint's and not a ragged remainder (Delft patches localized
+    6/20 at 45 degrees and 9/20 at 70, the other scenes unchanged).
     ``FilterParams.thesis()`` gives the thesis's values exactly.
     """
 
-    altitude_min_m: float = within(5.0, -500, 9000)
+    altitude_min_m: float = within(2.0, -500, 9000)
     altitude_max_m: float = within(20.0, -500, 9000)
+    altitude_reference: BandReference = BandReference.SCAN_GROUND
     normal_neighbours: int = within(16, 3, 500)
     # a tilting line scanner samples densely along lines and sparsely across them; the
     # neighbourhood is bounded by a radius as in the thesis, so it spans several lines
@@ -44,8 +61,15 @@ class FilterParams(Bounded):
 
     @classmethod
     def thesis(cls) -> FilterParams:
-        """The thesis's filter: a 45 degree slope limit, no foliage test, no thinning."""
-        return cls(slope_max_deg=45.0, planarity_max=1.0, voxel_m=1e-3)
+        """The thesis's filter: 5-20 m in the cloud's frame, a 45 degree slope limit, no
+        foliage test, no thinning."""
+        return cls(
+            altitude_min_m=5.0,
+            altitude_reference=BandReference.FRAME,
+            slope_max_deg=45.0,
+            planarity_max=1.0,
+            voxel_m=1e-3,
+        )
 
 
 @dataclass(frozen=True)

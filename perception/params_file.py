@@ -10,6 +10,8 @@ gave ``[zone]`` before the land-check read it too; it is still read, never with 
 from __future__ import annotations
 
 import dataclasses
+import enum
+import json
 from pathlib import Path
 
 from perception.landing import LandingParams
@@ -80,6 +82,8 @@ def defaults_toml(params: LandingCheckParams | None = None) -> str:
             note = [unit_of(f.name)] if unit_of(f.name) else []
             if f.name in bounds:
                 note.append(f"within {bounds[f.name]}")
+            if isinstance(value, enum.Enum):
+                note.append("one of " + ", ".join(str(v.value) for v in type(value)))
             lines.append(f"{f.name} = {_toml_value(value)}" + (f"  # {', '.join(note)}" if note else ""))
     return "\n".join(lines) + "\n"
 
@@ -96,4 +100,6 @@ def _toml_value(value) -> str:
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, float):
         return repr(value)
+    if isinstance(value, str):  # an enum's value too; JSON's string escapes are TOML's
+        return json.dumps(str(value))
     return str(value)

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from perception.altitude_band import AltitudeBand
 from perception.contour import rasterize_edges, roof_boundaries
 from perception.edges import from_segments
 from perception.filters import altitude_mask, filter_roofs
@@ -62,11 +63,13 @@ class LandingReport:
     timing_s: dict[str, float]
     counts: dict[str, int]
     edges_cloud: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 2, 2)))
+    band: AltitudeBand | None = None
 
     def as_dict(self) -> dict:
         return {
             "land": self.land,
             "reason": self.reason,
+            "altitude_band": self.band.as_dict() if self.band else None,
             "match": self.match.as_dict() if self.match else None,
             "zones": [z.as_dict() for z in self.zones],
             "best_zone": self.best_zone,
@@ -81,6 +84,7 @@ class Localization:
     edges_cloud: np.ndarray  # (E, 2, 2) the scan's roof outline
     counts: dict[str, int]
     reason: str
+    band: AltitudeBand | None = None
 
 
 def point_spacing_m(xyz: np.ndarray, sample: int = 2_000) -> float:
@@ -111,6 +115,7 @@ def localize(
     timer = timer or StageTimer()
     geometry = ScanGeometry.of(sensor)
     prior = np.asarray(prior_map_xy, float)[:2]
+    # the map's roofs in the band above its ground; the scan's above the ground it shows
     band = (params.filters.altitude_min_m, params.filters.altitude_max_m)
     overhang = params.contour.map_overhang_m
     # the point of the scan that should land near the prior: where the LiDAR was, or the
@@ -118,7 +123,8 @@ def localize(
     reference = geometry.xy if geometry is not None else np.asarray(xyz, float)[:, :2].mean(axis=0)
     job = None
     with timer.stage("filtering"):
-        in_band = altitude_mask(xyz, params.filters)
+        altitude = AltitudeBand.of(xyz, params.filters)
+        in_band = altitude_mask(xyz, params.filters, altitude.ground_z_m)
         if params.matcher == "fast" and in_band.any():  # the map's side, beside the scan's
             # the roofs, hence their outline, are among the points in the altitude band
             half = needed_half_m(params.search_radius_m, xyz[in_band, :2], reference)
@@ -132,7 +138,9 @@ def localize(
     if len(edges) < MIN_OUTLINE_EDGES:
         if job is not None:
             job.cancel()
-        return Localization(None, edges, counts, "no roof outline in the scan to match against the map")
+        return Localization(
+            None, edges, counts, "no roof outline in the scan to match against the map", altitude
+        )
     res = params.contour.resolution_m
     if params.matcher == "thesis":
         r = needed_half_m(params.search_radius_m, edges.reshape(-1, 2), reference)
@@ -159,7 +167,7 @@ def localize(
             )  # fmt: skip
     else:
         raise InputError(f"unknown matcher {params.matcher!r} (fast or thesis)")
-    return Localization(match, edges, counts, match.reason)
+    return Localization(match, edges, counts, match.reason, altitude)
 
 
 def check_landing(
@@ -179,7 +187,7 @@ def check_landing(
     loc = localize(xyz, city, prior_map_xy, sensor, params, timer)
     match, edges, counts = loc.match, loc.edges_cloud, loc.counts
     if match is None:
-        return LandingReport(None, [], None, False, loc.reason, timer.as_dict(), counts, edges)
+        return LandingReport(None, [], None, False, loc.reason, timer.as_dict(), counts, edges, loc.band)
     with timer.stage("zone_evaluation"):
         verdicts = [
             vet_zone(xyz, match.to_cloud(np.asarray(z, float)[:, :2]), params.zone, i)
@@ -193,6 +201,5 @@ def check_landing(
         land, reason = False, f"no feasible zone: {best.reason}"
     else:
         land, reason = True, f"zone {best.index}: {best.reason}"
-    return LandingReport(
-        match, verdicts, best.index if match.accepted else None, land, reason, timer.as_dict(), counts, edges
-    )
+    best_index = best.index if match.accepted else None
+    return LandingReport(match, verdicts, best_index, land, reason, timer.as_dict(), counts, edges, loc.band)

@@ -74,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
         m = report.match
         print(f"{'LAND' if report.land else 'DO NOT LAND'}: {report.reason}")
         print(f"  frame  {frame.describe()}")
+        if report.band is not None:
+            print(f"  band   {report.band.describe()}")
         if m is not None and not m.posed:
             print(f"  match  none ({m.reason})")
         elif m is not None:

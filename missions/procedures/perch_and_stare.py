@@ -49,6 +49,7 @@ from missions.procedures.state import Outcome, State
 from missions.procedures.vehicle_protocol import VehicleLike
 from perception.cloud import read_cloud
 from perception.localizability import predict_localization
+from perception.params import BandReference
 from perception.pipeline import LandingCheckParams, LandingReport, check_landing
 from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
@@ -587,7 +588,13 @@ class PerchAndStare:
                 self.journal.go(State.CHECKING, f"not merged with the first scan: {exc}")
         roof_local = roof_z - self.frame.home_z_m
         low, top = roof_band_m(roof_local, sensor.sensor_xyz[2])
-        filters = replace(self.check_params.filters, altitude_min_m=low, altitude_max_m=top)
+        # the band from the map's roof in the vehicle's own frame, which the check keeps
+        filters = replace(
+            self.check_params.filters,
+            altitude_min_m=low,
+            altitude_max_m=top,
+            altitude_reference=BandReference.FRAME,
+        )
         params = replace(self.check_params, filters=filters)
         prior = self.frame.to_map(np.asarray(sensor.sensor_xyz))[:2]
         report = check_landing(xyz, self.city, [zone], prior, sensor, params)
