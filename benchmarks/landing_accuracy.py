@@ -27,10 +27,15 @@ Reported apart (``--airborne-trials N`` each map, 0 to skip): the real AHN3 patc
 user has them. A patch of 25-30 m radius (20,000-35,000 points) around a random point
 on a roof of the surveyed strip, turned and shifted by a drift as above, no sensor
 position, the prior up to 10 m off, checked against the bare BGT footprints and against
-the LoD1 model, both pushed out by the eaves (``[contour] map_overhang_m`` 0.27, as a
-user sets it in ``--params``). Judged at the patch's centre: accepted within 0.5 m and 2
-degrees; wrong when accepted over 1 m or 2 degrees off. Goal: at least 80 % within 0.5 m
-and 2 degrees, none wrong, on each map.
+the LoD1 model with the default parameters (``--airborne-overhang-m`` gives the eaves as
+a prior). Judged at the patch's centre: accepted within 0.5 m and 2 degrees; wrong when
+accepted over 1 m or 2 degrees off. Goal: at least 90 % within 0.5 m and 2 degrees, none
+wrong, on each map.
+
+Then the adversarial set (``--adversarial N`` draws, ``benchmarks/adversarial_scenes.py``):
+scenes with no correct answer, or none the scan can tell. A mirrored map, a street of
+identical houses and another city's map must never be accepted; a map without the
+patch's own building must never give a landing there.
 """
 
 from __future__ import annotations
@@ -334,6 +339,19 @@ def airborne(trials: int, first_seed: int, overhang_m: float | None = None) -> N
         )
 
 
+def adversarial(trials: int, first_seed: int) -> None:
+    from benchmarks.adversarial_scenes import run
+
+    rows = run(trials, first_seed)
+    print(f"\nadversarial set, seeds {first_seed}-{first_seed + trials - 1}, the default parameters:")
+    print(f"{'case':<26} {'draws':>5} {'match accepted':>14} {'> 1 m off':>9} {'land':>4}")
+    for case in dict.fromkeys(r.case for r in rows):
+        picked = [r for r in rows if r.case == case]
+        accepted = [r for r in picked if r.accepted]
+        off = sum(1 for r in accepted if not r.error_m <= 1.0)  # nan (no truth) counts as off
+        print(f"{case:<26} {len(picked):5d} {len(accepted):14d} {off:9d} {sum(r.land for r in picked):4d}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--trials", type=int, default=200)
@@ -376,7 +394,15 @@ def main() -> None:
         help=f"the eaves the airborne patches' maps are pushed out by, as a prior (default: none; "
         f"the Delft strip's measured median is {DELFT_OVERHANG_M} m)",
     )
+    ap.add_argument(
+        "--adversarial",
+        type=int,
+        default=20,
+        help="draws of the adversarial set (benchmarks/adversarial_scenes.py); 0 to skip",
+    )
     args = ap.parse_args()
+    if args.adversarial:
+        adversarial(args.adversarial, args.first_seed)
     if args.airborne_trials:
         airborne(args.airborne_trials, args.first_seed, args.airborne_overhang_m)
     if not args.trials:

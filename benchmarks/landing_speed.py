@@ -12,6 +12,12 @@ Then, in the same run, real airborne patches (``benchmarks/airborne_patches.py``
 Delft, 20,000-35,000 points around a point on a roof, no sensor position) checked against
 the bare BGT footprints with the eaves' overhang, each run once to warm up and then 5
 times; each patch's median is printed, and the median over the patches. Goal: under 0.1 s.
+
+Last, in the same run, the first check in a process: for each of a few patches, two fresh
+processes load the map and the cloud, one checks at once (cold), the other rehearses
+first (``perception.rehearsal``, as ``vantage run`` does while the vehicle flies the
+approach); each then checks five times more for its warm median. Goal: the first check
+within 1.2 times the warm median.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ from benchmarks.airborne_patches import DELFT_OVERHANG_M, AirborneScene, draw_pa
 from gcs.sim.lidar import Drift, LidarParams, simulate_scan
 from perception.params import ContourParams, FilterParams
 from perception.pipeline import LandingCheckParams, check_landing
+from perception.rehearsal import rehearse
 from tests.perception.test_matching import CITY
 
 THESIS = {8725: 0.74, 33609: 0.99}
@@ -73,7 +80,12 @@ def main() -> None:
     ap.add_argument(
         "--sizes", type=int, nargs="*", default=[8725, 33609, 300_000, 1_000_000], help="simulated scan sizes"
     )
+    ap.add_argument("--first-check-patches", type=int, default=3, help="patches for the first-check part")
+    ap.add_argument("--first-check-child", nargs=2, metavar=("SEED", "MODE"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.first_check_child:
+        first_check_child(int(args.first_check_child[0]), args.first_check_child[1])
+        return
     params = LandingCheckParams(filters=FilterParams(altitude_min_m=5, altitude_max_m=20))
     zone = [np.array([[-0.5, -0.5], [1.5, -0.5], [1.5, 1.5], [-0.5, 1.5]])]
     print("simulated scans of the synthetic block:")
@@ -103,6 +115,47 @@ def main() -> None:
         medians.append(total)
         print(f"{len(patch.xyz_vehicle):9d} {total:8.3f}  {stages}   {r.match.accepted if r.match else None}")
     print(f"median over {PATCHES} patches: {np.median(medians):.3f} s (goal under 0.1 s)")
+    first_checks(args.first_check_patches)
+
+
+def first_check_child(seed: int, mode: str) -> None:
+    """In a fresh process: the first check (after a rehearsal with ``mode`` "rehearsed"),
+    then five more; one JSON line."""
+    import json
+
+    scene = AirborneScene.load("bgt")
+    patch = draw_patch(scene, np.random.default_rng((seed, 7)))
+    box = [patch.centre_xy + 1.5 * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]])]
+    rehearsal = rehearse(scene.city, patch.prior_xy) if mode == "rehearsed" else 0.0
+    seconds = []
+    for _ in range(1 + PATCH_REPEATS):
+        t = time.perf_counter()
+        check_landing(patch.xyz_vehicle, scene.city, box, patch.prior_xy)
+        seconds.append(time.perf_counter() - t)
+    print(json.dumps({"first": seconds[0], "warm": float(np.median(seconds[1:])), "rehearsal": rehearsal}))
+
+
+def first_checks(patches: int) -> None:
+    import json
+    import subprocess
+
+    print("\nthe first check in a process (fresh processes, the default parameters):")
+    print(f"{'patch':>5} {'mode':>9} {'first s':>8} {'warm s':>7} {'first/warm':>10} {'rehearsal s':>11}")
+    ratios = {"cold": [], "rehearsed": []}
+    for seed in range(patches):
+        for mode in ("cold", "rehearsed"):  # interleaved, patch by patch
+            done = subprocess.run(
+                [sys.executable, __file__, "--first-check-child", str(seed), mode],
+                capture_output=True, text=True, check=True,
+            )  # fmt: skip
+            r = json.loads(done.stdout.strip().splitlines()[-1])
+            ratios[mode].append(r["first"] / r["warm"])
+            print(
+                f"{seed:5d} {mode:>9} {r['first']:8.3f} {r['warm']:7.3f} {ratios[mode][-1]:10.2f} "
+                f"{r['rehearsal']:11.3f}"
+            )
+    for mode, values in ratios.items():
+        print(f"{mode}: first check {np.median(values):.2f}x the warm median (goal at most 1.2x)")
 
 
 if __name__ == "__main__":

@@ -16,9 +16,10 @@ oriented outlines (``perception.edges``) instead of moment-aligned contour image
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+import shapely
 
 from perception.altitude_band import AltitudeBand
 from perception.contour import rasterize_edges, roof_boundaries
@@ -32,6 +33,7 @@ from perception.matching import MatchParams, match_fast
 from perception.matching_thesis import ThesisMatchParams, match_thesis
 from perception.params import ContourParams, FilterParams
 from perception.scan_geometry import ScanGeometry
+from perception.zone_on_map import map_disagreement
 from planning.city.model import City
 from planning.city.raster import map_contours
 from planning.errors import InputError
@@ -39,6 +41,8 @@ from planning.param_bounds import Bounded, within
 from planning.timing import StageTimer
 
 MIN_OUTLINE_EDGES = 20
+# a "ground" under this share of the scan's cells may be one wide roof the scan saw alone
+ONE_LEVEL_SHARE = 0.8
 
 
 @dataclass(frozen=True)
@@ -138,9 +142,7 @@ def localize(
     if len(edges) < MIN_OUTLINE_EDGES:
         if job is not None:
             job.cancel()
-        return Localization(
-            None, edges, counts, "no roof outline in the scan to match against the map", altitude
-        )
+        return Localization(None, edges, counts, _no_outline_reason(altitude), altitude)
     res = params.contour.resolution_m
     if params.matcher == "thesis":
         r = needed_half_m(params.search_radius_m, edges.reshape(-1, 2), reference)
@@ -190,9 +192,12 @@ def check_landing(
         return LandingReport(None, [], None, False, loc.reason, timer.as_dict(), counts, edges, loc.band)
     with timer.stage("zone_evaluation"):
         verdicts = [
-            vet_zone(xyz, match.to_cloud(np.asarray(z, float)[:, :2]), params.zone, i)
+            _agreed_with_map(
+                vet_zone(xyz, match.to_cloud(np.asarray(z, float)[:, :2]), params.zone, i),
+                xyz, city, z, loc.band, params.filters,
+            )
             for i, z in enumerate(zones_map)
-        ]
+        ]  # fmt: skip
         ranked = rank_zones(verdicts)
     best = ranked[0]
     if not match.accepted:
@@ -203,3 +208,28 @@ def check_landing(
         land, reason = True, f"zone {best.index}: {best.reason}"
     best_index = best.index if match.accepted else None
     return LandingReport(match, verdicts, best_index, land, reason, timer.as_dict(), counts, edges, loc.band)
+
+
+def _agreed_with_map(
+    verdict: ZoneVerdict, xyz, city: City, zone_map, band, filters: FilterParams
+) -> ZoneVerdict:
+    """The verdict, refused where the map and the scan disagree about a roof at the zone
+    (``perception.zone_on_map``)."""
+    if not verdict.feasible or band is None:
+        return verdict
+    inside = shapely.contains_xy(shapely.Polygon(verdict.corners_cloud), xyz[:, 0], xyz[:, 1])
+    surface = float(np.median(xyz[inside, 2])) if inside.any() else float("nan")
+    ground = band.ground_z_m  # the frame's zero where the band is in the frame
+    why = map_disagreement(city, np.asarray(zone_map, float), surface, ground, filters.altitude_min_m)
+    return verdict if why is None else replace(verdict, feasible=False, reason=why)
+
+
+def _no_outline_reason(band: AltitudeBand) -> str:
+    why = "no roof outline in the scan to match against the map"
+    if band.ground is not None and band.ground.share > ONE_LEVEL_SHARE:
+        why += (
+            f" (the band was measured from the scan's lowest surface, {band.ground_z_m:.2f} m, which"
+            f" covers {band.ground.share:.0%} of it: if that is a roof, not the ground, set"
+            ' [filters] altitude_reference = "frame")'
+        )
+    return why

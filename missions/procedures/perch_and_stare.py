@@ -51,6 +51,7 @@ from perception.cloud import read_cloud
 from perception.localizability import predict_localization
 from perception.params import BandReference
 from perception.pipeline import LandingCheckParams, LandingReport, check_landing
+from perception.rehearsal import CheckRehearsal
 from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
 from planning.errors import ExitCode, InputError, VantageError
@@ -207,6 +208,7 @@ class PerchAndStare:
         self.watch = FlightWatch(vehicle, self.params.link_timeout_s, clock)
         self._origin: LocalFrame | None = None
         self._scans = 0
+        self._rehearsal: CheckRehearsal | None = None
         self._last_scan: tuple[np.ndarray, ScanGeometry] | None = None  # (cloud, geometry)
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
         self._target: tuple[float, float, float, float | None] | None = None  # last guided target, NED
@@ -417,6 +419,8 @@ class PerchAndStare:
         self.watch.wait("taking off", lambda s: s.armed and -s.local_ned_m[2] > 1.0, p.takeoff_timeout_s)
         target = self.frame.to_local(leg.scan_point_m)
         self.journal.go(State.APPROACH, f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
+        if self._rehearsal is None:  # the first check in the process costs a warm one's
+            self._rehearsal = CheckRehearsal.start(self.city, leg.scan_point_m[:2], self.check_params)
         self._wait_at(target, "approaching the scan point", p.approach_timeout_s)
 
     def _arm(self) -> None:
@@ -568,6 +572,8 @@ class PerchAndStare:
             watch=lambda: self._scan_watch(state),
         )
         self.watch.state(state)
+        if self._rehearsal is not None and (note := self._rehearsal.finish()):
+            self.journal.go(State.CHECKING, note)
         cloud = read_cloud(files.cloud)
         meta = files.meta
         sensor = ScanGeometry(

@@ -15,6 +15,7 @@ from perception.pipeline import LandingCheckParams, localize
 from perception.scan_ground import scan_ground
 from planning.geo import ProjectedToLocal, wrap_deg
 from tests.perception.test_delft import delft  # noqa: F401  (the fixture)
+from tests.perception.test_matching import CITY
 
 ELLIPSOID_OVER_NAP_M = 43.3  # about what ETRS89 heights add to NAP in Delft
 
@@ -52,3 +53,10 @@ def test_a_cloud_in_another_datum_localizes_with_the_defaults(delft):  # noqa: F
     assert in_frame.band.ground is None
     assert in_frame.counts["after_altitude"] < loc.counts["after_altitude"] / 3
     assert "above the scan's ground at 43." in loc.band.describe()
+
+
+def test_a_scan_of_one_wide_roof_says_how_to_read_it_in_the_frame():
+    rng = np.random.default_rng(2)
+    roof = np.column_stack([rng.uniform(0, 40, (30_000, 2)), 15.0 + rng.normal(0, 0.01, 30_000)])
+    loc = localize(roof, CITY, (0.0, 0.0), None, LandingCheckParams())
+    assert loc.match is None and 'altitude_reference = "frame"' in loc.reason
