@@ -35,6 +35,12 @@ class MatchResult:
     reason: str = ""
     evidence: dict = field(default_factory=dict)  # every acceptance test's value, by name
     posed: bool = True  # False: no pose was fitted at all (x, y, yaw mean nothing)
+    # the eaves fitted in the match (perception.matching.fitted_eaves): how far the scan's
+    # roof outline lies outside the map's wall lines, beyond the map's own push (the prior),
+    # its 1-sigma, and whether it was taken out before the pose was judged
+    eaves_m: float = float("nan")
+    eaves_sigma_m: float = float("nan")
+    eaves_applied: bool = False
 
     def as_dict(self) -> dict:
         out = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in vars(self).items()}

@@ -115,6 +115,14 @@ class MatchParams(Bounded):
     scale_sweep_ratio: float = within(0.9, 0, 1)
     scale_spread_max_m: float = within(0.5, 0, 100)
     scale_spread_max_deg: float = within(1.0, 0, 180)
+    # the eaves: the offset of the scan's roof outline from the map's wall lines along their
+    # normals, fitted at the judged pose (its median over the pairs within eaves_gate_m) and
+    # taken out of the scan's outline before the pose is judged again, where it is larger
+    # than eaves_sigmas of its own uncertainty (0 for a map traced from the roofs)
+    fit_eaves: bool = True
+    eaves_gate_m: float = within(0.7, 0.05, 5)
+    eaves_sigmas: float = within(3.0, 0, 100)
+    eaves_max_m: float = within(1.0, 0, 5)
 
 
 def _rot(yaw_deg: float) -> np.ndarray:
@@ -272,6 +280,9 @@ class _Refiner:
             self.ref_nx, self.ref_ny = like.ref_nx, like.ref_ny
         self.cos_agree = np.cos(np.radians(p.normal_agree_deg))
         self.local = scan.xy_m - p0
+        # the fitted eaves, where the heights' steps are looked for (a refiner made like
+        # another judges the same outline)
+        self.eaves_m = like.eaves_m if like is not None else 0.0
         self._qualities: dict[tuple[float, float, float, float], Quality] = {}
 
     @cached_property
@@ -444,14 +455,20 @@ class _Refiner:
             best = max(best, q2 / score)
         return best
 
-    def contradiction(self, yaw, centre, scale, grid: HeightGrid | None) -> float:
+    def contradiction(
+        self, yaw, centre, scale, grid: HeightGrid | None, eaves_m: float | None = None
+    ) -> float:
         """Share of the map's roof edges, where the scan saw both sides, at which the scan's
-        heights show no step: evidence against the pose that the outline alone misses."""
+        heights show no step: evidence against the pose that the outline alone misses.
+        ``eaves_m``: where the roof ends beyond the map's wall lines (the refiner's own
+        fitted eaves when None)."""
         if grid is None:
             return 0.0
+        eaves = self.eaves_m if eaves_m is None else eaves_m
         ref = self.ref_sparse
         rot = _rot(-yaw)
-        p = self.p0 + (ref.xy_m - centre) @ rot.T / scale
+        # the step is where the roof ends: the map's wall line pushed out by the fitted eaves
+        p = self.p0 + (ref.xy_m + ref.normal * eaves - centre) @ rot.T / scale
         n = ref.normal @ rot.T
         _, in_max = grid.at(p - n * self.p.height_probe_m)
         out_min, out_max = grid.at(p + n * self.p.height_probe_m)
@@ -527,6 +544,8 @@ class Fit:
     inlier: float = float("nan")
     constraint: float = float("nan")
     against: float = float("nan")  # the share of the map's edges seen that the heights contradict
+    eaves: Eaves | None = None  # fitted at this pose; its offset taken out of the outline where it applies
+    eaves_applied: bool = False
 
     @property
     def pose(self) -> tuple[float, np.ndarray, float]:
@@ -578,14 +597,139 @@ def match_fast(
         return rejected("the scan does not fit in the search window")
     fine = _Refiner(scan, ref, p0, p, lookup=lookup)
     refined, finals = _refined(scan, ref, p0, p, fine, chosen, scan_heights)
-    judged = _judged(scan, ref, p0, p, fine, finals[0], scan_heights)
+    best = finals[0]
+    judged_scan, judge = scan, fine
+    if best.eaves_applied:  # judged on the outline without the eaves, as it was scored
+        judged_scan, judge = _without_eaves(scan, ref, p0, p, fine, best.eaves.offset_m)
+    judged = _judged(judged_scan, ref, p0, p, judge, best, scan_heights)
     fit = judged.fit
     rivals = [(r.score, r.yaw_deg, r.centre_m) for r in finals[1:]]
     rivals += [(r.score, r.yaw_deg, r.centre_m) for r in refined[p.fine_refine_top :]]
     second = max((q for q, y, c in rivals if _distinct(y, c, fit.yaw_deg, fit.centre_m, p)), default=0.0)
     surf, valid = surfaces[finals[0].hypothesis.yaw_deg]
-    return _verdict(judged, finals[0].hypothesis.score, float(surf[valid].mean()), second, prior,
-                    search_radius_m, p0, scan.total_m, p, scan_heights)  # fmt: skip
+    result = _verdict(judged, finals[0].hypothesis.score, float(surf[valid].mean()), second, prior,
+                      search_radius_m, p0, scan.total_m, p, scan_heights)  # fmt: skip
+    eaves = best.eaves if best.eaves is not None else Eaves(float("nan"), float("nan"), 0)
+    return replace(
+        result, eaves_m=eaves.offset_m, eaves_sigma_m=eaves.sigma_m, eaves_applied=best.eaves_applied
+    )
+
+
+# the joint fit of pose and eaves starts wide enough for the offset, then narrows
+EAVES_GATES_M = (0.7, 0.7, 0.5, 0.5, 0.35, 0.3, 0.3)
+
+
+@dataclass(frozen=True)
+class Eaves:
+    """The scan's roof outline against the map's wall lines, along the map's normals
+    (outward positive): the median offset of the pairs and its 1-sigma."""
+
+    offset_m: float
+    sigma_m: float
+    pairs: int
+
+    def applies(self, p: MatchParams) -> bool:
+        return (
+            np.isfinite(self.offset_m)
+            and abs(self.offset_m) > p.eaves_sigmas * self.sigma_m
+            and abs(self.offset_m) <= p.eaves_max_m
+        )
+
+
+def fitted_eaves(judge: _Refiner, pose, p: MatchParams) -> Eaves:
+    """The offset at ``pose``: the median of the signed point-to-line distances of the
+    pairs within ``eaves_gate_m``; its sigma from their spread (1.4826 MAD, times 1.25
+    for a median) over the independent stretches of outline (one per ``correlation_m``)."""
+    yaw, centre, scale = pose
+    r = np.radians(yaw)
+    pairs = judge._pairs_many(
+        np.array([scale * np.cos(r)]), np.array([scale * np.sin(r)]), np.asarray(centre, float)[None, :2],
+        p.eaves_gate_m,
+    )  # fmt: skip
+    ok = pairs.ok[0]
+    if ok.sum() < 10:
+        return Eaves(float("nan"), float("inf"), int(ok.sum()))
+    j = pairs.j[0][ok]
+    d = (pairs.x[0][ok] * pairs.nx[0][ok] + pairs.y[0][ok] * pairs.ny[0][ok]) - judge.ref_offset[j]
+    offset = float(np.median(d))
+    n_independent = max(1.0, float(judge.scan.length_m[ok].sum()) / p.correlation_m)
+    sigma = 1.25 * 1.4826 * float(np.median(np.abs(d - offset))) / np.sqrt(n_independent)
+    return Eaves(offset, sigma, int(ok.sum()))
+
+
+def _eaves_taken_out(judge: _Refiner, pose, offset_m: float, p: MatchParams):
+    """(offset, pose): point-to-line ICP that solves for the eaves with the pose, from
+    ``offset_m``, through ``EAVES_GATES_M``. Fitted one after the other, the scale took up
+    part of the offset at each refit (some 0.7 of it, on Delft's patches) and the two took
+    five to eight rounds to part; together they part in one. The unknowns are (a, b) =
+    scale (cos, sin) yaw, the centre and the offset d of the scan's outline along its own
+    normals; a pair's residual is n . (M (x - d n_s) + c) - n . m, linear in all but the
+    product of d with (a, b), which each step takes at the current pose. The same priors as
+    ``_Refiner.refine_many``: a little damping, and the scale near 1."""
+    yaw, centre, scale = pose
+    a, b = scale * np.cos(np.radians(yaw)), scale * np.sin(np.radians(yaw))
+    cx, cy, d = float(centre[0]), float(centre[1]), float(offset_m)
+    ns, w_all = judge.scan.normal, judge.scan.length_m
+    for gate in EAVES_GATES_M:
+        loc = judge.local - d * ns
+        x, y = a * loc[:, 0] - b * loc[:, 1] + cx, b * loc[:, 0] + a * loc[:, 1] + cy
+        ok, j = judge.nearest.within_xy(x, y, gate)
+        rx, ry = judge.ref_nx[j], judge.ref_ny[j]
+        turned_x, turned_y = a * ns[:, 0] - b * ns[:, 1], b * ns[:, 0] + a * ns[:, 1]
+        ok &= turned_x * rx + turned_y * ry > judge.cos_agree * np.hypot(a, b)
+        if ok.sum() < 10:
+            break
+        w = np.where(ok, w_all, 0.0)
+        rows = np.column_stack(
+            [
+                rx * loc[:, 0] + ry * loc[:, 1],
+                -rx * loc[:, 1] + ry * loc[:, 0],
+                rx,
+                ry,
+                -(rx * turned_x + ry * turned_y),
+            ]
+        )
+        rhs = judge.ref_offset[j]
+        weighted = rows * w[:, None]
+        damp = 1e-3 * w.sum()
+        normal = weighted.T @ rows + damp * np.eye(5)
+        right = weighted.T @ rhs + damp * np.array([a, b, cx, cy, 0.0])
+        u = np.array([a, b]) / max(float(np.hypot(a, b)), 1e-9)
+        wt2 = w.sum() * (0.1 / p.scale_prior_sigma) ** 2
+        normal[:2, :2] += wt2 * np.outer(u, u)
+        right[:2] += wt2 * u
+        a, b, cx, cy, step = np.linalg.solve(normal, right)
+        d = float(np.clip(d + step, -p.eaves_max_m, p.eaves_max_m))
+    yaw = float(np.degrees(np.arctan2(b, a)) % 360)
+    return d, (yaw, np.array([cx, cy]), float(np.hypot(a, b)))
+
+
+def _without_eaves(scan, ref, p0, p: MatchParams, fine: _Refiner, offset_m: float):
+    """(outline, refiner): the scan's outline moved in by the eaves, and a refiner that
+    looks for the heights' steps where the roofs end."""
+    moved = scan.pushed_out(-offset_m)
+    judge = _Refiner(moved, ref, p0, p, fine)
+    judge.eaves_m = offset_m
+    return moved, judge
+
+
+def _final_fit(scan, ref, p0, p: MatchParams, fine: _Refiner, pose, hypothesis, scan_heights) -> Fit:
+    """One of the best hypotheses, fitted and scored as it will be judged: where its own
+    eaves are clear (``Eaves.applies``) they are taken out of the outline first, so a right
+    pose is not scored down for eaves the map does not draw (its inliers beyond the gate,
+    its heights' steps beyond the wall lines)."""
+    eaves = fitted_eaves(fine, pose, p)
+    judge, applied = fine, p.fit_eaves and eaves.applies(p)
+    if applied:
+        offset, pose = _eaves_taken_out(fine, pose, eaves.offset_m, p)
+        _, judge = _without_eaves(scan, ref, p0, p, fine, offset)
+        pose = judge.refine(*pose, gates=p.icp_gates_m[-1:])
+        eaves = replace(fitted_eaves(judge, pose, p), offset_m=offset)  # its sigma where it ended
+    yaw, centre, scale = pose
+    q = judge.quality(yaw, centre, scale)
+    against = judge.contradiction(yaw, centre, scale, scan_heights)
+    score = q.inlier * (1 - against)
+    return Fit(score, yaw, centre, scale, hypothesis, q.inlier, q.constraint, against, eaves, applied)
 
 
 def _hypotheses(scan, ref, prior, p0, search_radius_m, p: MatchParams):
@@ -704,11 +848,7 @@ def _refined(scan, ref, p0, p: MatchParams, fine: _Refiner, chosen, scan_heights
     for (yaw, centre, scale), r in zip(
         fine.refine_many([r.pose for r in best], gates=p.icp_gates_m[-3:]), best, strict=True
     ):
-        q = fine.quality(yaw, centre, scale)
-        against = fine.contradiction(yaw, centre, scale, scan_heights)
-        finals.append(
-            Fit(q.inlier * (1 - against), yaw, centre, scale, r.hypothesis, q.inlier, q.constraint, against)
-        )
+        finals.append(_final_fit(scan, ref, p0, p, fine, (yaw, centre, scale), r.hypothesis, scan_heights))
     finals.sort(key=lambda r: -r.score)
     return refined, finals
 

@@ -167,6 +167,8 @@ def localize(
                 scan_edges, ready.edges, prior, params.search_radius_m, reference, params.match, heights,
                 ready.lookup,
             )  # fmt: skip
+        if np.isfinite(match.eaves_m):  # the map's own push (the prior) and what the fit adds
+            match = replace(match, eaves_m=match.eaves_m + overhang)
     else:
         raise InputError(f"unknown matcher {params.matcher!r} (fast or thesis)")
     return Localization(match, edges, counts, match.reason, altitude)

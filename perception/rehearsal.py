@@ -4,16 +4,17 @@ warm one does.
 The first check in a process paid 0.70 s against 0.08 s warm on a Delft airborne patch
 (``benchmarks/landing_speed.py``): Open3D's import (0.54 s) inside the filter, the map's
 spatial index built on first use, OpenCV's and the helper thread's first calls. None of
-it depends on the scan. So while the vehicle flies the approach, ``rehearse`` runs one
-whole check on a cloud drawn from the map's own roofs around the perch; the real check
-then finds every library loaded, every index built and the helper thread running.
+it depends on the scan. So before take-off (``vantage run``, the TUI's procedure)
+``rehearse`` runs one whole check on a cloud drawn from the map's own roofs around the
+perch; the real check then finds every library loaded, every index built and the helper
+thread running. Not while the vehicle flies: the Open3D import holds the interpreter for
+half a second, and the procedure's watch must answer at once then.
 Drawing the cloud from the map, not from the simulator's LiDAR, keeps this on the
 perception floor and needs nothing but the map the check already has.
 """
 
 from __future__ import annotations
 
-import threading
 import time
 
 import numpy as np
@@ -24,7 +25,6 @@ from planning.city.model import City
 
 RADIUS_M = 20.0
 SPACING_M = 0.4
-FINISH_WAIT_S = 10.0
 
 
 def map_cloud(city: City, centre_xy, radius_m: float = RADIUS_M, spacing_m: float = SPACING_M) -> np.ndarray:
@@ -48,37 +48,3 @@ def rehearse(city: City, centre_xy, params: LandingCheckParams | None = None) ->
     zone = np.array([[cx - 1, cy - 1], [cx + 1, cy - 1], [cx + 1, cy + 1], [cx - 1, cy + 1]])
     check_landing(xyz, city, [zone], (cx, cy), None, params)
     return time.perf_counter() - start
-
-
-class CheckRehearsal:
-    """``rehearse`` on a thread of its own, started while the vehicle flies; ``finish``
-    waits for it before the real check (so the two never share the helper thread)."""
-
-    def __init__(self, city: City, centre_xy, params: LandingCheckParams) -> None:
-        self.seconds, self.error, self._told = float("nan"), None, False
-        args = (city, centre_xy, params)
-        self._thread = threading.Thread(target=self._run, args=args, name="check rehearsal", daemon=True)
-
-    @classmethod
-    def start(cls, city: City, centre_xy, params: LandingCheckParams) -> CheckRehearsal:
-        rehearsal = cls(city, centre_xy, params)
-        rehearsal._thread.start()
-        return rehearsal
-
-    def _run(self, city, centre_xy, params) -> None:
-        try:
-            self.seconds = rehearse(city, centre_xy, params)
-        except Exception as exc:  # a rehearsal may fail; the real check says what it finds
-            self.error = f"{type(exc).__name__}: {exc}"
-
-    def finish(self, timeout_s: float = FINISH_WAIT_S) -> str | None:
-        """Wait for it; the line to log, once (None after the first call)."""
-        self._thread.join(timeout_s)
-        if self._told:
-            return None
-        self._told = True
-        if self._thread.is_alive():
-            return f"the check's rehearsal still running after {timeout_s:g} s: the check may run cold"
-        if self.error:
-            return f"the check's rehearsal failed ({self.error}): the check may run cold"
-        return f"the check rehearsed during the approach ({self.seconds:.2f} s): it starts warm"

@@ -51,7 +51,7 @@ from perception.cloud import read_cloud
 from perception.localizability import predict_localization
 from perception.params import BandReference
 from perception.pipeline import LandingCheckParams, LandingReport, check_landing
-from perception.rehearsal import CheckRehearsal
+from perception.rehearsal import rehearse
 from perception.scan_geometry import ScanGeometry
 from planning.city.model import City
 from planning.errors import ExitCode, InputError, VantageError
@@ -208,7 +208,7 @@ class PerchAndStare:
         self.watch = FlightWatch(vehicle, self.params.link_timeout_s, clock)
         self._origin: LocalFrame | None = None
         self._scans = 0
-        self._rehearsal: CheckRehearsal | None = None
+        self._rehearsed = False
         self._last_scan: tuple[np.ndarray, ScanGeometry] | None = None  # (cloud, geometry)
         self.last_check: tuple[np.ndarray, LandingReport] | None = None
         self._target: tuple[float, float, float, float | None] | None = None  # last guided target, NED
@@ -407,6 +407,8 @@ class PerchAndStare:
     # --- flying ----------------------------------------------------------------------------
     def _fly_mission(self, leg) -> None:
         p = self.params
+        if not self._rehearsed:  # on the ground, so the first check in flight costs a warm one's
+            self._rehearse(leg.scan_point_m[:2])
         self.journal.go(State.UPLOADING, f"{len(leg.mission)} items, transit at {leg.transit_z_m:.0f} m")
         self.vehicle.upload(leg.mission)  # a failed transfer raises, the vehicle's mission kept
         self.journal.go(State.ARMING, "mission verified on the vehicle")
@@ -419,9 +421,21 @@ class PerchAndStare:
         self.watch.wait("taking off", lambda s: s.armed and -s.local_ned_m[2] > 1.0, p.takeoff_timeout_s)
         target = self.frame.to_local(leg.scan_point_m)
         self.journal.go(State.APPROACH, f"to the scan point {np.round(target, 1).tolist()} (vehicle frame)")
-        if self._rehearsal is None:  # the first check in the process costs a warm one's
-            self._rehearsal = CheckRehearsal.start(self.city, leg.scan_point_m[:2], self.check_params)
         self._wait_at(target, "approaching the scan point", p.approach_timeout_s)
+
+    def _rehearse(self, centre_map_xy) -> None:
+        """The landing check rehearsed before take-off (``perception.rehearsal``). Not
+        during the approach: its first call imports Open3D, which holds the interpreter
+        for half a second, and the procedure's watch must answer a pilot's takeover at
+        once while the vehicle flies."""
+        self._rehearsed = True
+        try:
+            seconds = rehearse(self.city, centre_map_xy, self.check_params)
+        except Exception as exc:  # a rehearsal that fails costs only a cold first check
+            self.journal.go(State.PLANNING, f"the check's rehearsal failed ({type(exc).__name__}: {exc})")
+            return
+        note = f"the landing check rehearsed on the map ({seconds:.2f} s): it starts warm"
+        self.journal.go(State.PLANNING, note)
 
     def _arm(self) -> None:
         """Arm, asking again once a second while the autopilot refuses for a reason that may
@@ -572,8 +586,6 @@ class PerchAndStare:
             watch=lambda: self._scan_watch(state),
         )
         self.watch.state(state)
-        if self._rehearsal is not None and (note := self._rehearsal.finish()):
-            self.journal.go(State.CHECKING, note)
         cloud = read_cloud(files.cloud)
         meta = files.meta
         sensor = ScanGeometry(

@@ -97,8 +97,8 @@ def test_happy_path_to_perching_within_30_cm_of_the_zone(singapore, tmp_path, au
         target = np.asarray(SPEC.target(singapore).centre_m)
         assert np.hypot(*(s.sim.gimbal.roi_map_m[:2] - target[:2])) < 1.0
         assert len(r.checks) == 2 and r.state_s["checking"] > 0
-        # the check was rehearsed while the vehicle flew the approach, so it started warm
-        assert any("rehearsed during the approach" in t.reason for t in r.log), states(r)
+        # the check was rehearsed on the ground, so the first one in flight started warm
+        assert any("check rehearsed on the map" in t.reason for t in r.log), states(r)
 
 
 def test_a_rejected_match_never_descends(singapore, tmp_path):

@@ -1,12 +1,11 @@
-"""The check's rehearsal: a cloud drawn from the map's own roofs, checked once on a thread
-of its own, so the first real check starts warm."""
+"""The check's rehearsal: a cloud drawn from the map's own roofs, checked once, so the
+first real check starts warm."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from perception.pipeline import LandingCheckParams
-from perception.rehearsal import CheckRehearsal, map_cloud
+from perception.rehearsal import map_cloud, rehearse
 from tests.perception.test_matching import CITY
 
 
@@ -17,8 +16,5 @@ def test_the_map_cloud_stands_on_the_roofs_and_the_ground():
     assert np.abs(xyz[:, :2]).max() <= 10.0
 
 
-def test_a_rehearsal_runs_once_and_says_so_once():
-    r = CheckRehearsal.start(CITY, (0.0, 0.0), LandingCheckParams())
-    note = r.finish(30.0)
-    assert note is not None and "rehearsed during the approach" in note and r.seconds > 0, note
-    assert r.finish() is None
+def test_a_rehearsal_runs_a_whole_check():
+    assert rehearse(CITY, (0.0, 0.0)) > 0

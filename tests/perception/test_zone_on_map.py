@@ -3,7 +3,6 @@ map lacks (added since the survey), or a map's roof the scan does not show (take
 
 from __future__ import annotations
 
-import numpy as np
 import shapely
 
 from gcs.sim.lidar import Drift, simulate_scan
