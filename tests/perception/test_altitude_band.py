@@ -60,3 +60,18 @@ def test_a_scan_of_one_wide_roof_says_how_to_read_it_in_the_frame():
     roof = np.column_stack([rng.uniform(0, 40, (30_000, 2)), 15.0 + rng.normal(0, 0.01, 30_000)])
     loc = localize(roof, CITY, (0.0, 0.0), None, LandingCheckParams())
     assert loc.match is None and 'altitude_reference = "frame"' in loc.reason
+
+
+def test_the_eaves_of_the_delft_strip_are_fitted_from_its_own_lidar(delft):  # noqa: F811
+    """No overhang given: the match finds the BGT's wall lines under the roofs' edges by
+    about what scripts/measure_overhang.py measured on the block (0.27 m)."""
+    city, xyz = delft
+    rd = ProjectedToLocal("EPSG:28992", frame=city.frame)
+    centre = np.asarray(rd.to_local(np.array([85030.0]), np.array([447500.0]), np.array([0.0])))[0, :2]
+    patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
+    drift = Drift(-8.0, 15.0, 233.0)
+    m = localize(drift.to_vehicle(patch), city, centre + np.array([-2.0, 3.0]), None, LandingCheckParams()).match
+    assert m.accepted and m.eaves_applied, m.reason
+    assert 0.15 < m.eaves_m < 0.4 and m.eaves_sigma_m < 0.05, (m.eaves_m, m.eaves_sigma_m)
+    est = m.to_map(drift.to_vehicle(np.array([[*centre, 0.0]]))[:, :2])[0]
+    assert np.hypot(*(est - centre)) < 0.3
