@@ -84,6 +84,9 @@ def run(args: argparse.Namespace) -> int:
                 f"r_pa {m.r_pa:.0%}, r_fspd {m.r_fspd:.0%}, on the map {m.inlier_fraction:.0%}, "
                 f"pinned by {m.support_m:.1f} m -> {'accepted' if m.accepted else 'rejected'}"
             )
+            if m.eaves_applied:
+                eaves = f"{m.eaves_m:.2f} +- {m.eaves_sigma_m:.2f} m"
+                print(f"  eaves  the roofs overhang the map's wall lines by {eaves}")
         for z in report.zones:
             print(
                 f"  zone {z.index}: {z.points} points, inclination {z.inclination_deg:.1f} deg, "
