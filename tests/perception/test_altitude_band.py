@@ -70,7 +70,8 @@ def test_the_eaves_of_the_delft_strip_are_fitted_from_its_own_lidar(delft):  # n
     centre = np.asarray(rd.to_local(np.array([85030.0]), np.array([447500.0]), np.array([0.0])))[0, :2]
     patch = xyz[np.hypot(*(xyz[:, :2] - centre).T) < 25]
     drift = Drift(-8.0, 15.0, 233.0)
-    m = localize(drift.to_vehicle(patch), city, centre + np.array([-2.0, 3.0]), None, LandingCheckParams()).match
+    prior = centre + np.array([-2.0, 3.0])
+    m = localize(drift.to_vehicle(patch), city, prior, None, LandingCheckParams()).match
     assert m.accepted and m.eaves_applied, m.reason
     assert 0.15 < m.eaves_m < 0.4 and m.eaves_sigma_m < 0.05, (m.eaves_m, m.eaves_sigma_m)
     est = m.to_map(drift.to_vehicle(np.array([[*centre, 0.0]]))[:, :2])[0]
