@@ -58,6 +58,11 @@ def coverage_params(path, selector: str | None) -> CoverageParams:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.uavs is not None and args.revisit_s is not None:
+        raise InputError(
+            "give --uavs N (it says the revisit) or --revisit-s T (it sizes the fleet), not both"
+        )
+    uavs = args.uavs or 1
     city, area, interval = _inputs(args)
     params = coverage_params(args.params, args.selector)
     city.build_indexes()
@@ -74,9 +79,9 @@ def run(args: argparse.Namespace) -> int:
         budget = int(args.sky_budget_gb * 1e9) if args.sky_budget_gb else None
         tiles = RayTiles(args.workers, args.ray_address, args.tile_m or TILE_M, sky_budget_bytes=budget)
         with quiet, tiles as engine:
-            plan = plan_coverage(city, area, interval, args.uavs, params, progress, engine)
+            plan = plan_coverage(city, area, interval, uavs, params, progress, engine, args.revisit_s)
     else:
-        plan = plan_coverage(city, area, interval, args.uavs, params, progress)
+        plan = plan_coverage(city, area, interval, uavs, params, progress, revisit_s=args.revisit_s)
     out = plan.as_dict()
     hazards = [h.position_m for h in city.hazards]
     if args.missions:
@@ -165,7 +170,11 @@ def _print_plan(plan, hazards, args) -> None:
     for i, u in enumerate(plan.uavs):
         check = u.loop.check
         state = "within limits" if check.ok else "LIMITS NOT MET: " + "; ".join(check.violations)
-        print(f"  UAV {i + 1}: {len(u.vantage_points)} photos, loop {u.length_m:.0f} m, {state}")
+        period = u.length_m / plan.airspeed_m_s
+        loop = f"loop {u.length_m:.0f} m ({period:.0f} s)"
+        print(f"  UAV {i + 1}: {len(u.vantage_points)} photos, {loop}, {state}")
+    goal = f" (asked: {plan.revisit_goal_s:g} s)" if plan.revisit_goal_s else ""
+    print(f"  revisit {plan.revisit_s:.0f} s: the longest loop at {plan.airspeed_m_s:g} m/s{goal}")
     if len(hazards):
         print(
             f"  hazard exposure {plan.exposure['exposure']:.3f}, "
@@ -191,7 +200,16 @@ def add_parser(sub) -> None:
         default=2.0,
         help="surface sampling with --map (default 2 m)",
     )
-    p.add_argument("--uavs", type=integer_within(1, 20, "a number of UAVs"), default=1)
+    p.add_argument(
+        "--uavs",
+        type=integer_within(1, 20, "a number of UAVs"),
+        help="fly N UAVs (default 1); says the revisit",
+    )
+    p.add_argument(
+        "--revisit-s",
+        type=number_within(1.0, 1e6, "s"),
+        help="size the fleet: the fewest UAVs whose every loop is flown within T seconds",
+    )
     p.add_argument("--hazard", action="append", metavar="X,Y,Z", help="a hazard in local metres (repeat)")
     p.add_argument("--params", help="TOML with [camera] [pso] [uav] [ga] [coverage] tables")
     p.add_argument(

@@ -40,6 +40,18 @@ class CoveragePlan:
     notes: dict[str, str] = field(default_factory=dict)
     candidates: int = 0
     tiles: tuple = ()  # a tiled plan's per-tile report (``TileReport``); empty in one process
+    airspeed_m_s: float = 15.0  # the cruise airspeed the loops' periods are flown at
+    revisit_goal_s: float | None = None  # the period the fleet was sized for (None: --uavs)
+
+    @property
+    def periods_s(self) -> list[float]:
+        """Each UAV's loop flown once at the cruise airspeed."""
+        return [u.length_m / self.airspeed_m_s for u in self.uavs]
+
+    @property
+    def revisit_s(self) -> float:
+        """The revisit the fleet achieves: its longest loop's period."""
+        return max(self.periods_s, default=0.0)
 
     @property
     def coverage_fraction(self) -> float:
@@ -69,6 +81,7 @@ class CoveragePlan:
                     ],
                     "path_m": np.round(u.loop.samples_m, 3).tolist(),
                     "length_m": round(u.length_m, 2),
+                    "period_s": round(u.length_m / self.airspeed_m_s, 1),
                     "limits": {
                         "ok": u.loop.check.ok,
                         "violations": list(u.loop.check.violations),
@@ -79,6 +92,10 @@ class CoveragePlan:
                 }
                 for u in self.uavs
             ],
+            "uav_count": len(self.uavs),
+            "revisit_s": round(self.revisit_s, 1),
+            "revisit_goal_s": self.revisit_goal_s,
+            "airspeed_m_s": self.airspeed_m_s,
             "coverage_fraction": round(self.coverage_fraction, 5),
             "covered_points": int(self.covered.sum()),
             "reachable_points": int(self.reachable.sum()),

@@ -28,6 +28,7 @@ import shapely
 
 from planning.city.model import City
 from planning.coverage.camera import reachable
+from planning.coverage.fleet_size import size_fleet
 from planning.coverage.hazard import KEEP_OUT_MARGIN_M, KeepOut, closeness, exposure, hazard_positions
 from planning.coverage.horizon import Horizon, scene_mesh
 from planning.coverage.params import CoverageParams
@@ -95,8 +96,10 @@ def plan_coverage(
     params: CoverageParams | None = None,
     progress: Progress | None = None,
     engine: VantageEngine | None = None,
+    revisit_s: float | None = None,
 ) -> CoveragePlan:
-    """The plan, in this process, or with ``engine`` its stages I and II per tile there."""
+    """The plan, in this process, or with ``engine`` its stages I and II per tile there.
+    With ``revisit_s`` the fleet is sized for it (``fleet_size``) and ``uavs`` is ignored."""
     if uavs < 1:
         raise InputError("--uavs must be at least 1")
     params = params or CoverageParams()  # validated where it is made
@@ -133,8 +136,24 @@ def plan_coverage(
     notes["selection"] = found.how
     notes["cruise_altitude_m"] = f"{cruise:.1f}"
     fly = engine.fly_tours if engine is not None else None
-    plan = fly_vantage_set(city, surface, reach, found.views, uavs, params, sight, run, notes, keep_out, fly)
-    return replace(plan, candidates=found.candidates, tiles=tiles)
+
+    def fly_for(n: int) -> CoveragePlan:
+        return fly_vantage_set(
+            city, surface, reach, found.views, n, params, sight, run, dict(notes), keep_out, fly
+        )
+
+    airspeed = params.uav.airspeed_m_s
+    if revisit_s is None:
+        plan = fly_for(uavs)
+    else:
+        plan, tried = size_fleet(fly_for, revisit_s, airspeed, len(found.views))
+        plan.notes["fleet"] = (
+            f"{len(plan.uavs)} UAV(s) for a revisit of {revisit_s:g} s at {airspeed:g} m/s; "
+            f"tried (UAVs: longest loop) {', '.join(t.describe() for t in tried)}"
+        )
+    return replace(
+        plan, candidates=found.candidates, tiles=tiles, airspeed_m_s=airspeed, revisit_goal_s=revisit_s
+    )
 
 
 def plan_coverage_on(
