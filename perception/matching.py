@@ -116,9 +116,10 @@ class MatchParams(Bounded):
     scale_spread_max_m: float = within(0.5, 0, 100)
     scale_spread_max_deg: float = within(1.0, 0, 180)
     # the eaves: the offset of the scan's roof outline from the map's wall lines along their
-    # normals, fitted at the judged pose (its median over the pairs within eaves_gate_m) and
-    # taken out of the scan's outline before the pose is judged again, where it is larger
-    # than eaves_sigmas of its own uncertainty (0 for a map traced from the roofs)
+    # normals, first read at each of the best poses (the median over the pairs within
+    # eaves_gate_m); where it is larger than eaves_sigmas of its own uncertainty it is
+    # fitted with the pose (``_eaves_taken_out``) and taken out of the outline before the
+    # pose is scored and judged (about 0 for a map traced from the roofs)
     fit_eaves: bool = True
     eaves_gate_m: float = within(0.7, 0.05, 5)
     eaves_sigmas: float = within(3.0, 0, 100)
