@@ -404,7 +404,10 @@ class MissionClient:
                 self._check_going_on(cancel, mission_type, "upload")
                 est = self.rtt
                 timeout_s = self._timeout(opening=highest < 0)
-                msg = sub.get(timeout_s)
+                # timed from the last send, not from the last message: another vehicle's or
+                # GCS's traffic on the link must not put off a re-send
+                wait_s = timeout_s - (time.monotonic() - last_any_send_at)
+                msg = sub.get(wait_s) if wait_s > 0 else None
                 if msg is None:
                     if sent_through == n - 1:
                         final_retries += 1
@@ -562,7 +565,10 @@ class MissionClient:
         sends, rejections = 1, 0
         while True:
             self._check_going_on(cancel, mission_type, "transfer")
-            msg = sub.get(self._timeout(opening))
+            # timed from the last send: a stream of messages not for this exchange (another
+            # vehicle's, another GCS's) had put off every re-send until the stall timeout
+            wait_s = self._timeout(opening) - (time.monotonic() - last_send_at)
+            msg = sub.get(wait_s) if wait_s > 0 else None
             if msg is None:
                 if time.monotonic() - sent_at > give_up_s:
                     raise TransferTimeout(

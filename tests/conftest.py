@@ -98,3 +98,12 @@ def pytest_runtest_makereport(item, call):
                 f"this is the autopilot's failure, not Vantage's. Its log ends:\n{value.log_tail()}"
             )
             report.sections.append(("SITL", "died"))
+
+
+def pytest_collection_modifyitems(items) -> None:
+    """The tests that fly real SITL run on one pytest worker, one after another: two rigs
+    at once (each SITL at 5x with its payload and a GCS) starved the busy-TUI test's
+    heartbeat thread of the 2-core machine for 0.88 s in a CI run, against its 0.8 s bound."""
+    for item in items:
+        if "sitl" in item.path.parts or item.get_closest_marker("sitl_rig"):
+            item.add_marker(pytest.mark.xdist_group("sitl"))

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -62,6 +64,7 @@ def test_land_check_a_cloud(tmp_path):
     assert abs(yaw - 4.0) < 1.0  # the match recovered the vehicle frame's turn
 
 
+@pytest.mark.sitl_rig
 def test_a_scripted_perch_and_stare_on_real_sitl(tmp_path):
     from tests.conftest import require_sitl
 
