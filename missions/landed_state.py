@@ -22,8 +22,3 @@ class LandedState(enum.StrEnum):
         entry = mavlink.enums["MAV_LANDED_STATE"].get(value)
         name = entry.name.removeprefix("MAV_LANDED_STATE_") if entry is not None else ""
         return cls.__members__.get(name, cls.UNDEFINED)
-
-    @property
-    def on_ground(self) -> bool:
-        """Not flying, as far as the vehicle says (or it has not said)."""
-        return self in (LandedState.ON_GROUND, LandedState.UNDEFINED)

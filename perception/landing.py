@@ -37,6 +37,7 @@ class ZoneVerdict:
     obstacle_points: int
     feasible: bool
     reason: str
+    surface_z_m: float = float("nan")  # the median height of its points, in the cloud's frame
 
     def as_dict(self) -> dict:
         return {
@@ -123,6 +124,7 @@ def vet_zone(xyz: np.ndarray, corners_cloud: np.ndarray, p: LandingParams, index
         obstacles,
         not reasons,
         "; ".join(reasons) or "flat and smooth",
+        float(np.median(pts[:, 2])),
     )
 
 

@@ -302,12 +302,14 @@ class _Refiner:
     def refine(self, yaw, centre, scale=1.0, gates=()):
         return self.refine_many([(yaw, centre, scale)], gates)[0]
 
-    def _pairs_many(self, a, b, centre, gate) -> _Pairs:
+    def _pairs_many(self, a, b, centre, gate, local: np.ndarray | None = None) -> _Pairs:
         """``_pairs`` for K poses, each the similarity (a, b) = scale (cos, sin) yaw and a
-        centre. By coordinate, not as (K, N, 2): numpy gathers and strides rows of two
-        several times slower than columns."""
+        centre; ``local``: the scan's samples moved (by the eaves), else its own. By
+        coordinate, not as (K, N, 2): numpy gathers and strides rows of two several times
+        slower than columns."""
         a, b = a[:, None], b[:, None]
-        lx, ly = self.local[:, 0], self.local[:, 1]
+        local = self.local if local is None else local
+        lx, ly = local[:, 0], local[:, 1]
         x, y = a * lx - b * ly + centre[:, :1], b * lx + a * ly + centre[:, 1:]
         ok, jj = self.nearest.within_xy(x.ravel(), y.ravel(), gate)
         ok, jj = ok.reshape(x.shape), jj.reshape(x.shape)
@@ -673,13 +675,11 @@ def _eaves_taken_out(judge: _Refiner, pose, offset_m: float, p: MatchParams):
     ns, w_all = judge.scan.normal, judge.scan.length_m
     for gate in EAVES_GATES_M:
         loc = judge.local - d * ns
-        x, y = a * loc[:, 0] - b * loc[:, 1] + cx, b * loc[:, 0] + a * loc[:, 1] + cy
-        ok, j = judge.nearest.within_xy(x, y, gate)
-        rx, ry = judge.ref_nx[j], judge.ref_ny[j]
-        turned_x, turned_y = a * ns[:, 0] - b * ns[:, 1], b * ns[:, 0] + a * ns[:, 1]
-        ok &= turned_x * rx + turned_y * ry > judge.cos_agree * np.hypot(a, b)
+        pairs = judge._pairs_many(np.array([a]), np.array([b]), np.array([[cx, cy]]), gate, loc)
+        ok, j, rx, ry = pairs.ok[0], pairs.j[0], pairs.nx[0], pairs.ny[0]
         if ok.sum() < 10:
             break
+        turned_x, turned_y = a * ns[:, 0] - b * ns[:, 1], b * ns[:, 0] + a * ns[:, 1]
         w = np.where(ok, w_all, 0.0)
         rows = np.column_stack(
             [

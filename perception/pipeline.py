@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import shapely
 
 from perception.altitude_band import AltitudeBand
 from perception.contour import rasterize_edges, roof_boundaries
@@ -196,7 +195,7 @@ def check_landing(
         verdicts = [
             _agreed_with_map(
                 vet_zone(xyz, match.to_cloud(np.asarray(z, float)[:, :2]), params.zone, i),
-                xyz, city, z, loc.band, params.filters,
+                city, z, loc.band, params.filters,
             )
             for i, z in enumerate(zones_map)
         ]  # fmt: skip
@@ -213,16 +212,14 @@ def check_landing(
 
 
 def _agreed_with_map(
-    verdict: ZoneVerdict, xyz, city: City, zone_map, band, filters: FilterParams
+    verdict: ZoneVerdict, city: City, zone_map, band: AltitudeBand, filters: FilterParams
 ) -> ZoneVerdict:
     """The verdict, refused where the map and the scan disagree about a roof at the zone
     (``perception.zone_on_map``)."""
-    if not verdict.feasible or band is None:
+    if not verdict.feasible:
         return verdict
-    inside = shapely.contains_xy(shapely.Polygon(verdict.corners_cloud), xyz[:, 0], xyz[:, 1])
-    surface = float(np.median(xyz[inside, 2])) if inside.any() else float("nan")
     ground = band.ground_z_m  # the frame's zero where the band is in the frame
-    why = map_disagreement(city, np.asarray(zone_map, float), surface, ground, filters.altitude_min_m)
+    why = map_disagreement(city, zone_map, verdict.surface_z_m, ground, filters.altitude_min_m)
     return verdict if why is None else replace(verdict, feasible=False, reason=why)
 
 

@@ -33,9 +33,8 @@ def map_cloud(city: City, centre_xy, radius_m: float = RADIUS_M, spacing_m: floa
     ticks = np.arange(-radius_m, radius_m, spacing_m)
     xs, ys = (a.ravel() for a in np.meshgrid(cx + ticks, cy + ticks))
     z = np.zeros(len(xs))
-    for i in city.tree.query(shapely.box(cx - radius_m, cy - radius_m, cx + radius_m, cy + radius_m)):
-        inside = shapely.contains_xy(city.buildings[i].footprint, xs, ys)
-        z[inside] = np.maximum(z[inside], city.top_m[i])
+    point, building = city.tree.query(shapely.points(xs, ys), predicate="intersects")
+    np.maximum.at(z, point, city.top_m[building])  # the tallest roof over a point
     return np.column_stack([xs, ys, z])
 
 

@@ -142,18 +142,15 @@ def plan_coverage(
             city, surface, reach, found.views, n, params, sight, run, dict(notes), keep_out, fly
         )
 
-    airspeed = params.uav.airspeed_m_s
     if revisit_s is None:
         plan = fly_for(uavs)
     else:
-        plan, tried = size_fleet(fly_for, revisit_s, airspeed, len(found.views))
+        plan, tried = size_fleet(fly_for, revisit_s, len(found.views))
         plan.notes["fleet"] = (
-            f"{len(plan.uavs)} UAV(s) for a revisit of {revisit_s:g} s at {airspeed:g} m/s; "
+            f"{len(plan.uavs)} UAV(s) for a revisit of {revisit_s:g} s at {plan.airspeed_m_s:g} m/s; "
             f"tried (UAVs: longest loop) {', '.join(t.describe() for t in tried)}"
         )
-    return replace(
-        plan, candidates=found.candidates, tiles=tiles, airspeed_m_s=airspeed, revisit_goal_s=revisit_s
-    )
+    return replace(plan, candidates=found.candidates, tiles=tiles, revisit_goal_s=revisit_s)
 
 
 def plan_coverage_on(
@@ -246,7 +243,9 @@ def fly_vantage_set(
     for i, u in enumerate(plans):
         if not u.loop.check.ok:
             notes[f"uav{i + 1}"] = "limits not met: " + "; ".join(u.loop.check.violations)
-    return CoveragePlan(surface, plans, reach, covered, hz, run.timer.as_dict(), notes)
+    return CoveragePlan(
+        surface, plans, reach, covered, hz, run.timer.as_dict(), notes, airspeed_m_s=params.uav.airspeed_m_s
+    )
 
 
 def _raised(loop: Loop, dz_m: float, uav, clearance, keep_out: KeepOut | None) -> Loop:

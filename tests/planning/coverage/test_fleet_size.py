@@ -10,6 +10,7 @@ import pytest
 
 from gcs.cli import main
 from planning.coverage.fleet_size import size_fleet
+from planning.coverage.plan import CoveragePlan, UavPlan
 from planning.errors import NoSolutionError
 from tests.conftest import DATA
 
@@ -22,7 +23,8 @@ def _fleet(lengths_by_n: dict[int, list[float]]):
 
     def fly(n: int):
         calls.append(n)
-        return SimpleNamespace(uavs=[SimpleNamespace(length_m=m) for m in lengths_by_n[n]], feasible=True)
+        uavs = [UavPlan([], SimpleNamespace(length_m=m)) for m in lengths_by_n[n]]
+        return CoveragePlan(None, uavs, None, None, {}, {}, airspeed_m_s=AIRSPEED)
 
     return fly, calls
 
@@ -31,7 +33,7 @@ def test_the_fewest_uavs_that_meet_the_period_and_the_one_below_tried():
     # total 3000 m at 10 m/s against 120 s: at least 3; 3 misses (a long loop), 4 meets
     lengths = {1: [3000], 3: [1300, 900, 800], 4: [1000, 800, 700, 600], 2: [1600, 1500]}
     fly, calls = _fleet(lengths)
-    plan, tried = size_fleet(fly, 120.0, AIRSPEED, views=50)
+    plan, tried = size_fleet(fly, 120.0, views=50)
     assert len(plan.uavs) == 4 and calls == [1, 3, 4]
     assert [t.uavs for t in tried] == [1, 3, 4] and tried[-1].revisit_s == 100.0
 
@@ -39,7 +41,7 @@ def test_the_fewest_uavs_that_meet_the_period_and_the_one_below_tried():
 def test_a_smaller_fleet_that_also_meets_it_is_kept():
     lengths = {1: [3000], 3: [1100, 1000, 900], 2: [1150, 1100]}  # the guess 3 meets; so does 2
     fly, calls = _fleet(lengths)
-    plan, _ = size_fleet(fly, 120.0, AIRSPEED, views=50)
+    plan, _ = size_fleet(fly, 120.0, views=50)
     assert len(plan.uavs) == 2 and calls == [1, 3, 2]
 
 
@@ -47,7 +49,7 @@ def test_a_fleet_too_small_is_said_with_what_it_achieves():
     lengths = {n: [2000.0 / n + 500] * n for n in range(1, 6)}  # never under 500 m: 50 s
     fly, _ = _fleet(lengths)
     with pytest.raises(NoSolutionError, match=r"the fleet is too small: 5 UAVs fly loops of up to 90 s"):
-        size_fleet(fly, 40.0, AIRSPEED, views=5)
+        size_fleet(fly, 40.0, views=5)
 
 
 def test_vantage_plan_coverage_sizes_the_fleet_and_reports_each_period(capsys):
